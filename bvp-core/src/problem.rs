@@ -1,0 +1,151 @@
+//! The problem-agnostic interface of a two-point boundary value problem (C.1)
+//! extended with unknown constant parameters:
+//!
+//! ```text
+//! y'(s) = F(s, y(s), p, λ),          s ∈ [a, b],  y ∈ Rⁿ, p ∈ R^{n_p}
+//! G(y(a), y(b), p, λ) = 0,           G ∈ R^{n + n_p}
+//! ```
+//!
+//! λ is the scalar continuation parameter: the BVP solver holds it fixed, the
+//! continuation layer moves it. Unknown constants are parameters, not dummy
+//! ODE components, so the collocation blocks stay n×n.
+
+use faer::MatMut;
+use serde::{Deserialize, Serialize};
+
+/// Sizes of a problem: `n` ODE components and `n_params` unknown constants.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Dims {
+    /// Number of ODE components n.
+    pub n: usize,
+    /// Number of unknown constant parameters n_p.
+    pub n_params: usize,
+}
+
+impl Dims {
+    /// Number of boundary residuals, n + n_p.
+    pub fn n_bc(&self) -> usize {
+        self.n + self.n_params
+    }
+}
+
+/// Whether F is affine in (y, p) and G affine in (y(a), y(b), p).
+///
+/// A declared linear problem is solved with a single factorization per mesh
+/// and no damping.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Linearity {
+    /// F or G is nonlinear (the default).
+    #[default]
+    Nonlinear,
+    /// F and G are affine in the unknowns.
+    Linear,
+}
+
+/// F and G of (C.1) with unknown parameters; the values only.
+///
+/// Every method writes into a caller-owned buffer so that the solver's hot
+/// loops never allocate. A non-finite value written by the user is reported
+/// by the solver as [`crate::SolveError::NonFinite`] with the point and the
+/// component.
+pub trait BvpFunctions {
+    /// Problem sizes.
+    fn dims(&self) -> Dims;
+
+    /// The interval [a, b], a < b.
+    fn interval(&self) -> (f64, f64);
+
+    /// Writes F(s, y, p, λ) into `f` (length n).
+    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]);
+
+    /// Writes G(y(a), y(b), p, λ) into `g` (length n + n_p).
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]);
+
+    /// Declares the problem linear; the default is nonlinear.
+    fn linearity(&self) -> Linearity {
+        Linearity::Nonlinear
+    }
+}
+
+/// The Jacobians of F at one point, column-major n×n, n×n_p and n×1 blocks.
+///
+/// The solver zeroes every block before the call, so an implementation only
+/// writes the nonzero entries.
+pub struct OdeJacobian<'a> {
+    /// F_y (n×n).
+    pub dy: MatMut<'a, f64>,
+    /// F_p (n×n_p).
+    pub dp: MatMut<'a, f64>,
+    /// F_λ (n).
+    pub dlambda: &'a mut [f64],
+}
+
+/// The Jacobians of G, blocks of (n + n_p) rows; zeroed before the call.
+pub struct BcJacobian<'a> {
+    /// G_{y(a)} ((n + n_p)×n).
+    pub dya: MatMut<'a, f64>,
+    /// G_{y(b)} ((n + n_p)×n).
+    pub dyb: MatMut<'a, f64>,
+    /// G_p ((n + n_p)×n_p).
+    pub dp: MatMut<'a, f64>,
+    /// G_λ (n + n_p).
+    pub dlambda: &'a mut [f64],
+}
+
+/// A BVP with its Jacobians F_y, F_p, F_λ, G_{y(a)}, G_{y(b)}, G_p, G_λ.
+///
+/// Implement it by hand, or write F and G once generically and wrap them in
+/// [`crate::AutoDiff`] (exact forward-mode derivatives), or wrap a plain
+/// [`BvpFunctions`] in [`crate::FiniteDiff`].
+pub trait BvpProblem: BvpFunctions {
+    /// Writes the Jacobians of F at (s, y, p, λ).
+    fn ode_jacobian(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, jac: OdeJacobian<'_>);
+
+    /// Writes the Jacobians of G.
+    fn bc_jacobian(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, jac: BcJacobian<'_>);
+
+    /// Writes ∂F/∂s at (s, y, p, λ) into `out`; `scratch` has length n.
+    ///
+    /// Only the sixth-order interpolant uses it (for y'' = F_s + F_y F). The
+    /// default is a central difference with step 1e-6·max(1, |s|), whose
+    /// error (about 1e-12 relative) is far below any tolerance the solver
+    /// accepts; [`crate::AutoDiff`] overrides it with the exact derivative.
+    fn ode_ds(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, out: &mut [f64], scratch: &mut [f64]) {
+        let step = 1e-6 * s.abs().max(1.0);
+        self.ode(s + step, y, p, lambda, out);
+        self.ode(s - step, y, p, lambda, scratch);
+        for (o, m) in out.iter_mut().zip(scratch.iter()) {
+            *o = (*o - m) / (2.0 * step);
+        }
+    }
+}
+
+impl<T: BvpFunctions + ?Sized> BvpFunctions for &T {
+    fn dims(&self) -> Dims {
+        (**self).dims()
+    }
+    fn interval(&self) -> (f64, f64) {
+        (**self).interval()
+    }
+    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]) {
+        (**self).ode(s, y, p, lambda, f)
+    }
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) {
+        (**self).bc(ya, yb, p, lambda, g)
+    }
+    fn linearity(&self) -> Linearity {
+        (**self).linearity()
+    }
+}
+
+impl<T: BvpProblem + ?Sized> BvpProblem for &T {
+    fn ode_jacobian(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, jac: OdeJacobian<'_>) {
+        (**self).ode_jacobian(s, y, p, lambda, jac)
+    }
+    fn bc_jacobian(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, jac: BcJacobian<'_>) {
+        (**self).bc_jacobian(ya, yb, p, lambda, jac)
+    }
+    fn ode_ds(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, out: &mut [f64], scratch: &mut [f64]) {
+        (**self).ode_ds(s, y, p, lambda, out, scratch)
+    }
+}
