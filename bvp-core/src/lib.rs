@@ -1,6 +1,36 @@
-//! bvp-core: the problem trait and an adaptive-mesh collocation solver for
-//! two-point boundary value problems with unknown parameters.
+//! bvp-core: the problem trait and an adaptive-mesh Lobatto IIIA collocation
+//! solver for two-point boundary value problems with unknown parameters.
+//!
+//! A problem y' = F(s, y, p, λ), G(y(a), y(b), p, λ) = 0 implements
+//! [`BvpProblem`] (or is written once generically and wrapped in
+//! [`AutoDiff`]); [`solve`] returns a [`Solution`] whose error estimate and
+//! boundary residual meet the requested tolerances, or a [`SolveError`]
+//! carrying what was computed.
 
+pub mod autodiff;
+mod collocation;
+mod dense;
+pub mod error;
+mod error_estimate;
+mod guess;
+mod interpolant;
+mod linear_solve;
+mod mesh_selection;
+mod newton;
+pub mod options;
 pub mod problem;
+mod quadrature;
+pub mod scheme;
+pub mod solution;
+mod solver;
+pub mod stats;
 
+pub use autodiff::{AdFunctions, AutoDiff};
+pub use error::{Evaluation, NewtonFailure, NewtonRecord, SolveError};
+pub use guess::{uniform_mesh, InitialGuess};
+pub use options::{NewtonOptions, SolverOptions};
 pub use problem::{BcJacobian, BvpFunctions, BvpProblem, Dims, Linearity, OdeJacobian};
+pub use scheme::Scheme;
+pub use solution::Solution;
+pub use solver::{solve, Solver};
+pub use stats::{MeshRecord, SolveStats};

@@ -110,7 +110,15 @@ pub trait BvpProblem: BvpFunctions {
     /// default is a central difference with step 1e-6·max(1, |s|), whose
     /// error (about 1e-12 relative) is far below any tolerance the solver
     /// accepts; [`crate::AutoDiff`] overrides it with the exact derivative.
-    fn ode_ds(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, out: &mut [f64], scratch: &mut [f64]) {
+    fn ode_ds(
+        &self,
+        s: f64,
+        y: &[f64],
+        p: &[f64],
+        lambda: f64,
+        out: &mut [f64],
+        scratch: &mut [f64],
+    ) {
         let step = 1e-6 * s.abs().max(1.0);
         self.ode(s + step, y, p, lambda, out);
         self.ode(s - step, y, p, lambda, scratch);
@@ -145,7 +153,15 @@ impl<T: BvpProblem + ?Sized> BvpProblem for &T {
     fn bc_jacobian(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, jac: BcJacobian<'_>) {
         (**self).bc_jacobian(ya, yb, p, lambda, jac)
     }
-    fn ode_ds(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, out: &mut [f64], scratch: &mut [f64]) {
+    fn ode_ds(
+        &self,
+        s: f64,
+        y: &[f64],
+        p: &[f64],
+        lambda: f64,
+        out: &mut [f64],
+        scratch: &mut [f64],
+    ) {
         (**self).ode_ds(s, y, p, lambda, out, scratch)
     }
 }

@@ -1,0 +1,548 @@
+//! The Lobatto IIIA collocation equations on a mesh, their Jacobian, and
+//! the local condensation of interior stages.
+//!
+//! On interval k (width h, stages Y_0 = y_k, Y_1…Y_{s−2} interior,
+//! Y_{s−1} = y_{k+1}) the equations are
+//! R_j = Y_j − y_k − h Σ_l a_jl F(s_k + c_l h, Y_l, p, λ) = 0, j = 1…s−1.
+//! The interior equations are solved for the interior stage corrections
+//! locally, leaving one n-row block per interval in (y_k, y_{k+1}, p) for the
+//! global sparse solve.
+
+use faer::MatMut;
+
+use crate::dense::{gemm_acc, lu_factor, lu_solve};
+use crate::error::{Evaluation, SolveError};
+use crate::linear_solve::{LinearSolveError, LinearSystem};
+use crate::problem::{BcJacobian, BvpFunctions, BvpProblem, Dims, OdeJacobian};
+use crate::scheme::{Scheme, Tableau};
+
+/// The unknowns of the discrete problem.
+#[derive(Clone, Debug)]
+pub(crate) struct Iterate {
+    /// Nodal values, node-major (N+1)·n.
+    pub y: Vec<f64>,
+    /// Interior stage values, N·(s−2)·n, interval-major then stage-major.
+    pub stages: Vec<f64>,
+    /// Parameters p.
+    pub params: Vec<f64>,
+}
+
+impl Iterate {
+    pub fn zeros_like(&self) -> Self {
+        Self {
+            y: vec![0.0; self.y.len()],
+            stages: vec![0.0; self.stages.len()],
+            params: vec![0.0; self.params.len()],
+        }
+    }
+
+    /// self ← base + factor · delta.
+    pub fn set_combination(&mut self, base: &Iterate, factor: f64, delta: &Iterate) {
+        let combine = |out: &mut [f64], a: &[f64], d: &[f64]| {
+            for ((o, a), d) in out.iter_mut().zip(a).zip(d) {
+                *o = a + factor * d;
+            }
+        };
+        combine(&mut self.y, &base.y, &delta.y);
+        combine(&mut self.stages, &base.stages, &delta.stages);
+        combine(&mut self.params, &base.params, &delta.params);
+    }
+}
+
+/// The discrete residual, laid out like [`Iterate`].
+#[derive(Clone, Debug)]
+pub(crate) struct Residual {
+    /// G, n + n_p.
+    pub bc: Vec<f64>,
+    /// Interior stage equations, N·(s−2)·n.
+    pub interior: Vec<f64>,
+    /// Node equations (j = s−1), N·n.
+    pub node: Vec<f64>,
+}
+
+impl Residual {
+    pub fn new(dims: Dims, intervals: usize, scheme: Scheme) -> Self {
+        Self {
+            bc: vec![0.0; dims.n_bc()],
+            interior: vec![0.0; intervals * scheme.interior_stages() * dims.n],
+            node: vec![0.0; intervals * dims.n],
+        }
+    }
+
+    pub fn bc_norm(&self) -> f64 {
+        self.bc.iter().fold(0.0, |m, v| m.max(v.abs()))
+    }
+
+    pub fn max_norm(&self) -> f64 {
+        self.interior
+            .iter()
+            .chain(&self.node)
+            .fold(self.bc_norm(), |m, v| m.max(v.abs()))
+    }
+}
+
+fn check_finite(values: &[f64], evaluation: Evaluation, s: f64) -> Result<(), SolveError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(component) => Err(SolveError::NonFinite {
+            evaluation,
+            s,
+            component,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Mesh, scheme and all per-point and per-interval buffers.
+pub(crate) struct Collocation {
+    pub scheme: Scheme,
+    tab: Tableau,
+    pub dims: Dims,
+    pub mesh: Vec<f64>,
+    /// F at the nodes and interior stages (filled by `residual`).
+    pub node_f: Vec<f64>,
+    stage_f: Vec<f64>,
+    node_fy: Vec<f64>,
+    node_fp: Vec<f64>,
+    stage_fy: Vec<f64>,
+    stage_fp: Vec<f64>,
+    /// Per interval: LU of the interior block D, its pivots, the node row's
+    /// interior coupling E, and W = D⁻¹ K_int.
+    d_lu: Vec<f64>,
+    d_piv: Vec<usize>,
+    e: Vec<f64>,
+    w: Vec<f64>,
+    /// Per interval D⁻¹ R_int of the last condensed right-hand side.
+    dinv_rint: Vec<f64>,
+    block: Vec<f64>,
+    kint: Vec<f64>,
+    dmat: Vec<f64>,
+    emat: Vec<f64>,
+    z: Vec<f64>,
+    bc_block: Vec<f64>,
+    dlambda: Vec<f64>,
+    rhs: Vec<f64>,
+    pub system: LinearSystem,
+}
+
+impl Collocation {
+    pub fn new(dims: Dims, scheme: Scheme, mesh: Vec<f64>) -> Result<Self, SolveError> {
+        let (n, np) = (dims.n, dims.n_params);
+        let big_n = mesh.len() - 1;
+        let m = scheme.interior_stages();
+        let mn = m * n;
+        let width = 2 * n + np;
+        let system = LinearSystem::new(dims, big_n).map_err(|e| linear_error(e, big_n))?;
+        Ok(Self {
+            scheme,
+            tab: scheme.tableau(),
+            dims,
+            node_f: vec![0.0; (big_n + 1) * n],
+            stage_f: vec![0.0; big_n * mn],
+            node_fy: vec![0.0; (big_n + 1) * n * n],
+            node_fp: vec![0.0; (big_n + 1) * n * np],
+            stage_fy: vec![0.0; big_n * m * n * n],
+            stage_fp: vec![0.0; big_n * m * n * np],
+            d_lu: vec![0.0; big_n * mn * mn],
+            d_piv: vec![0; big_n * mn],
+            e: vec![0.0; big_n * n * mn],
+            w: vec![0.0; big_n * mn * width],
+            dinv_rint: vec![0.0; big_n * mn],
+            block: vec![0.0; n * width],
+            kint: vec![0.0; mn * width],
+            dmat: vec![0.0; mn * mn],
+            emat: vec![0.0; n * mn],
+            z: vec![0.0; width],
+            bc_block: vec![0.0; dims.n_bc() * width],
+            dlambda: vec![0.0; dims.n_bc().max(n)],
+            rhs: vec![0.0; system.size()],
+            system,
+            mesh,
+        })
+    }
+
+    pub fn intervals(&self) -> usize {
+        self.mesh.len() - 1
+    }
+
+    /// s of stage j (0…s−1) of interval k.
+    pub fn stage_point(&self, k: usize, j: usize) -> f64 {
+        let h = self.mesh[k + 1] - self.mesh[k];
+        if j == self.tab.stages() - 1 {
+            self.mesh[k + 1]
+        } else {
+            self.mesh[k] + self.tab.c[j] * h
+        }
+    }
+
+    fn stage_value<'a>(&self, it: &'a Iterate, k: usize, j: usize) -> &'a [f64] {
+        let n = self.dims.n;
+        let s = self.tab.stages();
+        if j == 0 {
+            &it.y[k * n..(k + 1) * n]
+        } else if j == s - 1 {
+            &it.y[(k + 1) * n..(k + 2) * n]
+        } else {
+            let m = s - 2;
+            let o = (k * m + j - 1) * n;
+            &it.stages[o..o + n]
+        }
+    }
+
+    fn stage_f_of(&self, k: usize, j: usize) -> &[f64] {
+        let n = self.dims.n;
+        let s = self.tab.stages();
+        if j == 0 {
+            &self.node_f[k * n..(k + 1) * n]
+        } else if j == s - 1 {
+            &self.node_f[(k + 1) * n..(k + 2) * n]
+        } else {
+            let o = (k * (s - 2) + j - 1) * n;
+            &self.stage_f[o..o + n]
+        }
+    }
+
+    fn stage_jac_of(&self, k: usize, j: usize) -> (&[f64], &[f64]) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let s = self.tab.stages();
+        let node = |i: usize| {
+            (
+                &self.node_fy[i * n * n..(i + 1) * n * n],
+                &self.node_fp[i * n * np..(i + 1) * n * np],
+            )
+        };
+        if j == 0 {
+            node(k)
+        } else if j == s - 1 {
+            node(k + 1)
+        } else {
+            let idx = k * (s - 2) + j - 1;
+            (
+                &self.stage_fy[idx * n * n..(idx + 1) * n * n],
+                &self.stage_fp[idx * n * np..(idx + 1) * n * np],
+            )
+        }
+    }
+
+    /// Evaluates F at every collocation point and the discrete residual.
+    pub fn residual<P: BvpFunctions + ?Sized>(
+        &mut self,
+        problem: &P,
+        it: &Iterate,
+        lambda: f64,
+        res: &mut Residual,
+    ) -> Result<(), SolveError> {
+        let (n, big_n) = (self.dims.n, self.intervals());
+        let s = self.tab.stages();
+        let m = s - 2;
+        for k in 0..=big_n {
+            let out = &mut self.node_f[k * n..(k + 1) * n];
+            problem.ode(
+                self.mesh[k],
+                &it.y[k * n..(k + 1) * n],
+                &it.params,
+                lambda,
+                out,
+            );
+            check_finite(out, Evaluation::Ode, self.mesh[k])?;
+        }
+        for k in 0..big_n {
+            for j in 1..s - 1 {
+                let t = self.stage_point(k, j);
+                let o = (k * m + j - 1) * n;
+                let out = &mut self.stage_f[o..o + n];
+                problem.ode(t, &it.stages[o..o + n], &it.params, lambda, out);
+                check_finite(out, Evaluation::Ode, t)?;
+            }
+        }
+        for k in 0..big_n {
+            let h = self.mesh[k + 1] - self.mesh[k];
+            let yk = &it.y[k * n..(k + 1) * n];
+            for j in 1..s {
+                let yj = self.stage_value(it, k, j);
+                let out = if j == s - 1 {
+                    &mut res.node[k * n..(k + 1) * n]
+                } else {
+                    let o = (k * m + j - 1) * n;
+                    &mut res.interior[o..o + n]
+                };
+                for i in 0..n {
+                    out[i] = yj[i] - yk[i];
+                }
+                for l in 0..s {
+                    let coef = h * self.tab.a(j, l);
+                    if coef != 0.0 {
+                        let fl = self.stage_f_of(k, l);
+                        for i in 0..n {
+                            out[i] -= coef * fl[i];
+                        }
+                    }
+                }
+            }
+        }
+        let last = big_n * n;
+        problem.bc(
+            &it.y[..n],
+            &it.y[last..last + n],
+            &it.params,
+            lambda,
+            &mut res.bc,
+        );
+        check_finite(&res.bc, Evaluation::Bc, self.mesh[0])
+    }
+
+    /// Evaluates F_y and F_p at every collocation point (F at the nodes
+    /// must be current); only nodes when `nodes_only`.
+    pub fn point_jacobians<P: BvpProblem + ?Sized>(
+        &mut self,
+        problem: &P,
+        it: &Iterate,
+        lambda: f64,
+        nodes_only: bool,
+    ) -> Result<(), SolveError> {
+        let (n, np, big_n) = (self.dims.n, self.dims.n_params, self.intervals());
+        let s = self.tab.stages();
+        let m = s - 2;
+        let dl = &mut self.dlambda[..n];
+        for k in 0..=big_n {
+            let fy = &mut self.node_fy[k * n * n..(k + 1) * n * n];
+            let fp = &mut self.node_fp[k * n * np..(k + 1) * n * np];
+            fy.fill(0.0);
+            fp.fill(0.0);
+            problem.ode_jacobian(
+                self.mesh[k],
+                &it.y[k * n..(k + 1) * n],
+                &it.params,
+                lambda,
+                OdeJacobian {
+                    dy: MatMut::from_column_major_slice_mut(fy, n, n),
+                    dp: MatMut::from_column_major_slice_mut(fp, n, np),
+                    dlambda: dl,
+                },
+            );
+            check_finite(fy, Evaluation::OdeJacobian, self.mesh[k])?;
+            check_finite(fp, Evaluation::OdeJacobian, self.mesh[k])?;
+        }
+        if nodes_only {
+            return Ok(());
+        }
+        for k in 0..big_n {
+            let h = self.mesh[k + 1] - self.mesh[k];
+            for j in 1..s - 1 {
+                let t = self.mesh[k] + self.tab.c[j] * h;
+                let idx = k * m + j - 1;
+                let fy = &mut self.stage_fy[idx * n * n..(idx + 1) * n * n];
+                let fp = &mut self.stage_fp[idx * n * np..(idx + 1) * n * np];
+                fy.fill(0.0);
+                fp.fill(0.0);
+                problem.ode_jacobian(
+                    t,
+                    &it.stages[idx * n..(idx + 1) * n],
+                    &it.params,
+                    lambda,
+                    OdeJacobian {
+                        dy: MatMut::from_column_major_slice_mut(fy, n, n),
+                        dp: MatMut::from_column_major_slice_mut(fp, n, np),
+                        dlambda: dl,
+                    },
+                );
+                check_finite(fy, Evaluation::OdeJacobian, t)?;
+                check_finite(fp, Evaluation::OdeJacobian, t)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// F_y at node k (valid after `point_jacobians`).
+    pub fn node_jacobian(&self, k: usize) -> &[f64] {
+        let n = self.dims.n;
+        &self.node_fy[k * n * n..(k + 1) * n * n]
+    }
+
+    /// Evaluates the Jacobian, condenses every interval and factorizes the
+    /// global Newton matrix.
+    pub fn linearize<P: BvpProblem + ?Sized>(
+        &mut self,
+        problem: &P,
+        it: &Iterate,
+        lambda: f64,
+    ) -> Result<(), SolveError> {
+        self.point_jacobians(problem, it, lambda, false)?;
+        let (n, np, big_n) = (self.dims.n, self.dims.n_params, self.intervals());
+        let nbc = n + np;
+        let width = 2 * n + np;
+        let s = self.tab.stages();
+        let m = s - 2;
+        let mn = m * n;
+        let mut kint = std::mem::take(&mut self.kint);
+        let mut dmat = std::mem::take(&mut self.dmat);
+        let mut emat = std::mem::take(&mut self.emat);
+        let mut block = std::mem::take(&mut self.block);
+        for k in 0..big_n {
+            let h = self.mesh[k + 1] - self.mesh[k];
+            dmat.fill(0.0);
+            kint.fill(0.0);
+            block.fill(0.0);
+            emat.fill(0.0);
+            // Rows j = 1..s−1; row block r = j − 1 of the interior part, or the node block.
+            for j in 1..s {
+                let interior = j < s - 1;
+                for l in 0..s {
+                    let coef = -h * self.tab.a(j, l);
+                    let (fy, fp) = self.stage_jac_of(k, l);
+                    // Column destination of Y_l.
+                    for c in 0..n {
+                        for i in 0..n {
+                            let v = coef * fy[c * n + i];
+                            if interior {
+                                let row = (j - 1) * n + i;
+                                if l == 0 {
+                                    kint[c * mn + row] += v;
+                                } else if l == s - 1 {
+                                    kint[(n + c) * mn + row] += v;
+                                } else {
+                                    dmat[((l - 1) * n + c) * mn + row] += v;
+                                }
+                            } else if l == 0 {
+                                block[c * n + i] += v;
+                            } else if l == s - 1 {
+                                block[(n + c) * n + i] += v;
+                            } else {
+                                emat[((l - 1) * n + c) * n + i] += v;
+                            }
+                        }
+                    }
+                    for c in 0..np {
+                        for i in 0..n {
+                            let v = coef * fp[c * n + i];
+                            if interior {
+                                kint[(2 * n + c) * mn + (j - 1) * n + i] += v;
+                            } else {
+                                block[(2 * n + c) * n + i] += v;
+                            }
+                        }
+                    }
+                }
+                // The identity terms of Y_j − y_k.
+                for i in 0..n {
+                    if interior {
+                        let row = (j - 1) * n + i;
+                        dmat[row * mn + row] += 1.0;
+                        kint[i * mn + row] -= 1.0;
+                    } else {
+                        block[(n + i) * n + i] += 1.0;
+                        block[i * n + i] -= 1.0;
+                    }
+                }
+            }
+            let piv = &mut self.d_piv[k * mn..(k + 1) * mn];
+            if let Err(col) = lu_factor(&mut dmat, mn, piv) {
+                (self.kint, self.dmat, self.emat, self.block) = (kint, dmat, emat, block);
+                return Err(SolveError::SingularJacobian {
+                    intervals: big_n,
+                    detail: format!(
+                        "interior stage block of interval {k} (s = {}) singular at column {col}",
+                        self.mesh[k]
+                    ),
+                    last: None,
+                });
+            }
+            lu_solve(&dmat, mn, piv, &mut kint, width);
+            gemm_acc(&mut block, n, width, &emat, mn, &kint, -1.0);
+            self.d_lu[k * mn * mn..(k + 1) * mn * mn].copy_from_slice(&dmat);
+            self.e[k * n * mn..(k + 1) * n * mn].copy_from_slice(&emat);
+            self.w[k * mn * width..(k + 1) * mn * width].copy_from_slice(&kint);
+            self.system.set_interval_block(k, &block);
+        }
+        (self.kint, self.dmat, self.emat, self.block) = (kint, dmat, emat, block);
+        self.bc_block.fill(0.0);
+        let last = big_n * n;
+        let (ga, rest) = self.bc_block.split_at_mut(n * nbc);
+        let (gb, gp) = rest.split_at_mut(n * nbc);
+        problem.bc_jacobian(
+            &it.y[..n],
+            &it.y[last..last + n],
+            &it.params,
+            lambda,
+            BcJacobian {
+                dya: MatMut::from_column_major_slice_mut(ga, nbc, n),
+                dyb: MatMut::from_column_major_slice_mut(gb, nbc, n),
+                dp: MatMut::from_column_major_slice_mut(gp, nbc, np),
+                dlambda: &mut self.dlambda[..nbc],
+            },
+        );
+        check_finite(&self.bc_block, Evaluation::BcJacobian, self.mesh[0])?;
+        self.system.set_bc_block(&self.bc_block);
+        self.system.factorize().map_err(|e| linear_error(e, big_n))
+    }
+
+    /// Solves J δ = −R with the current factorization, recovering the
+    /// interior stage corrections.
+    pub fn solve(&mut self, res: &Residual, delta: &mut Iterate) -> Result<(), SolveError> {
+        let (n, np, big_n) = (self.dims.n, self.dims.n_params, self.intervals());
+        let nbc = n + np;
+        let width = 2 * n + np;
+        let mn = self.scheme.interior_stages() * n;
+        for (r, g) in self.rhs[..nbc].iter_mut().zip(&res.bc) {
+            *r = -g;
+        }
+        for k in 0..big_n {
+            let dr = &mut self.dinv_rint[k * mn..(k + 1) * mn];
+            dr.copy_from_slice(&res.interior[k * mn..(k + 1) * mn]);
+            lu_solve(
+                &self.d_lu[k * mn * mn..(k + 1) * mn * mn],
+                mn,
+                &self.d_piv[k * mn..(k + 1) * mn],
+                dr,
+                1,
+            );
+            let out = &mut self.rhs[nbc + k * n..nbc + (k + 1) * n];
+            for (o, r) in out.iter_mut().zip(&res.node[k * n..(k + 1) * n]) {
+                *o = -r;
+            }
+            gemm_acc(
+                out,
+                n,
+                1,
+                &self.e[k * n * mn..(k + 1) * n * mn],
+                mn,
+                dr,
+                1.0,
+            );
+        }
+        self.system
+            .solve_in_place(&mut self.rhs)
+            .map_err(|e| linear_error(e, big_n))?;
+        delta.y.copy_from_slice(&self.rhs[..n * (big_n + 1)]);
+        delta.params.copy_from_slice(&self.rhs[n * (big_n + 1)..]);
+        let z = &mut self.z;
+        for k in 0..big_n {
+            z[..2 * n].copy_from_slice(&delta.y[k * n..(k + 2) * n]);
+            z[2 * n..].copy_from_slice(&delta.params);
+            let out = &mut delta.stages[k * mn..(k + 1) * mn];
+            for (o, d) in out.iter_mut().zip(&self.dinv_rint[k * mn..(k + 1) * mn]) {
+                *o = -d;
+            }
+            gemm_acc(
+                out,
+                mn,
+                1,
+                &self.w[k * mn * width..(k + 1) * mn * width],
+                width,
+                z,
+                -1.0,
+            );
+        }
+        Ok(())
+    }
+}
+
+pub(crate) fn linear_error(e: LinearSolveError, intervals: usize) -> SolveError {
+    match e {
+        LinearSolveError::Singular(detail) => SolveError::SingularJacobian {
+            intervals,
+            detail,
+            last: None,
+        },
+        LinearSolveError::Internal(detail) => SolveError::LinearAlgebra { intervals, detail },
+    }
+}

@@ -1,0 +1,144 @@
+//! Errors of the BVP solver. Failures that happen after some work was done
+//! carry what was computed so far.
+
+use thiserror::Error;
+
+use crate::solution::Solution;
+
+/// Which user function produced a bad value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Evaluation {
+    /// F.
+    Ode,
+    /// A Jacobian of F.
+    OdeJacobian,
+    /// ∂F/∂s.
+    OdeDs,
+    /// G.
+    Bc,
+    /// A Jacobian of G.
+    BcJacobian,
+    /// The initial guess.
+    Guess,
+}
+
+impl std::fmt::Display for Evaluation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Evaluation::Ode => "F",
+            Evaluation::OdeJacobian => "the Jacobian of F",
+            Evaluation::OdeDs => "dF/ds",
+            Evaluation::Bc => "G",
+            Evaluation::BcJacobian => "the Jacobian of G",
+            Evaluation::Guess => "the initial guess",
+        })
+    }
+}
+
+/// Why Newton's method stopped without converging.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NewtonFailure {
+    /// The damping factor fell below its minimum: the iteration diverges.
+    Divergence,
+    /// Full steps no longer contract the correction.
+    Stagnation,
+    /// The iteration budget ran out while still converging.
+    IterationLimit,
+    /// The Jacobian budget ran out.
+    JacobianLimit,
+}
+
+impl std::fmt::Display for NewtonFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            NewtonFailure::Divergence => "diverging (damping factor below its minimum)",
+            NewtonFailure::Stagnation => "stagnating (full steps do not contract)",
+            NewtonFailure::IterationLimit => "out of iterations",
+            NewtonFailure::JacobianLimit => "out of Jacobian evaluations",
+        })
+    }
+}
+
+/// One Newton iteration as recorded in the history.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NewtonRecord {
+    /// Max norm of the discrete residual before the step.
+    pub residual: f64,
+    /// Scaled norm of the Newton correction.
+    pub correction: f64,
+    /// Damping factor taken.
+    pub damping: f64,
+}
+
+/// Errors of [`crate::solve`].
+#[derive(Debug, Error)]
+pub enum SolveError {
+    /// a and b are not finite with a < b.
+    #[error("invalid interval [{a}, {b}]: a and b must be finite with a < b")]
+    InvalidInterval { a: f64, b: f64 },
+    /// A tolerance or budget is out of range.
+    #[error("invalid option {name} = {value}: {reason}")]
+    InvalidOption {
+        name: &'static str,
+        value: f64,
+        reason: &'static str,
+    },
+    /// The initial mesh is not strictly increasing from a to b.
+    #[error("invalid mesh: {0}")]
+    InvalidMesh(String),
+    /// Sizes of the problem, the guess or a buffer disagree.
+    #[error("dimension mismatch in {what}: expected {expected}, got {got}")]
+    DimensionMismatch {
+        what: &'static str,
+        expected: usize,
+        got: usize,
+    },
+    /// A user function returned NaN or ±∞.
+    #[error("non-finite value from {evaluation} at s = {s}, component {component}")]
+    NonFinite {
+        evaluation: Evaluation,
+        s: f64,
+        component: usize,
+    },
+    /// The Newton matrix is singular to working precision.
+    #[error("singular Newton matrix on a mesh of {intervals} intervals ({detail})")]
+    SingularJacobian {
+        intervals: usize,
+        detail: String,
+        last: Option<Box<Solution>>,
+    },
+    /// The sparse linear algebra failed for a reason other than singularity
+    /// (memory, index range).
+    #[error("linear algebra failure on a mesh of {intervals} intervals: {detail}")]
+    LinearAlgebra { intervals: usize, detail: String },
+    /// Newton's method failed on some mesh.
+    #[error("Newton's method failed on a mesh of {intervals} intervals: {reason} after {iterations} iterations (residual history {history:?})")]
+    NewtonFailed {
+        reason: NewtonFailure,
+        intervals: usize,
+        iterations: usize,
+        history: Vec<NewtonRecord>,
+        /// The best converged solution of an earlier mesh, if any.
+        last: Option<Box<Solution>>,
+    },
+    /// The tolerance needs more intervals than allowed.
+    #[error("mesh limit of {max_intervals} intervals reached with scaled error {max_error:.3e} (1 = tolerance); the best solution is attached")]
+    MeshLimit {
+        max_intervals: usize,
+        max_error: f64,
+        best: Box<Solution>,
+    },
+}
+
+impl SolveError {
+    /// The solution computed before the failure, if any.
+    pub fn partial_solution(&self) -> Option<&Solution> {
+        match self {
+            SolveError::SingularJacobian { last, .. } | SolveError::NewtonFailed { last, .. } => {
+                last.as_deref()
+            }
+            SolveError::MeshLimit { best, .. } => Some(best),
+            _ => None,
+        }
+    }
+}

@@ -1,0 +1,171 @@
+//! Initial guesses: an earlier solution on any mesh, a function of s, or a
+//! table of nodal values.
+
+use crate::collocation::Iterate;
+use crate::error::SolveError;
+use crate::problem::Dims;
+use crate::scheme::Scheme;
+use crate::solution::Solution;
+
+/// Where Newton's method starts and on which mesh.
+pub enum InitialGuess<'a> {
+    /// An earlier solution: its mesh, its interpolant at the stage points,
+    /// its parameters (a warm start, as continuation uses).
+    Solution(&'a Solution),
+    /// y(s) given as a function, sampled on `mesh`.
+    Function {
+        /// Initial mesh from a to b, strictly increasing.
+        mesh: Vec<f64>,
+        /// Writes the guess y(s) into the buffer (length n).
+        y: &'a dyn Fn(f64, &mut [f64]),
+        /// Guess of the parameters p.
+        params: Vec<f64>,
+    },
+    /// Nodal values, node-major (len(mesh)·n); interior stages are linearly
+    /// interpolated.
+    Table {
+        /// Initial mesh from a to b, strictly increasing.
+        mesh: Vec<f64>,
+        /// y at the mesh nodes, node-major.
+        y: Vec<f64>,
+        /// Guess of the parameters p.
+        params: Vec<f64>,
+    },
+}
+
+impl InitialGuess<'_> {
+    fn mesh(&self) -> &[f64] {
+        match self {
+            InitialGuess::Solution(s) => &s.mesh,
+            InitialGuess::Function { mesh, .. } | InitialGuess::Table { mesh, .. } => mesh,
+        }
+    }
+
+    fn params(&self) -> &[f64] {
+        match self {
+            InitialGuess::Solution(s) => &s.params,
+            InitialGuess::Function { params, .. } | InitialGuess::Table { params, .. } => params,
+        }
+    }
+}
+
+/// A mesh of `intervals` equal intervals on [a, b].
+pub fn uniform_mesh(a: f64, b: f64, intervals: usize) -> Vec<f64> {
+    let n = intervals.max(1);
+    (0..=n)
+        .map(|i| {
+            if i == n {
+                b
+            } else {
+                a + (b - a) * i as f64 / n as f64
+            }
+        })
+        .collect()
+}
+
+pub(crate) fn validate_mesh(mesh: &[f64], a: f64, b: f64) -> Result<(), SolveError> {
+    if mesh.len() < 2 {
+        return Err(SolveError::InvalidMesh(format!(
+            "{} nodes; at least 2 are needed",
+            mesh.len()
+        )));
+    }
+    let scale = (b - a).abs().max(a.abs()).max(b.abs());
+    let (first, last) = (mesh[0], mesh[mesh.len() - 1]);
+    if (first - a).abs() > 1e-12 * scale || (last - b).abs() > 1e-12 * scale {
+        return Err(SolveError::InvalidMesh(format!(
+            "mesh spans [{first}, {last}], the problem [{a}, {b}]"
+        )));
+    }
+    if let Some(k) = mesh
+        .windows(2)
+        .position(|w| !(w[1] > w[0]) || !w[0].is_finite())
+    {
+        return Err(SolveError::InvalidMesh(format!(
+            "not strictly increasing at node {k}: {} then {}",
+            mesh[k],
+            mesh[k + 1]
+        )));
+    }
+    Ok(())
+}
+
+/// Samples the guess at the nodes and interior stages of its mesh.
+pub(crate) fn build_iterate(
+    guess: &InitialGuess<'_>,
+    dims: Dims,
+    scheme: Scheme,
+    a: f64,
+    b: f64,
+) -> Result<(Vec<f64>, Iterate), SolveError> {
+    let n = dims.n;
+    let mesh = guess.mesh().to_vec();
+    validate_mesh(&mesh, a, b)?;
+    let mut mesh = mesh;
+    mesh[0] = a;
+    let last = mesh.len() - 1;
+    mesh[last] = b;
+    let params = guess.params().to_vec();
+    if params.len() != dims.n_params {
+        return Err(SolveError::DimensionMismatch {
+            what: "guess parameters",
+            expected: dims.n_params,
+            got: params.len(),
+        });
+    }
+    let tab = scheme.tableau();
+    let interior: Vec<f64> = tab.c[1..tab.stages() - 1].to_vec();
+    let big_n = mesh.len() - 1;
+    let m = interior.len();
+    let mut y = vec![0.0; (big_n + 1) * n];
+    let mut stages = vec![0.0; big_n * m * n];
+    let stage_point = |k: usize, c: f64| mesh[k] + c * (mesh[k + 1] - mesh[k]);
+    match guess {
+        InitialGuess::Solution(sol) => {
+            if sol.dims != dims {
+                return Err(SolveError::DimensionMismatch {
+                    what: "guess solution components",
+                    expected: n,
+                    got: sol.dims.n,
+                });
+            }
+            y.copy_from_slice(&sol.y);
+            for k in 0..big_n {
+                for (j, c) in interior.iter().enumerate() {
+                    let o = (k * m + j) * n;
+                    sol.eval_into(stage_point(k, *c), &mut stages[o..o + n]);
+                }
+            }
+        }
+        InitialGuess::Function { y: f, .. } => {
+            for (k, s) in mesh.iter().enumerate() {
+                f(*s, &mut y[k * n..(k + 1) * n]);
+            }
+            for k in 0..big_n {
+                for (j, c) in interior.iter().enumerate() {
+                    let o = (k * m + j) * n;
+                    f(stage_point(k, *c), &mut stages[o..o + n]);
+                }
+            }
+        }
+        InitialGuess::Table { y: table, .. } => {
+            if table.len() != y.len() {
+                return Err(SolveError::DimensionMismatch {
+                    what: "guess table values ((N+1)·n)",
+                    expected: y.len(),
+                    got: table.len(),
+                });
+            }
+            y.copy_from_slice(table);
+            for k in 0..big_n {
+                for (j, c) in interior.iter().enumerate() {
+                    let o = (k * m + j) * n;
+                    for i in 0..n {
+                        stages[o + i] = (1.0 - c) * table[k * n + i] + c * table[(k + 1) * n + i];
+                    }
+                }
+            }
+        }
+    }
+    Ok((mesh, Iterate { y, stages, params }))
+}

@@ -1,0 +1,160 @@
+//! Solver options with documented defaults.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::SolveError;
+use crate::scheme::Scheme;
+
+/// Options of Newton's method on one mesh.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct NewtonOptions {
+    /// Maximum iterations on one mesh. Default 40.
+    pub max_iterations: usize,
+    /// Maximum Jacobian evaluations on one mesh. Default 40.
+    pub max_jacobians: usize,
+    /// Convergence when the scaled correction norm falls below this fraction
+    /// of the error tolerance (corrections are scaled by atol + rtol·|y|, so
+    /// 1 is the tolerance). Default 1e-3.
+    pub tolerance: f64,
+    /// Smallest damping factor before the iteration is declared divergent.
+    /// Default 1e-4.
+    pub min_damping: f64,
+    /// Reuse the Jacobian for the next step when a full step contracted the
+    /// correction by at least `reuse_contraction`. Default true.
+    pub reuse_jacobian: bool,
+    /// Contraction factor below which the Jacobian is kept. Default 0.25.
+    pub reuse_contraction: f64,
+    /// Consecutive full steps with contraction ≥ 0.9 that count as
+    /// stagnation. Default 4.
+    pub stagnation_steps: usize,
+}
+
+impl Default for NewtonOptions {
+    fn default() -> Self {
+        Self {
+            max_iterations: 40,
+            max_jacobians: 40,
+            tolerance: 1e-3,
+            min_damping: 1e-4,
+            reuse_jacobian: true,
+            reuse_contraction: 0.25,
+            stagnation_steps: 4,
+        }
+    }
+}
+
+/// Options of the adaptive solver.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SolverOptions {
+    /// Collocation scheme. Default [`Scheme::Lobatto3`] (order 4).
+    pub scheme: Scheme,
+    /// Relative tolerance on the solution error. Default 1e-6.
+    pub rtol: f64,
+    /// Absolute tolerance on the solution error. Default 1e-9.
+    pub atol: f64,
+    /// Tolerance on the max norm of the boundary residual G. Default 1e-9.
+    pub bc_tol: f64,
+    /// Largest number of mesh intervals. Default 50 000.
+    pub max_intervals: usize,
+    /// Largest number of mesh adaptations in one solve. Default 30.
+    pub max_mesh_passes: usize,
+    /// After an accepted solve, try once to coarsen the mesh when the error
+    /// estimate says that at most half the intervals are needed; the coarser
+    /// solution is kept only if it meets the tolerances too. Default true.
+    pub coarsen: bool,
+    /// Fraction of the tolerance the mesh selection aims at. Default 0.5.
+    pub safety: f64,
+    /// Newton options.
+    pub newton: NewtonOptions,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        Self {
+            scheme: Scheme::Lobatto3,
+            rtol: 1e-6,
+            atol: 1e-9,
+            bc_tol: 1e-9,
+            max_intervals: 50_000,
+            max_mesh_passes: 30,
+            coarsen: true,
+            safety: 0.5,
+            newton: NewtonOptions::default(),
+        }
+    }
+}
+
+impl SolverOptions {
+    /// Options with relative tolerance `rtol`, absolute tolerance and
+    /// boundary tolerance `1e-3 · rtol`, and the given scheme.
+    pub fn with_tolerance(scheme: Scheme, rtol: f64) -> Self {
+        Self {
+            scheme,
+            rtol,
+            atol: 1e-3 * rtol,
+            bc_tol: 1e-3 * rtol,
+            ..Self::default()
+        }
+    }
+
+    pub(crate) fn validate(&self) -> Result<(), SolveError> {
+        let positive = |name: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
+                Ok(())
+            } else {
+                Err(SolveError::InvalidOption {
+                    name,
+                    value,
+                    reason: "must be finite and positive",
+                })
+            }
+        };
+        positive("rtol", self.rtol)?;
+        positive("bc_tol", self.bc_tol)?;
+        positive("newton.tolerance", self.newton.tolerance)?;
+        if !(self.atol.is_finite() && self.atol >= 0.0) {
+            return Err(SolveError::InvalidOption {
+                name: "atol",
+                value: self.atol,
+                reason: "must be finite and non-negative",
+            });
+        }
+        if self.rtol < 1e-14 {
+            return Err(SolveError::InvalidOption {
+                name: "rtol",
+                value: self.rtol,
+                reason: "below 1e-14 is beyond double precision",
+            });
+        }
+        let unit = |name: &'static str, value: f64| {
+            if value > 0.0 && value < 1.0 {
+                Ok(())
+            } else {
+                Err(SolveError::InvalidOption {
+                    name,
+                    value,
+                    reason: "must lie in (0, 1)",
+                })
+            }
+        };
+        unit("safety", self.safety)?;
+        unit("newton.min_damping", self.newton.min_damping)?;
+        unit("newton.reuse_contraction", self.newton.reuse_contraction)?;
+        let at_least_one = |name: &'static str, value: usize| {
+            if value >= 1 {
+                Ok(())
+            } else {
+                Err(SolveError::InvalidOption {
+                    name,
+                    value: value as f64,
+                    reason: "must be at least 1",
+                })
+            }
+        };
+        at_least_one("max_intervals", self.max_intervals)?;
+        at_least_one("max_mesh_passes", self.max_mesh_passes)?;
+        at_least_one("newton.max_iterations", self.newton.max_iterations)?;
+        at_least_one("newton.max_jacobians", self.newton.max_jacobians)?;
+        at_least_one("newton.stagnation_steps", self.newton.stagnation_steps)
+    }
+}

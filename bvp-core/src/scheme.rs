@@ -1,0 +1,152 @@
+//! Lobatto IIIA collocation schemes.
+//!
+//! An s-stage Lobatto IIIA method collocates at s points of each mesh
+//! interval, both ends included, so the nodal values are shared between
+//! neighbouring intervals and only s − 2 stages per interval are interior.
+//! Its nodal order is 2s − 2.
+
+use serde::{Deserialize, Serialize};
+
+/// The collocation scheme and its order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum Scheme {
+    /// Three-point Lobatto IIIA (Hermite–Simpson), order 4: the scheme of
+    /// bvp4c and scipy's solve_bvp. Interpolant: the cubic collocation
+    /// polynomial (C¹, order 4 uniformly).
+    #[default]
+    Lobatto3,
+    /// Four-point Lobatto IIIA, order 6 at the nodes. Interpolant: the
+    /// quintic Hermite polynomial through y, y', y'' at the nodes (C², order
+    /// 6 uniformly), with y'' = F_s + F_y F.
+    Lobatto4,
+}
+
+/// Butcher tableau of a Lobatto IIIA scheme; `a` is row-major s×s.
+#[derive(Clone, Debug)]
+pub(crate) struct Tableau {
+    pub c: Vec<f64>,
+    pub a: Vec<f64>,
+}
+
+impl Tableau {
+    pub fn stages(&self) -> usize {
+        self.c.len()
+    }
+
+    pub fn a(&self, j: usize, l: usize) -> f64 {
+        self.a[j * self.c.len() + l]
+    }
+}
+
+impl Scheme {
+    /// Order of convergence at the mesh nodes (and of the interpolant).
+    pub fn order(self) -> usize {
+        match self {
+            Scheme::Lobatto3 => 4,
+            Scheme::Lobatto4 => 6,
+        }
+    }
+
+    /// Number of collocation points per interval.
+    pub fn stages(self) -> usize {
+        match self {
+            Scheme::Lobatto3 => 3,
+            Scheme::Lobatto4 => 4,
+        }
+    }
+
+    /// Number of interior stages per interval, s − 2.
+    pub fn interior_stages(self) -> usize {
+        self.stages() - 2
+    }
+
+    /// Whether the interpolant needs y'' at the nodes.
+    pub fn uses_second_derivative(self) -> bool {
+        matches!(self, Scheme::Lobatto4)
+    }
+
+    pub(crate) fn tableau(self) -> Tableau {
+        match self {
+            Scheme::Lobatto3 => Tableau {
+                c: vec![0.0, 0.5, 1.0],
+                a: vec![
+                    0.0,
+                    0.0,
+                    0.0,
+                    5.0 / 24.0,
+                    1.0 / 3.0,
+                    -1.0 / 24.0,
+                    1.0 / 6.0,
+                    2.0 / 3.0,
+                    1.0 / 6.0,
+                ],
+            },
+            Scheme::Lobatto4 => {
+                let r5 = 5f64.sqrt();
+                Tableau {
+                    c: vec![0.0, (5.0 - r5) / 10.0, (5.0 + r5) / 10.0, 1.0],
+                    a: vec![
+                        0.0,
+                        0.0,
+                        0.0,
+                        0.0,
+                        (11.0 + r5) / 120.0,
+                        (25.0 - r5) / 120.0,
+                        (25.0 - 13.0 * r5) / 120.0,
+                        (-1.0 + r5) / 120.0,
+                        (11.0 - r5) / 120.0,
+                        (25.0 + 13.0 * r5) / 120.0,
+                        (25.0 + r5) / 120.0,
+                        (-1.0 - r5) / 120.0,
+                        1.0 / 12.0,
+                        5.0 / 12.0,
+                        5.0 / 12.0,
+                        1.0 / 12.0,
+                    ],
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The stage order condition C(s): Σ_l a_jl c_l^(k−1) = c_j^k / k for
+    /// k = 1..s. It pins every coefficient of a collocation tableau.
+    #[test]
+    fn tableaus_satisfy_simplifying_condition_c() {
+        for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+            let t = scheme.tableau();
+            let s = t.stages();
+            for j in 0..s {
+                for k in 1..=s {
+                    let lhs: f64 = (0..s).map(|l| t.a(j, l) * t.c[l].powi(k as i32 - 1)).sum();
+                    let rhs = t.c[j].powi(k as i32) / k as f64;
+                    assert!(
+                        (lhs - rhs).abs() < 1e-14,
+                        "{scheme:?} row {j} k {k}: {lhs} vs {rhs}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// Lobatto quadrature with s points integrates polynomials of degree
+    /// 2s − 3 exactly; the last tableau row is that quadrature.
+    #[test]
+    fn last_row_is_lobatto_quadrature() {
+        for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+            let t = scheme.tableau();
+            let s = t.stages();
+            for k in 0..=(2 * s - 3) {
+                let q: f64 = (0..s).map(|l| t.a(s - 1, l) * t.c[l].powi(k as i32)).sum();
+                assert!(
+                    (q - 1.0 / (k as f64 + 1.0)).abs() < 1e-14,
+                    "{scheme:?} degree {k}"
+                );
+            }
+        }
+    }
+}
