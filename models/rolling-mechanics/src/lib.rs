@@ -1,0 +1,169 @@
+//! Mechanics of the rolling disk and ball actuated by internal point masses, after
+//! V. Putkaradze and S. M. Rogers, "Numerical Simulations of a Rolling Ball Robot Actuated by
+//! Internal Point Masses" (2020). Equation numbers in the documentation are the paper's.
+//!
+//! Every model function is written once, generically over a [`Scalar`], so that the same code
+//! evaluates in `f64` and in (nested) dual numbers of `num-dual` for first and second
+//! derivatives. Nested duals do not implement nalgebra's `RealField`, which is why the small
+//! linear algebra of [`vec3`] and [`quaternion`] works on plain arrays.
+//!
+//! Sums over masses run from `i = 0`, the body itself with its constant offset `ζ_0` and no
+//! rail coordinate, to `i = n` (NOTES item 3).
+
+pub mod ball;
+pub mod disk;
+pub mod quaternion;
+pub mod rail;
+pub mod vec3;
+
+pub use ball::{Ball, BallState};
+pub use disk::{Disk, DiskState};
+pub use rail::{CircularRail, Rail, RailPoint};
+
+use num_dual::DualNum;
+
+/// A real scalar the models can be evaluated in: `f64` or any (nested) dual number over `f64`.
+pub trait Scalar: DualNum<Primitive = f64> + Copy {}
+
+impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
+
+/// Invalid model data given to a constructor, or a flat vector of the wrong length.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MechanicsError {
+    /// A physical parameter that must be positive (and finite) is not.
+    #[error("{what} must be positive and finite, got {value}")]
+    NonPositive {
+        /// Which parameter, e.g. "body mass m_0".
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A point mass is not positive (and finite); `index` counts from 1 as in the paper.
+    #[error("point mass m_{index} must be positive and finite, got {value}")]
+    NonPositiveMass {
+        /// Paper index of the mass, 1..=n.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
+    /// A parameter that must be finite is not.
+    #[error("{what} must be finite, got {value}")]
+    NonFinite {
+        /// Which parameter.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A rail frame's columns are not orthonormal.
+    #[error("rail frame is not orthonormal: max |B^T B - I| = {deviation:e}")]
+    FrameNotOrthonormal {
+        /// Largest entry of `|B^T B - I|`.
+        deviation: f64,
+    },
+    /// A rail frame is orthonormal but a reflection.
+    #[error("rail frame must be a rotation (det +1), got det = {det}")]
+    FrameNotRotation {
+        /// Its determinant.
+        det: f64,
+    },
+    /// A vector that must have unit length does not.
+    #[error("expected a unit vector, got |n| = {norm}")]
+    NotUnitVector {
+        /// Its Euclidean norm.
+        norm: f64,
+    },
+    /// Frisvad's construction divides by `1 + n_z`.
+    #[error("Frisvad's basis is undefined for n_z = {nz} <= -0.9999999")]
+    FrisvadSingular {
+        /// The third component of the unit vector.
+        nz: f64,
+    },
+    /// The disk's body offset `ζ_0` must lie in the `E_1`-`E_3` plane.
+    #[error("disk body offset zeta_0 must have zero E_2 component, got {value}")]
+    NonPlanarOffset {
+        /// The `E_2` component given.
+        value: f64,
+    },
+    /// A flat state or costate vector has the wrong length.
+    #[error("flat vector has length {found}, expected {expected}")]
+    WrongLength {
+        /// Length required by the model.
+        expected: usize,
+        /// Length given.
+        found: usize,
+    },
+}
+
+/// Checks that a parameter is positive and finite.
+fn positive(what: &'static str, value: f64) -> Result<f64, MechanicsError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(MechanicsError::NonPositive { what, value })
+    }
+}
+
+/// Checks that a parameter is finite.
+fn finite(what: &'static str, value: f64) -> Result<f64, MechanicsError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(MechanicsError::NonFinite { what, value })
+    }
+}
+
+/// Checks every point mass `m_1..m_n`.
+fn positive_masses<const N: usize>(masses: &[f64; N]) -> Result<(), MechanicsError> {
+    match masses
+        .iter()
+        .enumerate()
+        .find(|(_, m)| !(m.is_finite() && **m > 0.0))
+    {
+        Some((i, &value)) => Err(MechanicsError::NonPositiveMass {
+            index: i + 1,
+            value,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Checks that a flat vector has the expected length.
+fn check_length(expected: usize, found: usize) -> Result<(), MechanicsError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(MechanicsError::WrongLength { expected, found })
+    }
+}
+
+/// One term of the sums over `i = 0..=n`: a mass with its rail point and rail rates.
+struct MassPoint<D> {
+    mass: f64,
+    rail: RailPoint<D>,
+    theta_dot: D,
+    theta_ddot: D,
+}
+
+/// The body (`i = 0`, fixed at `ζ_0`) followed by the `n` point masses on their rails.
+fn mass_points<'a, D: Scalar, R: Rail, const N: usize>(
+    m0: f64,
+    zeta0: [f64; 3],
+    masses: &'a [f64; N],
+    rails: &'a [R; N],
+    theta: &'a [D; N],
+    theta_dot: &'a [D; N],
+    theta_ddot: &'a [D; N],
+) -> impl Iterator<Item = MassPoint<D>> + 'a {
+    let body = MassPoint {
+        mass: m0,
+        rail: RailPoint::fixed(vec3::lift(zeta0)),
+        theta_dot: D::zero(),
+        theta_ddot: D::zero(),
+    };
+    std::iter::once(body).chain((0..N).map(move |i| MassPoint {
+        mass: masses[i],
+        rail: rails[i].point(theta[i]),
+        theta_dot: theta_dot[i],
+        theta_ddot: theta_ddot[i],
+    }))
+}
