@@ -243,14 +243,24 @@ impl<const N: usize, R: Rail> Disk<N, R> {
         self.friction(x, u, fe).abs() / self.normal_force(x, u, fe)
     }
 
-    /// The dynamics `ẋ = f(x, u)` (2.9) with `u = θ̈` and `F_e = 0`.
-    pub fn dynamics<D: Scalar>(&self, x: &DiskState<D, N>, u: &[D; N]) -> DiskState<D, N> {
+    /// The dynamics `ẋ = f(x, u)` (2.9) under an external force `F_{e,1}` at the GC.
+    pub fn dynamics_forced<D: Scalar>(
+        &self,
+        x: &DiskState<D, N>,
+        u: &[D; N],
+        fe1: D,
+    ) -> DiskState<D, N> {
         DiskState {
             theta: x.theta_dot,
             theta_dot: *u,
             phi: x.phi_dot,
-            phi_dot: self.phi_ddot(x, u, D::zero()),
+            phi_dot: self.phi_ddot(x, u, fe1),
         }
+    }
+
+    /// The dynamics `ẋ = f(x, u)` (2.9) with `u = θ̈` and `F_e = 0`, as in the paper.
+    pub fn dynamics<D: Scalar>(&self, x: &DiskState<D, N>, u: &[D; N]) -> DiskState<D, N> {
+        self.dynamics_forced(x, u, D::zero())
     }
 
     /// The optimal control `θ̈ = π(x, λ)` (2.19) for the cost
