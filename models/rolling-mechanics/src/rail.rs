@@ -129,7 +129,7 @@ pub fn spherical_to_cartesian(v: Vec3<f64>) -> Vec3<f64> {
 /// (Section 4 and Listing 2 of the paper's reference [19]).
 pub fn frisvad_basis(n: Vec3<f64>) -> Result<(Vec3<f64>, Vec3<f64>), MechanicsError> {
     let norm = vec3::norm_squared(n).sqrt();
-    if !((norm - 1.0).abs() <= FRAME_TOLERANCE) {
+    if norm.is_nan() || (norm - 1.0).abs() > FRAME_TOLERANCE {
         return Err(MechanicsError::NotUnitVector { norm });
     }
     let [nx, ny, nz] = n;

@@ -343,6 +343,61 @@ fn ball_contact_forces_balance_momentum() {
     assert!((normal - expected_normal).abs() < 1e-6);
 }
 
+/// Spatial angular momentum about the geometric contact point,
+/// `Λ [𝕀Ω + Σ m_i s_i × (Ω × s_i + θ̇_i ζ'_i)]`.
+fn ball_angular_momentum<const N: usize>(b: &Ball<N>, x: &BallState<f64, N>) -> Vec3<f64> {
+    let d = b.inertia();
+    let o = x.omega;
+    let gamma = ball::gamma(x.q);
+    let spin = [d[0] * o[0], d[1] * o[1], d[2] * o[2]];
+    let body = ball_velocities(b, x)
+        .into_iter()
+        .fold(spin, |l, (m, z, v)| {
+            let s = vec3::add(vec3::scale(gamma, b.radius()), z);
+            vec3::add(l, vec3::scale(vec3::cross(s, v), m))
+        });
+    quaternion::rotate(x.q, body)
+}
+
+/// `dL/dt = τ - v_CP × P` about the moving geometric contact point: gravity acts at each
+/// mass, `F_e` at the GC, the contact forces have no moment. This is the only check that sees
+/// the gyroscopic term `Ω × 𝕀Ω` of (1.3), which does no work and so escapes the energy test.
+#[test]
+fn ball_angular_momentum_balance_about_contact_point() {
+    let b = asymmetric_ball();
+    let x = BallState {
+        theta: [0.5, 1.0, -1.5],
+        theta_dot: [0.9, -0.6, 1.3],
+        q: unit([0.9, 0.2, -0.3, 0.1]),
+        omega: [0.7, -0.4, 1.1],
+        z: [0.2, -0.3],
+    };
+    let u = [0.7, -1.2, 0.4];
+    let fe = [1.5, -2.0, 3.0];
+    let f = |_t: f64, y: &[f64]| {
+        let x = BallState::<f64, 3>::from_slice(y).unwrap();
+        b.dynamics_forced(&x, &u, fe).to_vec()
+    };
+    let l = |y: &[f64]| {
+        ball_angular_momentum(&b, &BallState::<f64, 3>::from_slice(y).unwrap()).to_vec()
+    };
+    let dl = momentum_rate(f, l, &x.to_vec());
+    let gamma = ball::gamma(x.q);
+    let gravity = [0.0, 0.0, -b.g()];
+    let mut torque = vec3::cross([0.0, 0.0, b.radius()], fe);
+    for (m, z, _) in ball_velocities(&b, &x) {
+        let arm = quaternion::rotate(x.q, vec3::add(vec3::scale(gamma, b.radius()), z));
+        torque = vec3::add(torque, vec3::scale(vec3::cross(arm, gravity), m));
+    }
+    let zdot = b.gc_velocity(x.q, x.omega);
+    let transport = vec3::cross([zdot[0], zdot[1], 0.0], ball_momentum(&b, &x));
+    let expected = vec3::sub(torque, transport);
+    println!("ball dL/dt {dl:?} vs torque - v_CP x P {expected:?}");
+    for k in 0..3 {
+        assert!((dl[k] - expected[k]).abs() < 1e-6);
+    }
+}
+
 #[test]
 fn disk_at_rest_with_cm_on_vertical() {
     let disk = Disk::section_2_1().unwrap();
