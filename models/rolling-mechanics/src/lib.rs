@@ -10,6 +10,8 @@
 //! Sums over masses run from `i = 0`, the body itself with its constant offset `ζ_0` and no
 //! rail coordinate, to `i = n` (NOTES item 3).
 
+#![warn(missing_docs)]
+
 pub mod ball;
 pub mod disk;
 pub mod quaternion;
@@ -71,12 +73,6 @@ pub enum MechanicsError {
     NotUnitVector {
         /// Its Euclidean norm.
         norm: f64,
-    },
-    /// Frisvad's construction divides by `1 + n_z`.
-    #[error("Frisvad's basis is undefined for n_z = {nz} <= -0.9999999")]
-    FrisvadSingular {
-        /// The third component of the unit vector.
-        nz: f64,
     },
     /// The disk's body offset `ζ_0` must lie in the `E_1`-`E_3` plane.
     #[error("disk body offset zeta_0 must have zero E_2 component, got {value}")]

@@ -6,7 +6,8 @@ use crate::{positive, MechanicsError, Scalar};
 /// Tolerance on `|BᵀB - I|` and on unit lengths of user-supplied frames and normals.
 const FRAME_TOLERANCE: f64 = 1e-10;
 
-/// Frisvad's construction divides by `1 + n_z`; below this `n_z` it loses all accuracy.
+/// Frisvad's construction divides by `1 + n_z`; below this `n_z` his Listing 2 switches to a
+/// fixed basis instead.
 const FRISVAD_MIN_NZ: f64 = -0.9999999;
 
 /// A point of a rail: `ζ(θ)`, `ζ'(θ)` and `ζ''(θ)`.
@@ -126,15 +127,16 @@ pub fn spherical_to_cartesian(v: Vec3<f64>) -> Vec3<f64> {
 }
 
 /// Frisvad's orthonormal vectors `(b1, b2)` completing the unit vector `n`
-/// (Section 4 and Listing 2 of the paper's reference [19]).
+/// (Section 4 and Listing 2 of J. R. Frisvad, "Building an orthonormal basis from a 3D unit
+/// vector without normalization", the paper's reference 19).
 pub fn frisvad_basis(n: Vec3<f64>) -> Result<(Vec3<f64>, Vec3<f64>), MechanicsError> {
     let norm = vec3::norm_squared(n).sqrt();
     if norm.is_nan() || (norm - 1.0).abs() > FRAME_TOLERANCE {
         return Err(MechanicsError::NotUnitVector { norm });
     }
     let [nx, ny, nz] = n;
-    if nz <= FRISVAD_MIN_NZ {
-        return Err(MechanicsError::FrisvadSingular { nz });
+    if nz < FRISVAD_MIN_NZ {
+        return Ok(([0.0, -1.0, 0.0], [-1.0, 0.0, 0.0]));
     }
     let a = 1.0 / (1.0 + nz);
     let b = -nx * ny * a;
@@ -167,6 +169,8 @@ mod tests {
 
     proptest! {
         #[test]
+        // Near n_z = -1 Frisvad's formulas lose digits as 1/(1 + n_z); keep to where they
+        // are accurate to the frame tolerance.
         fn frisvad_frames_are_rotations(n in arb_unit().prop_filter("Frisvad domain", |n| n[2] > -0.999)) {
             let frame = ball_rail_frame(n).unwrap();
             prop_assert!(CircularRail::new(1.0, frame).is_ok());
@@ -195,6 +199,13 @@ mod tests {
     }
 
     #[test]
+    fn frisvad_south_pole_is_a_rotation() {
+        let frame = ball_rail_frame([0.0, 0.0, -1.0]).unwrap();
+        assert_eq!(vec3::determinant(frame), 1.0);
+        assert!(CircularRail::new(1.0, frame).is_ok());
+    }
+
+    #[test]
     fn planar_rail_is_paper_2_1() {
         let rail = CircularRail::planar(0.9).unwrap();
         let p = rail.point(0.3f64);
@@ -218,10 +229,6 @@ mod tests {
         assert!(matches!(
             CircularRail::new(1.0, mirror),
             Err(MechanicsError::FrameNotRotation { .. })
-        ));
-        assert!(matches!(
-            CircularRail::from_normal(1.0, [0.0, 0.0, -1.0]),
-            Err(MechanicsError::FrisvadSingular { .. })
         ));
         assert!(matches!(
             CircularRail::from_normal(1.0, [0.0, 0.0, 2.0]),
