@@ -9,6 +9,33 @@
 //!
 //! Sums over masses run from `i = 0`, the body itself with its constant offset `ζ_0` and no
 //! rail coordinate, to `i = n` (NOTES item 3).
+//!
+//! ```
+//! use nalgebra::{SMatrix, SVector};
+//! use num_dual::{jacobian, DualSVec64};
+//! use rolling_mechanics::{Ball, BallState, MechanicsError};
+//!
+//! let ball = Ball::section_3_1()?;
+//! let x0 = BallState {
+//!     theta: rolling_mechanics::ball::SECTION_3_1_THETA_A,
+//!     theta_dot: [0.0; 3],
+//!     q: [1.0, 0.0, 0.0, 0.0],
+//!     omega: [0.0; 3],
+//!     z: [0.0; 2],
+//! };
+//! // ∂f/∂x of (3.9) at u = 0, by forward-mode AD through the same generic code.
+//! let (f, dfdx): (SVector<f64, 15>, SMatrix<f64, 15, 15>) = jacobian(
+//!     |v: SVector<DualSVec64<15>, 15>| {
+//!         let x = BallState::<_, 3>::from_slice(v.as_slice())?;
+//!         let u = [0.0; 3].map(DualSVec64::from);
+//!         Ok::<_, MechanicsError>(SVector::from_column_slice(&ball.dynamics(&x, &u).to_vec()))
+//!     },
+//!     &SVector::from_column_slice(&x0.to_vec()),
+//! )?;
+//! assert!(f.amax() < 1e-3);
+//! assert_eq!(dfdx[(0, 3)], 1.0); // θ̇_1 drives θ_1
+//! # Ok::<(), MechanicsError>(())
+//! ```
 
 #![warn(missing_docs)]
 

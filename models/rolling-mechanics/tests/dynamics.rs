@@ -41,17 +41,19 @@ fn integrate(
     y
 }
 
-fn sorted_masses<const N: usize, R: Rail>(
+/// `(m_i, ζ_i, ζ'_i, θ̇_i)` for `i = 0..=N`, the body first with no rail motion.
+fn mass_list<const N: usize, R: Rail>(
     m0: f64,
     zeta0: [f64; 3],
     masses: &[f64; N],
     rails: &[R; N],
     theta: &[f64; N],
-) -> Vec<(f64, Vec3<f64>, Vec3<f64>, usize)> {
-    let mut v = vec![(m0, zeta0, [0.0; 3], usize::MAX)];
+    theta_dot: &[f64; N],
+) -> Vec<(f64, Vec3<f64>, Vec3<f64>, f64)> {
+    let mut v = vec![(m0, zeta0, [0.0; 3], 0.0)];
     for i in 0..N {
         let p = rails[i].point(theta[i]);
-        v.push((masses[i], p.zeta, p.dzeta, i));
+        v.push((masses[i], p.zeta, p.dzeta, theta_dot[i]));
     }
     v
 }
@@ -63,14 +65,14 @@ fn disk_energy<const N: usize>(disk: &Disk<N>, x: &DiskState<f64, N>) -> f64 {
     let w = x.phi_dot;
     let r = disk.radius();
     let mut e = 0.5 * disk.d2() * w * w;
-    for (m, z, dz, i) in sorted_masses(
+    for (m, z, dz, td) in mass_list(
         disk.m0(),
         disk.zeta0(),
         disk.masses(),
         disk.rails(),
         &x.theta,
+        &x.theta_dot,
     ) {
-        let td = if i == usize::MAX { 0.0 } else { x.theta_dot[i] };
         let vx = -r * w + w * (-s * z[0] - c * z[2]) + td * (c * dz[0] - s * dz[2]);
         let vy = w * (c * z[0] - s * z[2]) + td * (s * dz[0] + c * dz[2]);
         let height = s * z[0] + c * z[2];
@@ -85,14 +87,14 @@ fn disk_momentum<const N: usize>(disk: &Disk<N>, x: &DiskState<f64, N>) -> [f64;
     let w = x.phi_dot;
     let r = disk.radius();
     let mut p = [0.0; 2];
-    for (m, z, dz, i) in sorted_masses(
+    for (m, z, dz, td) in mass_list(
         disk.m0(),
         disk.zeta0(),
         disk.masses(),
         disk.rails(),
         &x.theta,
+        &x.theta_dot,
     ) {
-        let td = if i == usize::MAX { 0.0 } else { x.theta_dot[i] };
         p[0] += m * (-r * w + w * (-s * z[0] - c * z[2]) + td * (c * dz[0] - s * dz[2]));
         p[1] += m * (w * (c * z[0] - s * z[2]) + td * (s * dz[0] + c * dz[2]));
     }
@@ -105,18 +107,24 @@ fn ball_velocities<const N: usize>(
     x: &BallState<f64, N>,
 ) -> Vec<(f64, Vec3<f64>, Vec3<f64>)> {
     let gamma = ball::gamma(x.q);
-    sorted_masses(b.m0(), b.zeta0(), b.masses(), b.rails(), &x.theta)
-        .into_iter()
-        .map(|(m, z, dz, i)| {
-            let td = if i == usize::MAX { 0.0 } else { x.theta_dot[i] };
-            let s = vec3::add(vec3::scale(gamma, b.radius()), z);
-            (
-                m,
-                z,
-                vec3::add(vec3::cross(x.omega, s), vec3::scale(dz, td)),
-            )
-        })
-        .collect()
+    mass_list(
+        b.m0(),
+        b.zeta0(),
+        b.masses(),
+        b.rails(),
+        &x.theta,
+        &x.theta_dot,
+    )
+    .into_iter()
+    .map(|(m, z, dz, td)| {
+        let s = vec3::add(vec3::scale(gamma, b.radius()), z);
+        (
+            m,
+            z,
+            vec3::add(vec3::cross(x.omega, s), vec3::scale(dz, td)),
+        )
+    })
+    .collect()
 }
 
 /// `E = ½ Ω·𝕀Ω + ½ Σ m_i |Ω × s_i + θ̇_i ζ'_i|² + g Σ m_i ⟨ζ_i, Γ⟩`.
