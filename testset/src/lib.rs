@@ -1,0 +1,346 @@
+//! Standard two-point BVP test problems with exact or published reference
+//! values. The same problems, with the same tolerances, are solved by the
+//! scipy side-by-side harness (`benches/scipy/standard_set.py`), so any
+//! change here must be mirrored there.
+
+use bvp_core::{AdFunctions, Dims, Linearity};
+use num_dual::DualNum;
+
+/// Bratu's problem u'' + λ e^u = 0, u(0) = u(1) = 0, as y = (u, u').
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Bratu;
+
+impl AdFunctions for Bratu {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, n_params: 0 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn ode<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        _s: D,
+        y: &[D],
+        _p: &[D],
+        lambda: D,
+        f: &mut [D],
+    ) {
+        f[0] = y[1];
+        f[1] = -lambda * y[0].exp();
+    }
+    fn bc<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        ya: &[D],
+        yb: &[D],
+        _p: &[D],
+        _lambda: D,
+        g: &mut [D],
+    ) {
+        g[0] = ya[0];
+        g[1] = yb[0];
+    }
+}
+
+impl Bratu {
+    /// The closed form u(x) = −2 ln[cosh((x − ½)θ/2) / cosh(θ/4)] with
+    /// θ = √(2λ) cosh(θ/4); `lower` picks the smaller root. Returns θ.
+    pub fn theta(lambda: f64, lower: bool) -> f64 {
+        let c = (2.0 * lambda).sqrt();
+        let mut theta = if lower { 1.0 } else { 10.0 };
+        for _ in 0..100 {
+            let g = theta - c * (theta / 4.0).cosh();
+            let dg = 1.0 - c * (theta / 4.0).sinh() / 4.0;
+            theta -= g / dg;
+        }
+        theta
+    }
+
+    /// Exact u'(0) = θ tanh(θ/4) on the chosen branch.
+    pub fn slope_at_zero(lambda: f64, lower: bool) -> f64 {
+        let theta = Self::theta(lambda, lower);
+        theta * (theta / 4.0).tanh()
+    }
+
+    /// Exact (u, u') at x on the chosen branch.
+    pub fn exact(lambda: f64, lower: bool, x: f64) -> [f64; 2] {
+        let theta = Self::theta(lambda, lower);
+        let arg = (x - 0.5) * theta / 2.0;
+        [
+            -2.0 * (arg.cosh() / (theta / 4.0).cosh()).ln(),
+            -theta * arg.tanh(),
+        ]
+    }
+}
+
+/// Troesch's problem y'' = μ sinh(μ y), y(0) = 0, y(1) = 1; μ is the
+/// continuation parameter λ.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Troesch;
+
+/// Published y'(0) of Troesch's problem at μ = 5 (Chang, "A new algorithm
+/// for calculating one-dimensional differential transform of nonlinear
+/// functions", and earlier shooting results): 4.575046140e-2.
+pub const TROESCH_SLOPE_MU5: f64 = 4.575_046_140e-2;
+
+impl AdFunctions for Troesch {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, n_params: 0 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn ode<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        _s: D,
+        y: &[D],
+        _p: &[D],
+        mu: D,
+        f: &mut [D],
+    ) {
+        f[0] = y[1];
+        f[1] = mu * (mu * y[0]).sinh();
+    }
+    fn bc<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        ya: &[D],
+        yb: &[D],
+        _p: &[D],
+        _mu: D,
+        g: &mut [D],
+    ) {
+        g[0] = ya[0];
+        g[1] = yb[0] - 1.0;
+    }
+}
+
+/// Boundary layer ε y'' + y' = 0, y(0) = 0, y(1) = 1, with the layer of
+/// width O(ε) at s = 0; ε is the continuation parameter λ. Linear.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BoundaryLayer;
+
+impl AdFunctions for BoundaryLayer {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, n_params: 0 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn ode<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        _s: D,
+        y: &[D],
+        _p: &[D],
+        eps: D,
+        f: &mut [D],
+    ) {
+        f[0] = y[1];
+        f[1] = -y[1] / eps;
+    }
+    fn bc<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        ya: &[D],
+        yb: &[D],
+        _p: &[D],
+        _eps: D,
+        g: &mut [D],
+    ) {
+        g[0] = ya[0];
+        g[1] = yb[0] - 1.0;
+    }
+    fn linearity(&self) -> Linearity {
+        Linearity::Linear
+    }
+}
+
+impl BoundaryLayer {
+    /// Exact y(s) = (1 − e^{−s/ε}) / (1 − e^{−1/ε}).
+    pub fn exact(eps: f64, s: f64) -> f64 {
+        (-(s / eps)).exp_m1() / (-(1.0 / eps)).exp_m1()
+    }
+}
+
+/// Eigenvalue problem y'' + p y = 0, y(0) = y(1) = 0, y'(0) = 1, with the
+/// eigenvalue p an unknown parameter; the first eigenpair is p = π²,
+/// y = sin(πs)/π.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Eigenvalue;
+
+impl AdFunctions for Eigenvalue {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, n_params: 1 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, _s: D, y: &[D], p: &[D], _l: D, f: &mut [D]) {
+        f[0] = y[1];
+        f[1] = -p[0] * y[0];
+    }
+    fn bc<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        ya: &[D],
+        yb: &[D],
+        _p: &[D],
+        _l: D,
+        g: &mut [D],
+    ) {
+        g[0] = ya[0];
+        g[1] = yb[0];
+        g[2] = ya[1] - 1.0;
+    }
+}
+
+/// Periodic forced Duffing-type oscillator y'' + y' + y + y³ = cos s +
+/// sin³ s on [0, 2π] with the non-separated conditions y(0) = y(2π),
+/// y'(0) = y'(2π); the exact periodic solution is y = sin s.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Periodic;
+
+impl AdFunctions for Periodic {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, n_params: 0 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 2.0 * std::f64::consts::PI)
+    }
+    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) {
+        let sin = s.sin();
+        f[0] = y[1];
+        f[1] = s.cos() + sin * sin * sin - y[1] - y[0] - y[0] * y[0] * y[0];
+    }
+    fn bc<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        ya: &[D],
+        yb: &[D],
+        _p: &[D],
+        _l: D,
+        g: &mut [D],
+    ) {
+        g[0] = ya[0] - yb[0];
+        g[1] = ya[1] - yb[1];
+    }
+}
+
+/// y'' = 2y³, y(0) = 1, y(1) = 1/2, exact y = 1/(1 + s): smooth and
+/// nonlinear, for observed convergence orders.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Cubic;
+
+impl AdFunctions for Cubic {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, n_params: 0 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn ode<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        _s: D,
+        y: &[D],
+        _p: &[D],
+        _l: D,
+        f: &mut [D],
+    ) {
+        f[0] = y[1];
+        f[1] = y[0] * y[0] * y[0] * 2.0;
+    }
+    fn bc<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        ya: &[D],
+        yb: &[D],
+        _p: &[D],
+        _l: D,
+        g: &mut [D],
+    ) {
+        g[0] = ya[0] - 1.0;
+        g[1] = yb[0] - 0.5;
+    }
+}
+
+impl Cubic {
+    /// Exact (y, y') = (1/(1+s), −1/(1+s)²).
+    pub fn exact(s: f64) -> [f64; 2] {
+        [1.0 / (1.0 + s), -1.0 / ((1.0 + s) * (1.0 + s))]
+    }
+}
+
+/// A linear system y' = A y + q(s) of dimension n on [0, 1] with exact
+/// solution y_i(s) = c_i + d_i sin(ω_i s) and general two-point conditions
+/// B_a y(0) + B_b y(1) = B_a y*(0) + B_b y*(1). Matrices are row-major.
+#[derive(Clone, Debug)]
+pub struct LinearSystem {
+    /// Dimension n.
+    pub n: usize,
+    /// A, row-major n×n.
+    pub a: Vec<f64>,
+    /// B_a, row-major n×n.
+    pub ba: Vec<f64>,
+    /// B_b, row-major n×n.
+    pub bb: Vec<f64>,
+    /// Offsets c_i.
+    pub c: Vec<f64>,
+    /// Amplitudes d_i.
+    pub d: Vec<f64>,
+    /// Frequencies ω_i.
+    pub omega: Vec<f64>,
+}
+
+impl LinearSystem {
+    /// Exact y_i(s).
+    pub fn exact(&self, i: usize, s: f64) -> f64 {
+        self.c[i] + self.d[i] * (self.omega[i] * s).sin()
+    }
+
+    fn exact_dual<D: DualNum<Primitive = f64> + Copy>(&self, i: usize, s: D) -> (D, D) {
+        let arg = s * self.omega[i];
+        (
+            arg.sin() * self.d[i] + self.c[i],
+            arg.cos() * (self.d[i] * self.omega[i]),
+        )
+    }
+}
+
+impl AdFunctions for LinearSystem {
+    fn dims(&self) -> Dims {
+        Dims {
+            n: self.n,
+            n_params: 0,
+        }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) {
+        let n = self.n;
+        for i in 0..n {
+            let (_, dyi) = self.exact_dual(i, s);
+            let mut acc = dyi;
+            for j in 0..n {
+                let (yj, _) = self.exact_dual(j, s);
+                acc += (y[j] - yj) * self.a[i * n + j];
+            }
+            f[i] = acc;
+        }
+    }
+    fn bc<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        ya: &[D],
+        yb: &[D],
+        _p: &[D],
+        _l: D,
+        g: &mut [D],
+    ) {
+        let n = self.n;
+        for i in 0..n {
+            let mut acc = D::from(0.0);
+            for j in 0..n {
+                acc += (ya[j] - self.exact(j, 0.0)) * self.ba[i * n + j]
+                    + (yb[j] - self.exact(j, 1.0)) * self.bb[i * n + j];
+            }
+            g[i] = acc;
+        }
+    }
+    fn linearity(&self) -> Linearity {
+        Linearity::Linear
+    }
+}
