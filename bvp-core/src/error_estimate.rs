@@ -1,29 +1,27 @@
-//! Local and global error estimates of a converged collocation solution.
+//! Local error indicators of a converged collocation solution.
 //!
-//! The interpolant S solves the perturbed problem S' = F(s, S) + δ(s). Its
-//! integral residual on interval k, ρ_k = ∫ δ ds = S(s_{k+1}) − S(s_k) −
-//! ∫ F(s, S(s)) ds, is evaluated with six-point Gauss quadrature; it is of the
-//! order of the scheme's local truncation error, O(h^{p+1}), and is the local
-//! error indicator. The global error E = y − S at the nodes solves, to first
-//! order, the linearized problem with ρ as the node-row residual, so
-//! E = −J⁻¹[G(S); ρ] costs one back-substitution with the Newton
-//! factorization and accounts for how the problem propagates local errors.
+//! The interpolant S solves the perturbed problem S' = F(s, S) + δ(s). The
+//! indicator of interval k is h_k times the root-mean-square defect over the
+//! interval (six-point Gauss quadrature), scaled by the tolerance: the
+//! residual control of bvp4c and solve_bvp. It is O(h^p) for a scheme of
+//! order p, pessimistic by O(1/h) against the true local error, and unlike
+//! the integral of δ it cannot vanish by cancellation (for linear problems
+//! the collocation quadrature integrates δ to zero exactly). The global
+//! error is estimated separately by mesh halving (see the solver).
 
-use crate::collocation::{Collocation, Iterate, Residual};
+use crate::collocation::{Collocation, Iterate};
 use crate::error::{Evaluation, SolveError};
 use crate::interpolant::{hermite_weights, IntervalData};
 use crate::options::SolverOptions;
 use crate::problem::BvpProblem;
 use crate::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
 
-/// Scaled error estimates (1 = at tolerance).
+/// Scaled local indicators (1 = at tolerance).
 pub(crate) struct ErrorEstimate {
-    /// Local estimate of each interval.
+    /// Indicator of each interval.
     pub local: Vec<f64>,
-    /// Largest local estimate.
+    /// Largest indicator.
     pub max_local: f64,
-    /// Global estimate, max over nodes, components and parameters.
-    pub global: f64,
 }
 
 /// y'' = F_s + F_y F at every node (for the quintic interpolant).
@@ -65,26 +63,21 @@ pub(crate) fn second_derivatives<P: BvpProblem + ?Sized>(
     Ok(ypp)
 }
 
-/// Estimates the errors of the converged iterate `x` whose residual is
-/// `res`; `ypp` is empty for Lobatto3.
+/// Local indicators of the converged iterate `x`; `ypp` is empty for
+/// Lobatto3.
 pub(crate) fn estimate<P: BvpProblem + ?Sized>(
     problem: &P,
-    colloc: &mut Collocation,
+    colloc: &Collocation,
     x: &Iterate,
     ypp: &[f64],
     lambda: f64,
-    res: &Residual,
     opts: &SolverOptions,
 ) -> Result<ErrorEstimate, SolveError> {
     let n = colloc.dims.n;
     let big_n = colloc.intervals();
-    let mut rho = Residual {
-        bc: res.bc.clone(),
-        interior: vec![0.0; res.interior.len()],
-        node: vec![0.0; big_n * n],
-    };
     let mut local = vec![0.0; big_n];
     let (mut value, mut slope, mut f) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut mean_square = vec![0.0; n];
     let second = !ypp.is_empty();
     for k in 0..big_n {
         let h = colloc.mesh[k + 1] - colloc.mesh[k];
@@ -97,7 +90,7 @@ pub(crate) fn estimate<P: BvpProblem + ?Sized>(
             yp1: &colloc.node_f[r1.clone()],
             ypp1: if second { &ypp[r1] } else { &[] },
         };
-        let rk = &mut rho.node[k * n..(k + 1) * n];
+        mean_square.fill(0.0);
         for (theta, wq) in GAUSS6_NODES.iter().zip(GAUSS6_WEIGHTS) {
             let s = colloc.mesh[k] + theta * h;
             let w = hermite_weights(colloc.scheme, *theta, h);
@@ -111,26 +104,15 @@ pub(crate) fn estimate<P: BvpProblem + ?Sized>(
                 });
             }
             for i in 0..n {
-                rk[i] += wq * h * (slope[i] - f[i]);
+                let d = slope[i] - f[i];
+                mean_square[i] += wq * d * d;
             }
         }
         local[k] = (0..n).fold(0.0f64, |m, i| {
             let scale = opts.atol + opts.rtol * data.y0[i].abs().max(data.y1[i].abs());
-            m.max(rk[i].abs() / scale)
+            m.max(h * mean_square[i].sqrt() / scale)
         });
     }
-    let mut err = x.zeros_like();
-    colloc.solve(&rho, &mut err)?;
-    let scaled = |e: &[f64], v: &[f64]| {
-        e.iter().zip(v).fold(0.0f64, |m, (e, v)| {
-            m.max(e.abs() / (opts.atol + opts.rtol * v.abs()))
-        })
-    };
-    let global = scaled(&err.y, &x.y).max(scaled(&err.params, &x.params));
     let max_local = local.iter().fold(0.0f64, |m, v| m.max(*v));
-    Ok(ErrorEstimate {
-        local,
-        max_local,
-        global,
-    })
+    Ok(ErrorEstimate { local, max_local })
 }

@@ -8,10 +8,12 @@
 //! carrying what was computed.
 
 pub mod autodiff;
+mod check;
 mod collocation;
 mod dense;
 pub mod error;
 mod error_estimate;
+mod finite_diff;
 mod guess;
 mod interpolant;
 mod linear_solve;
@@ -26,7 +28,9 @@ mod solver;
 pub mod stats;
 
 pub use autodiff::{AdFunctions, AutoDiff};
+pub use check::{check_jacobians, CheckPoint, JacobianEntry, JacobianReport};
 pub use error::{Evaluation, NewtonFailure, NewtonRecord, SolveError};
+pub use finite_diff::FiniteDiff;
 pub use guess::{uniform_mesh, InitialGuess};
 pub use options::{NewtonOptions, SolverOptions};
 pub use problem::{BcJacobian, BvpFunctions, BvpProblem, Dims, Linearity, OdeJacobian};

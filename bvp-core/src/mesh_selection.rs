@@ -1,7 +1,7 @@
 //! Mesh selection by equidistribution of the local error.
 //!
-//! With local error η_k ∝ h_k^{p+1}, interval k needs
-//! m_k = (η_k / target)^{1/(p+1)} subintervals to bring its error to the
+//! With a local indicator η_k ∝ h_k^p, interval k needs
+//! m_k = (η_k / target)^{1/p} subintervals to bring its error to the
 //! target. The new mesh places ⌈Σ m_k⌉ intervals so that each carries the
 //! same share of the piecewise-constant density m_k / h_k: refinement where
 //! the error is large, coarsening where it is small.
@@ -80,8 +80,8 @@ mod tests {
     #[test]
     fn concentrated_error_attracts_nodes() {
         let mesh: Vec<f64> = (0..=4).map(|i| i as f64 / 4.0).collect();
-        // m = [1, 1, 2^5 → 2 (order 4), 1]: η = 32 gives m = 2.
-        let local = vec![1.0, 1.0, 32.0, 1.0];
+        // m = [1, 1, 2, 1]: η = 2⁴ gives m = 2 at order 4.
+        let local = vec![1.0, 1.0, 16.0, 1.0];
         let need = required_intervals(&local, 4, 1.0);
         assert!((need - 5.0).abs() < 1e-12);
         let new = equidistribute(&mesh, &local, 4, 1.0, 5);

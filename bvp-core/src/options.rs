@@ -62,6 +62,11 @@ pub struct SolverOptions {
     /// estimate says that at most half the intervals are needed; the coarser
     /// solution is kept only if it meets the tolerances too. Default true.
     pub coarsen: bool,
+    /// Adapt the mesh. When false the solver runs Newton on the initial
+    /// mesh only and returns that solution with its error estimates
+    /// whether or not they meet the tolerances (for convergence studies and
+    /// fixed-mesh use). Default true.
+    pub adapt_mesh: bool,
     /// Fraction of the tolerance the mesh selection aims at. Default 0.5.
     pub safety: f64,
     /// Newton options.
@@ -78,6 +83,7 @@ impl Default for SolverOptions {
             max_intervals: 50_000,
             max_mesh_passes: 30,
             coarsen: true,
+            adapt_mesh: true,
             safety: 0.5,
             newton: NewtonOptions::default(),
         }

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use crate::collocation::{Collocation, Iterate, Residual};
 use crate::error::{Evaluation, SolveError};
-use crate::error_estimate::{estimate, second_derivatives, ErrorEstimate};
+use crate::error_estimate::{estimate, second_derivatives};
 use crate::guess::{build_iterate, InitialGuess};
 use crate::mesh_selection::{equidistribute, required_intervals};
 use crate::newton::newton;
@@ -44,8 +44,8 @@ pub fn solve<P: BvpProblem + ?Sized>(
 
 struct Pass {
     solution: Solution,
-    estimate: ErrorEstimate,
-    accepted: bool,
+    max_local: f64,
+    local_ok: bool,
 }
 
 impl Solver {
@@ -98,11 +98,13 @@ impl Solver {
         }
         let (mut mesh, mut x) = build_iterate(&guess, dims, opts.scheme, a, b)?;
         check_guess(&mesh, &x, dims)?;
+        let order = opts.scheme.order();
         let mut stats = SolveStats::default();
         let mut best: Option<Solution> = None;
-        let mut coarsened = false;
         let mut fallback: Option<Solution> = None;
+        let mut coarsened = false;
         for _pass in 0..opts.max_mesh_passes {
+            let intervals = mesh.len() - 1;
             let pass = match self.pass(problem, &mesh, &mut x, lambda, &opts, &mut stats) {
                 Ok(p) => p,
                 Err(e) => {
@@ -112,56 +114,65 @@ impl Solver {
                     return Err(attach(e, best.map(Box::new), stats, start));
                 }
             };
-            let order = opts.scheme.order();
-            let intervals = mesh.len() - 1;
-            if pass.accepted {
-                let need = required_intervals(
-                    &pass.estimate.local,
-                    order,
-                    opts.safety * target_scale(&pass.estimate),
-                );
-                if opts.coarsen
-                    && !coarsened
-                    && fallback.is_none()
-                    && need <= 0.5 * intervals as f64
-                    && intervals > 1
-                {
-                    coarsened = true;
-                    let coarse = (need.ceil() as usize).max(1);
-                    mesh = equidistribute(
-                        &mesh,
-                        &pass.estimate.local,
-                        order,
-                        opts.safety * target_scale(&pass.estimate),
-                        coarse,
-                    );
-                    x = resample(&pass.solution, &mesh, opts.scheme);
-                    fallback = Some(pass.solution);
-                    continue;
-                }
+            if !opts.adapt_mesh {
                 return Ok(finish(pass.solution, stats, start));
+            }
+            let mut target = opts.safety;
+            if pass.local_ok {
+                match self.verify(problem, &pass.solution, lambda, &opts, &mut stats) {
+                    Ok((fine, global)) if global <= 1.0 => {
+                        let need = required_intervals(&fine.interval_errors, order, opts.safety);
+                        if opts.coarsen
+                            && !coarsened
+                            && fallback.is_none()
+                            && need <= 0.25 * fine.n_intervals() as f64
+                        {
+                            coarsened = true;
+                            mesh = equidistribute(
+                                &fine.mesh,
+                                &fine.interval_errors,
+                                order,
+                                opts.safety,
+                                (need.ceil() as usize).max(1),
+                            );
+                            x = resample(&fine, &mesh, opts.scheme);
+                            fallback = Some(fine);
+                            continue;
+                        }
+                        return Ok(finish(fine, stats, start));
+                    }
+                    Ok((_, global)) => {
+                        // The problem amplifies local residuals into a larger
+                        // global error: tighten the local target accordingly.
+                        let amplification = (global / pass.max_local.max(f64::MIN_POSITIVE))
+                            .clamp(1.0, MAX_AMPLIFICATION);
+                        target = opts.safety / amplification;
+                    }
+                    Err(_) => target = 0.5 * opts.safety,
+                }
             }
             if let Some(accepted) = fallback.take() {
                 return Ok(finish(accepted, stats, start));
             }
-            let max_error = pass.estimate.global.max(pass.estimate.max_local);
             if intervals >= opts.max_intervals {
+                let max_error = pass.max_local;
                 return Err(SolveError::MeshLimit {
                     max_intervals: opts.max_intervals,
                     max_error,
                     best: Box::new(finish(pass.solution, stats, start)),
                 });
             }
-            let target = opts.safety * target_scale(&pass.estimate);
-            let need = required_intervals(&pass.estimate.local, order, target).ceil() as usize;
+            let need =
+                required_intervals(&pass.solution.interval_errors, order, target).ceil() as usize;
             let grow = ((intervals as f64) * 1.1).ceil() as usize;
             let next = need.max(grow).min(opts.max_intervals);
-            mesh = equidistribute(&mesh, &pass.estimate.local, order, target, next);
+            mesh = equidistribute(&mesh, &pass.solution.interval_errors, order, target, next);
             x = resample(&pass.solution, &mesh, opts.scheme);
             best = Some(pass.solution);
         }
-        match best {
-            Some(sol) => {
+        match (fallback, best) {
+            (Some(accepted), _) => Ok(finish(accepted, stats, start)),
+            (None, Some(sol)) => {
                 let max_error = sol.max_error;
                 Err(SolveError::MeshLimit {
                     max_intervals: opts.max_intervals,
@@ -169,12 +180,56 @@ impl Solver {
                     best: Box::new(finish(sol, stats, start)),
                 })
             }
-            None => Err(SolveError::InvalidOption {
+            (None, None) => Err(SolveError::InvalidOption {
                 name: "max_mesh_passes",
                 value: opts.max_mesh_passes as f64,
                 reason: "no mesh pass completed",
             }),
         }
+    }
+
+    /// Global error by mesh halving: the solution on the halved mesh, with
+    /// the Richardson estimate |y_h − y_{h/2}| / (2^p − 1) of its error at
+    /// the common nodes and in the parameters (scaled, 1 = tolerance).
+    fn verify<P: BvpProblem + ?Sized>(
+        &mut self,
+        problem: &P,
+        coarse: &Solution,
+        lambda: f64,
+        opts: &SolverOptions,
+        stats: &mut SolveStats,
+    ) -> Result<(Solution, f64), SolveError> {
+        let mut fine_mesh = Vec::with_capacity(2 * coarse.mesh.len());
+        for w in coarse.mesh.windows(2) {
+            fine_mesh.push(w[0]);
+            fine_mesh.push(0.5 * (w[0] + w[1]));
+        }
+        fine_mesh.push(coarse.mesh[coarse.mesh.len() - 1]);
+        let mut x = resample(coarse, &fine_mesh, opts.scheme);
+        let fine = self.pass(problem, &fine_mesh, &mut x, lambda, opts, stats)?;
+        if !fine.local_ok {
+            return Ok((fine.solution, f64::INFINITY));
+        }
+        let n = coarse.dims.n;
+        let factor = 1.0 / (2f64.powi(opts.scheme.order() as i32) - 1.0);
+        let scaled = |d: f64, v: f64| d.abs() * factor / (opts.atol + opts.rtol * v.abs());
+        let mut global = 0.0f64;
+        for k in 0..coarse.mesh.len() {
+            for i in 0..n {
+                let v = fine.solution.y[2 * k * n + i];
+                global = global.max(scaled(coarse.y[k * n + i] - v, v));
+            }
+        }
+        for (c, f) in coarse.params.iter().zip(&fine.solution.params) {
+            global = global.max(scaled(c - f, *f));
+        }
+        let mut solution = fine.solution;
+        solution.max_error = global;
+        if let Some(last) = stats.mesh_history.last_mut() {
+            last.max_error = Some(global);
+            last.accepted = global <= 1.0;
+        }
+        Ok((solution, global))
     }
 
     fn workspace(
@@ -213,8 +268,8 @@ impl Solver {
         let mut record = MeshRecord {
             intervals,
             newton_iterations: report.iterations,
-            max_error: f64::NAN,
-            max_local_error: f64::NAN,
+            max_error: None,
+            max_local_error: None,
             accepted: false,
         };
         if let Some(reason) = report.failure {
@@ -232,12 +287,10 @@ impl Solver {
         } else {
             Vec::new()
         };
-        let est = estimate(problem, colloc, x, &ypp, lambda, &res, opts)?;
+        let est = estimate(problem, colloc, x, &ypp, lambda, opts)?;
         let bc_residual = res.bc_norm();
-        let accepted = est.global <= 1.0 && est.max_local <= 1.0 && bc_residual <= opts.bc_tol;
-        record.max_error = est.global;
-        record.max_local_error = est.max_local;
-        record.accepted = accepted;
+        let local_ok = est.max_local <= 1.0 && bc_residual <= opts.bc_tol;
+        record.max_local_error = Some(est.max_local);
         stats.mesh_history.push(record);
         let solution = Solution {
             scheme: opts.scheme,
@@ -248,27 +301,17 @@ impl Solver {
             yp: colloc.node_f.clone(),
             ypp,
             params: x.params.clone(),
-            interval_errors: est.local.clone(),
-            max_error: est.global,
+            interval_errors: est.local,
+            max_error: est.max_local,
             bc_residual,
             stats: SolveStats::default(),
         };
+        let max_local = solution.max_error;
         Ok(Pass {
             solution,
-            estimate: est,
-            accepted,
+            max_local,
+            local_ok,
         })
-    }
-}
-
-/// Scale of the local target: the global error is the local error
-/// propagated by the problem, so the measured amplification tightens the
-/// local target when it exceeds 1.
-fn target_scale(est: &ErrorEstimate) -> f64 {
-    if est.max_local > 0.0 && est.global.is_finite() {
-        1.0 / (est.global / est.max_local).clamp(1.0, MAX_AMPLIFICATION)
-    } else {
-        1.0
     }
 }
 

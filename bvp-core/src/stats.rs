@@ -9,11 +9,12 @@ pub struct MeshRecord {
     pub intervals: usize,
     /// Newton iterations spent on it.
     pub newton_iterations: usize,
-    /// Scaled global error estimate (1 = at tolerance); NaN when Newton
-    /// failed before an estimate could be made.
-    pub max_error: f64,
-    /// Largest scaled local error estimate of an interval.
-    pub max_local_error: f64,
+    /// Scaled global error estimate by mesh halving (1 = at tolerance);
+    /// `None` when this mesh was not verified.
+    pub max_error: Option<f64>,
+    /// Largest scaled local residual indicator of an interval; `None` when
+    /// Newton failed before it could be computed.
+    pub max_local_error: Option<f64>,
     /// Whether this mesh met the tolerances.
     pub accepted: bool,
 }

@@ -1,0 +1,203 @@
+//! The standard set: published or exact values, at the paper's tolerances.
+
+mod common;
+
+use bvp_core::{AutoDiff, Scheme, SolverOptions};
+use bvp_testset::{BoundaryLayer, Bratu, Eigenvalue, Periodic, Troesch, TROESCH_SLOPE_MU5};
+use common::{max_error, solve_from_constant, SCHEMES};
+
+#[test]
+fn bratu_lower_branch_matches_closed_form() {
+    let exact = Bratu::slope_at_zero(1.0, true);
+    // The published value u'(0) ≈ 0.5493528 agrees with the closed form.
+    assert!((exact - 0.5493528).abs() < 1e-7);
+    for scheme in SCHEMES {
+        for rtol in [1e-6, 1e-8] {
+            let opts = SolverOptions::with_tolerance(scheme, rtol);
+            let sol = match solve_from_constant(
+                &AutoDiff::new(Bratu),
+                1.0,
+                &[0.0, 0.0],
+                vec![],
+                10,
+                &opts,
+            ) {
+                Ok(s) => s,
+                Err(e) => panic!("{scheme:?} {rtol}: {e}"),
+            };
+            let err = (sol.y[1] - exact).abs() / exact;
+            assert!(
+                err < 10.0 * rtol,
+                "{scheme:?} rtol {rtol}: u'(0) = {} error {err:.2e}",
+                sol.y[1]
+            );
+            let true_err = max_error(&sol, |x| Bratu::exact(1.0, true, x)[0], 200);
+            assert!(
+                true_err < 10.0 * rtol * 0.14 + 10.0 * opts.atol,
+                "{scheme:?} rtol {rtol}: max |u − u*| = {true_err:.2e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn troesch_matches_published_slope() {
+    for scheme in SCHEMES {
+        let opts = SolverOptions::with_tolerance(scheme, 1e-8);
+        let sol =
+            match solve_from_constant(&AutoDiff::new(Troesch), 5.0, &[0.5, 0.0], vec![], 20, &opts)
+            {
+                Ok(s) => s,
+                Err(e) => panic!("{scheme:?}: {e}"),
+            };
+        let rel = (sol.y[1] - TROESCH_SLOPE_MU5).abs() / TROESCH_SLOPE_MU5;
+        // The published value has 10 significant digits.
+        assert!(
+            rel < 1e-7,
+            "{scheme:?}: y'(0) = {:.10e}, relative error {rel:.2e}",
+            sol.y[1]
+        );
+    }
+}
+
+#[test]
+fn boundary_layer_concentrates_mesh_in_layer() {
+    for scheme in SCHEMES {
+        for eps in [1e-3, 1e-4] {
+            let opts = SolverOptions::with_tolerance(scheme, 1e-6);
+            let sol = match solve_from_constant(
+                &AutoDiff::new(BoundaryLayer),
+                eps,
+                &[0.0, 0.0],
+                vec![],
+                10,
+                &opts,
+            ) {
+                Ok(s) => s,
+                Err(e) => panic!("{scheme:?} eps {eps}: {e}"),
+            };
+            let err = max_error(&sol, |s| BoundaryLayer::exact(eps, s), 20_000);
+            assert!(err < 1e-5, "{scheme:?} eps {eps}: max error {err:.2e}");
+            // Node density in the layer [0, 10ε] against the rest.
+            let layer = 10.0 * eps;
+            let in_layer = sol.mesh.iter().filter(|s| **s <= layer).count() as f64;
+            let outside = sol.mesh.len() as f64 - in_layer;
+            let ratio = (in_layer / layer) / (outside / (1.0 - layer));
+            assert!(ratio > 20.0, "{scheme:?} eps {eps}: density ratio {ratio:.1} ({in_layer} of {} nodes in the layer)", sol.mesh.len());
+        }
+    }
+}
+
+#[test]
+fn eigenvalue_is_found_as_unknown_parameter() {
+    let pi = std::f64::consts::PI;
+    for scheme in SCHEMES {
+        let opts = SolverOptions::with_tolerance(scheme, 1e-8);
+        let (a, b) = (0.0, 1.0);
+        let guess = |s: f64, y: &mut [f64]| {
+            y[0] = s * (1.0 - s);
+            y[1] = 1.0 - 2.0 * s;
+        };
+        let sol = bvp_core::solve(
+            &AutoDiff::new(Eigenvalue),
+            0.0,
+            bvp_core::InitialGuess::Function {
+                mesh: bvp_core::uniform_mesh(a, b, 10),
+                y: &guess,
+                params: vec![8.0],
+            },
+            &opts,
+        );
+        let sol = match sol {
+            Ok(s) => s,
+            Err(e) => panic!("{scheme:?}: {e}"),
+        };
+        assert!(
+            (sol.params[0] - pi * pi).abs() < 1e-7 * pi * pi,
+            "{scheme:?}: p = {}",
+            sol.params[0]
+        );
+        let err = max_error(&sol, |s| (pi * s).sin() / pi, 500);
+        assert!(err < 1e-8, "{scheme:?}: max error {err:.2e}");
+    }
+}
+
+#[test]
+fn periodic_non_separated_conditions() {
+    for scheme in SCHEMES {
+        let opts = SolverOptions::with_tolerance(scheme, 1e-8);
+        let sol = match solve_from_constant(
+            &AutoDiff::new(Periodic),
+            0.0,
+            &[0.0, 0.0],
+            vec![],
+            16,
+            &opts,
+        ) {
+            Ok(s) => s,
+            Err(e) => panic!("{scheme:?}: {e}"),
+        };
+        let err = max_error(&sol, f64::sin, 1000);
+        assert!(err < 1e-7, "{scheme:?}: max error {err:.2e}");
+    }
+}
+
+/// The reported (mesh-halving) error estimate tracks the true nodal error
+/// of accepted solutions and the true error meets the tolerance.
+#[test]
+fn global_error_estimate_tracks_true_error() {
+    for scheme in SCHEMES {
+        for rtol in [1e-6, 1e-9] {
+            let opts = SolverOptions::with_tolerance(scheme, rtol);
+            let sol = match solve_from_constant(
+                &AutoDiff::new(Bratu),
+                1.0,
+                &[0.0, 0.0],
+                vec![],
+                8,
+                &opts,
+            ) {
+                Ok(s) => s,
+                Err(e) => panic!("{scheme:?}: {e}"),
+            };
+            let true_scaled = (0..sol.mesh.len())
+                .flat_map(|k| {
+                    let exact = Bratu::exact(1.0, true, sol.mesh[k]);
+                    let y = sol.node(k).to_vec();
+                    (0..2).map(move |i| {
+                        (y[i] - exact[i]).abs() / (opts.atol + opts.rtol * exact[i].abs())
+                    })
+                })
+                .fold(0.0, f64::max);
+            assert!(
+                true_scaled <= 1.0,
+                "{scheme:?} rtol {rtol}: true scaled error {true_scaled:.3e}"
+            );
+            let ratio = sol.max_error / true_scaled;
+            assert!(
+                (0.1..10.0).contains(&ratio),
+                "{scheme:?} rtol {rtol}: estimate {:.3e}, true {true_scaled:.3e}",
+                sol.max_error
+            );
+        }
+    }
+}
+
+#[test]
+fn solutions_serialize_round_trip() {
+    let opts = SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-6);
+    let sol = match solve_from_constant(&AutoDiff::new(Bratu), 1.0, &[0.0, 0.0], vec![], 10, &opts)
+    {
+        Ok(s) => s,
+        Err(e) => panic!("{e}"),
+    };
+    let json = serde_json::to_string(&sol).unwrap_or_default();
+    let back: bvp_core::Solution = match serde_json::from_str(&json) {
+        Ok(s) => s,
+        Err(e) => panic!("{e}"),
+    };
+    for s in [0.0, 0.123, 0.5, 0.97] {
+        assert_eq!(sol.eval(s), back.eval(s));
+    }
+    assert_eq!(back.stats.newton_iterations, sol.stats.newton_iterations);
+}
