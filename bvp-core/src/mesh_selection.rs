@@ -23,7 +23,7 @@ pub(crate) fn required_intervals(local: &[f64], order: usize, target: f64) -> f6
 
 fn subdivision(eta: f64, order: usize, target: f64) -> f64 {
     (eta / target)
-        .powf(1.0 / (order as f64 + 1.0))
+        .powf(1.0 / order as f64)
         .clamp(1.0 / MAX_COARSENING, MAX_REFINEMENT)
 }
 

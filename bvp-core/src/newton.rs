@@ -52,7 +52,9 @@ pub(crate) fn newton<P: BvpProblem + ?Sized>(
     stats: &mut SolveStats,
 ) -> Result<NewtonReport, SolveError> {
     let nopts = &opts.newton;
-    let tol = nopts.tolerance;
+    // Corrections below about 100 ulp of the solution are rounding noise and
+    // cannot contract further, whatever the requested tolerance.
+    let tol = nopts.tolerance.max(100.0 * f64::EPSILON / opts.rtol);
     let mut history = Vec::new();
     let mut dx = x.zeros_like();
     let mut dx_bar = x.zeros_like();

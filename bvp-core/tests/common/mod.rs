@@ -1,3 +1,6 @@
+// Each integration-test binary uses its own subset of these helpers.
+#![allow(dead_code)]
+
 //! Shared helpers of the bvp-core integration tests.
 
 use bvp_core::{

@@ -1,0 +1,195 @@
+//! Bad input and impossible problems give their error variants.
+
+mod common;
+
+use bvp_core::{
+    uniform_mesh, AdFunctions, AutoDiff, Dims, Evaluation, InitialGuess, Scheme, SolveError,
+    SolverOptions,
+};
+use bvp_testset::Bratu;
+use common::solve_from_constant;
+use num_dual::DualNum;
+
+/// F is NaN for s > 0.5.
+struct NanAfterHalf;
+
+impl AdFunctions for NanAfterHalf {
+    fn dims(&self) -> Dims {
+        Dims { n: 1, n_params: 0 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) {
+        f[0] = if s.re() > 0.5 {
+            D::from(f64::NAN)
+        } else {
+            y[0]
+        };
+    }
+    fn bc<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        ya: &[D],
+        _yb: &[D],
+        _p: &[D],
+        _l: D,
+        g: &mut [D],
+    ) {
+        g[0] = ya[0] - 1.0;
+    }
+}
+
+#[test]
+fn nan_from_f_is_reported_with_point() {
+    let opts = SolverOptions::default();
+    match solve_from_constant(&AutoDiff::new(NanAfterHalf), 0.0, &[1.0], vec![], 4, &opts) {
+        Err(SolveError::NonFinite {
+            evaluation: Evaluation::Ode,
+            s,
+            component: 0,
+        }) => assert!(s > 0.5),
+        other => panic!("expected NonFinite, got {other:?}"),
+    }
+}
+
+#[test]
+fn bratu_beyond_the_fold_has_no_solution() {
+    // λ = 4 exceeds the fold λ_c ≈ 3.5138: no solution exists.
+    let opts = SolverOptions::with_tolerance(Scheme::Lobatto3, 1e-6);
+    match solve_from_constant(&AutoDiff::new(Bratu), 4.0, &[0.0, 0.0], vec![], 10, &opts) {
+        Err(SolveError::NewtonFailed { history, .. }) => assert!(!history.is_empty()),
+        Err(SolveError::SingularJacobian { .. }) => {}
+        other => panic!("expected a Newton failure, got {other:?}"),
+    }
+}
+
+/// y'' + π² y = 0, y(0) = 0, y(1) = 0, y'(0) = 1 is solvable, but with the
+/// conditions y(0) = 0, y(1) = 1 the linear problem is singular.
+struct Resonant;
+
+impl AdFunctions for Resonant {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, n_params: 0 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn ode<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        _s: D,
+        y: &[D],
+        _p: &[D],
+        _l: D,
+        f: &mut [D],
+    ) {
+        f[0] = y[1];
+        f[1] = -y[0] * std::f64::consts::PI.powi(2);
+    }
+    fn bc<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        ya: &[D],
+        yb: &[D],
+        _p: &[D],
+        _l: D,
+        g: &mut [D],
+    ) {
+        g[0] = ya[0];
+        g[1] = yb[0] - 1.0;
+    }
+}
+
+#[test]
+fn resonant_problem_fails_cleanly() {
+    let opts = SolverOptions::with_tolerance(Scheme::Lobatto3, 1e-6);
+    let result = solve_from_constant(
+        &AutoDiff::new(Resonant),
+        0.0,
+        &[0.0, 0.0],
+        vec![],
+        20,
+        &opts,
+    );
+    assert!(
+        result.is_err(),
+        "a singular BVP must not be reported as solved: {:?}",
+        result.map(|s| s.y[1])
+    );
+}
+
+#[test]
+fn wrong_dimensions_are_rejected() {
+    let opts = SolverOptions::default();
+    let problem = AutoDiff::new(Bratu);
+    let table = InitialGuess::Table {
+        mesh: uniform_mesh(0.0, 1.0, 4),
+        y: vec![0.0; 7],
+        params: vec![],
+    };
+    assert!(matches!(
+        bvp_core::solve(&problem, 1.0, table, &opts),
+        Err(SolveError::DimensionMismatch { .. })
+    ));
+    let params = InitialGuess::Table {
+        mesh: uniform_mesh(0.0, 1.0, 4),
+        y: vec![0.0; 10],
+        params: vec![1.0],
+    };
+    assert!(matches!(
+        bvp_core::solve(&problem, 1.0, params, &opts),
+        Err(SolveError::DimensionMismatch { .. })
+    ));
+}
+
+#[test]
+fn invalid_mesh_and_options_are_rejected() {
+    let problem = AutoDiff::new(Bratu);
+    let bad_mesh = InitialGuess::Table {
+        mesh: vec![0.0, 0.5, 0.4, 1.0],
+        y: vec![0.0; 8],
+        params: vec![],
+    };
+    assert!(matches!(
+        bvp_core::solve(&problem, 1.0, bad_mesh, &SolverOptions::default()),
+        Err(SolveError::InvalidMesh(_))
+    ));
+    let short = InitialGuess::Table {
+        mesh: vec![0.0, 0.5],
+        y: vec![0.0; 4],
+        params: vec![],
+    };
+    assert!(matches!(
+        bvp_core::solve(&problem, 1.0, short, &SolverOptions::default()),
+        Err(SolveError::InvalidMesh(_))
+    ));
+    let opts = SolverOptions {
+        rtol: -1.0,
+        ..SolverOptions::default()
+    };
+    let guess = InitialGuess::Table {
+        mesh: uniform_mesh(0.0, 1.0, 2),
+        y: vec![0.0; 6],
+        params: vec![],
+    };
+    assert!(matches!(
+        bvp_core::solve(&problem, 1.0, guess, &opts),
+        Err(SolveError::InvalidOption { name: "rtol", .. })
+    ));
+}
+
+#[test]
+fn mesh_limit_returns_best_solution() {
+    let opts = SolverOptions {
+        max_intervals: 12,
+        ..SolverOptions::with_tolerance(Scheme::Lobatto3, 1e-10)
+    };
+    match solve_from_constant(&AutoDiff::new(Bratu), 1.0, &[0.0, 0.0], vec![], 10, &opts) {
+        Err(e @ SolveError::MeshLimit { .. }) => {
+            let best = e.partial_solution().map(|s| s.y[1]).unwrap_or(f64::NAN);
+            assert!(
+                (best - Bratu::slope_at_zero(1.0, true)).abs() < 1e-4,
+                "best u'(0) = {best}"
+            );
+        }
+        other => panic!("expected MeshLimit, got {other:?}"),
+    }
+}

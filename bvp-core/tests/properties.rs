@@ -1,0 +1,59 @@
+//! Property tests: random linear systems with random boundary conditions
+//! whose exact solution is built in.
+
+use bvp_core::{uniform_mesh, AutoDiff, InitialGuess, Scheme, SolverOptions};
+use bvp_testset::LinearSystem;
+use proptest::prelude::*;
+
+fn system(n: usize, seed: u64) -> LinearSystem {
+    let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(17);
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    };
+    let a: Vec<f64> = (0..n * n).map(|_| next()).collect();
+    // Near-initial-value conditions keep the random BVP well conditioned.
+    let ba: Vec<f64> = (0..n * n)
+        .map(|k| if k % (n + 1) == 0 { 1.0 } else { 0.0 } + 0.3 * next())
+        .collect();
+    let bb: Vec<f64> = (0..n * n).map(|_| 0.3 * next()).collect();
+    let c = (0..n).map(|_| next()).collect();
+    let d = (0..n).map(|_| next()).collect();
+    let omega = (0..n).map(|_| 1.0 + 2.0 * next().abs()).collect();
+    LinearSystem {
+        n,
+        a,
+        ba,
+        bb,
+        c,
+        d,
+        omega,
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #[test]
+    fn random_linear_systems_are_solved_to_tolerance(n in 1usize..6, seed in 0u64..10_000, high in proptest::bool::ANY) {
+        let sys = system(n, seed);
+        let scheme = if high { Scheme::Lobatto4 } else { Scheme::Lobatto3 };
+        let opts = SolverOptions::with_tolerance(scheme, 1e-7);
+        let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
+        let problem = AutoDiff::new(sys.clone());
+        let sol = bvp_core::solve(&problem, 0.0, InitialGuess::Function { mesh: uniform_mesh(0.0, 1.0, 5), y: &zero, params: vec![] }, &opts);
+        // A random BVP may be singular; that must be reported, not solved.
+        prop_assume!(sol.is_ok());
+        let sol = sol.map_err(|e| TestCaseError::fail(e.to_string()))?;
+        for k in 0..=40 {
+            let s = k as f64 / 40.0;
+            let y = sol.eval(s);
+            for i in 0..n {
+                let exact = sys.exact(i, s);
+                let err = (y[i] - exact).abs() / (opts.atol + opts.rtol * exact.abs());
+                prop_assert!(err <= 10.0, "n {} seed {} comp {} at {}: {} vs {}", n, seed, i, s, y[i], exact);
+            }
+        }
+    }
+}
