@@ -1,0 +1,183 @@
+//! Chunked forward-mode differentiation without allocation in steady state.
+//!
+//! Directions are seeded `CHUNK` at a time into fixed-size dual numbers
+//! (`DualSVec64<CHUNK>` for first derivatives, `HyperDualSVec64<CHUNK,
+//! CHUNK>` for blocks of second derivatives), so the types are `Copy` and
+//! the sizes of the user's problem stay runtime values. The dual-valued
+//! argument and work vectors live in thread-local buffers that grow once.
+
+use std::cell::RefCell;
+use std::ops::Range;
+use std::thread::LocalKey;
+
+use num_dual::{DualSVec64, HyperDualSVec64};
+
+use crate::problem::Scalar;
+
+/// Number of directions seeded per evaluation.
+const CHUNK: usize = 8;
+
+type First = DualSVec64<CHUNK>;
+type Second = HyperDualSVec64<CHUNK, CHUNK>;
+
+/// A scalar function of a vector, generic over the scalar type.
+pub(crate) trait ScalarFunction {
+    /// Length of the work vector `eval` needs.
+    fn work_len(&self) -> usize;
+
+    /// The value at `z`; `work` is scratch of length [`Self::work_len`].
+    fn eval<D: Scalar>(&self, z: &[D], work: &mut [D]) -> D;
+}
+
+/// A vector function of a vector, generic over the scalar type.
+pub(crate) trait VectorFunction {
+    /// Number of outputs.
+    fn n_out(&self) -> usize;
+
+    /// Writes the value at `z` into `out`.
+    fn eval<D: Scalar>(&self, z: &[D], out: &mut [D]);
+}
+
+thread_local! {
+    static REAL: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
+    static FIRST: RefCell<Vec<First>> = const { RefCell::new(Vec::new()) };
+    static SECOND: RefCell<Vec<Second>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Runs `body` on a thread-local buffer of `len` elements; a re-entrant call
+/// (the buffer already borrowed) gets a fresh one instead of panicking.
+pub(crate) fn with_buffer<T: Copy + 'static, R>(
+    key: &'static LocalKey<RefCell<Vec<T>>>,
+    len: usize,
+    fill: T,
+    body: impl FnOnce(&mut [T]) -> R,
+) -> R {
+    key.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut buf) => {
+            if buf.len() < len {
+                buf.resize(len, fill);
+            }
+            body(&mut buf[..len])
+        }
+        Err(_) => body(&mut vec![fill; len]),
+    })
+}
+
+fn chunk_range(chunk: usize, len: usize) -> Range<usize> {
+    chunk * CHUNK..((chunk + 1) * CHUNK).min(len)
+}
+
+/// Value of `f` at `z`.
+pub(crate) fn value<F: ScalarFunction>(f: &F, z: &[f64]) -> f64 {
+    with_buffer(&REAL, f.work_len(), 0.0, |work| f.eval(z, work))
+}
+
+/// Value of `f` at `z` and its gradient along the coordinates `dirs`.
+pub(crate) fn gradient<F: ScalarFunction>(
+    f: &F,
+    z: &[f64],
+    dirs: &[usize],
+    grad: &mut [f64],
+) -> f64 {
+    let nz = z.len();
+    with_buffer(&FIRST, nz + f.work_len(), First::from_re(0.0), |buf| {
+        let (zd, work) = buf.split_at_mut(nz);
+        let mut val = f64::NAN;
+        for chunk in 0..dirs.len().div_ceil(CHUNK).max(1) {
+            let range = chunk_range(chunk, dirs.len());
+            for (zi, &v) in zd.iter_mut().zip(z) {
+                *zi = First::from_re(v);
+            }
+            for (j, &d) in dirs[range.clone()].iter().enumerate() {
+                zd[d] = zd[d].derivative(j);
+            }
+            let r = f.eval(zd, work);
+            val = r.re;
+            for (j, g) in grad[range].iter_mut().enumerate() {
+                *g = r.eps.0.as_ref().map_or(0.0, |e| e[j]);
+            }
+        }
+        val
+    })
+}
+
+/// Value, gradient and Hessian (row-major, `dirs.len()²`) of `f` at `z`
+/// along the coordinates `dirs`; only the blocks on and above the diagonal
+/// are evaluated, the rest by symmetry.
+pub(crate) fn hessian<F: ScalarFunction>(
+    f: &F,
+    z: &[f64],
+    dirs: &[usize],
+    grad: &mut [f64],
+    hess: &mut [f64],
+) -> f64 {
+    let nz = z.len();
+    let k = dirs.len();
+    with_buffer(&SECOND, nz + f.work_len(), Second::from_re(0.0), |buf| {
+        let (zd, work) = buf.split_at_mut(nz);
+        let mut val = f64::NAN;
+        let chunks = k.div_ceil(CHUNK).max(1);
+        for ci in 0..chunks {
+            let ri = chunk_range(ci, k);
+            for cj in ci..chunks {
+                let rj = chunk_range(cj, k);
+                for (zi, &v) in zd.iter_mut().zip(z) {
+                    *zi = Second::from_re(v);
+                }
+                for (a, &d) in dirs[ri.clone()].iter().enumerate() {
+                    zd[d] = zd[d].derivative1(a);
+                }
+                for (b, &d) in dirs[rj.clone()].iter().enumerate() {
+                    zd[d] = zd[d].derivative2(b);
+                }
+                let r = f.eval(zd, work);
+                val = r.re;
+                if ci == cj {
+                    for (a, g) in grad[ri.clone()].iter_mut().enumerate() {
+                        *g = r.eps1.0.as_ref().map_or(0.0, |e| e[a]);
+                    }
+                }
+                for (a, i) in ri.clone().enumerate() {
+                    for (b, j) in rj.clone().enumerate() {
+                        let h = r.eps1eps2.0.as_ref().map_or(0.0, |e| e[(a, b)]);
+                        hess[i * k + j] = h;
+                        hess[j * k + i] = h;
+                    }
+                }
+            }
+        }
+        val
+    })
+}
+
+/// Value (into `out`) and Jacobian (row-major, `n_out × dirs.len()`) of `f`
+/// at `z` along the coordinates `dirs`.
+pub(crate) fn jacobian<F: VectorFunction>(
+    f: &F,
+    z: &[f64],
+    dirs: &[usize],
+    out: &mut [f64],
+    jac: &mut [f64],
+) {
+    let nz = z.len();
+    let k = dirs.len();
+    with_buffer(&FIRST, nz + f.n_out(), First::from_re(0.0), |buf| {
+        let (zd, od) = buf.split_at_mut(nz);
+        for chunk in 0..k.div_ceil(CHUNK).max(1) {
+            let range = chunk_range(chunk, k);
+            for (zi, &v) in zd.iter_mut().zip(z) {
+                *zi = First::from_re(v);
+            }
+            for (j, &d) in dirs[range.clone()].iter().enumerate() {
+                zd[d] = zd[d].derivative(j);
+            }
+            f.eval(zd, od);
+            for (i, o) in od.iter().enumerate() {
+                out[i] = o.re;
+                for (j, c) in range.clone().enumerate() {
+                    jac[i * k + c] = o.eps.0.as_ref().map_or(0.0, |e| e[j]);
+                }
+            }
+        }
+    })
+}

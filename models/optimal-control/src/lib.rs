@@ -1,0 +1,20 @@
+//! The indirect method for regular optimal control problems (Appendices A
+//! and B of Putkaradze and Rogers): the user writes L, f, p, σ, ψ (and
+//! optionally π) once, generically over a dual-number scalar; the layer
+//! derives H, Ĥ, f̂, Ĥ_x and the normalized ODE TPBVP (B.1)-(B.44) as a
+//! [`bvp_core::BvpProblem`] with exact forward-mode Jacobians.
+
+mod ad;
+pub mod control_law;
+pub mod error;
+mod hamiltonian;
+pub mod layout;
+mod linalg;
+pub mod problem;
+pub mod tpbvp;
+
+pub use control_law::ControlMethod;
+pub use error::OcpError;
+pub use layout::Layout;
+pub use problem::{NewtonOptions, OptimalControlProblem, Scalar, Time};
+pub use tpbvp::IndirectProblem;
