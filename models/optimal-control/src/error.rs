@@ -31,6 +31,12 @@ pub enum OcpError {
         /// Length received.
         found: usize,
     },
+    /// A mesh on s ∈ [0, 1] or a table of times is not usable.
+    #[error("invalid mesh: {reason}")]
+    InvalidMesh {
+        /// What is wrong with it.
+        reason: String,
+    },
     /// A user function left an output component unwritten, which means it
     /// produces fewer components than its declared size.
     #[error("{function} did not write component {component} of its {len} declared outputs")]

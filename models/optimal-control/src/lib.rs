@@ -7,6 +7,8 @@
 mod ad;
 pub mod control_law;
 pub mod error;
+pub mod evaluate;
+pub mod guess;
 mod hamiltonian;
 pub mod layout;
 mod linalg;
@@ -15,6 +17,8 @@ pub mod tpbvp;
 
 pub use control_law::ControlMethod;
 pub use error::OcpError;
+pub use evaluate::{Extremal, ExtremalPoint};
+pub use guess::Guess;
 pub use layout::Layout;
 pub use problem::{NewtonOptions, OptimalControlProblem, Scalar, Time};
 pub use tpbvp::IndirectProblem;
