@@ -1,6 +1,7 @@
 //! Quantities along a computed extremal: control, reduced Hamiltonian,
 //! costates, multipliers and the cost (A.1).
 
+use bvp_core::Solution;
 use serde::{Deserialize, Serialize};
 
 use crate::error::OcpError;
@@ -81,6 +82,18 @@ impl Extremal {
 }
 
 impl<P: OptimalControlProblem> IndirectProblem<P> {
+    /// [`Self::extremal`] of a bvp-core solution, with its own μ and
+    /// interpolant.
+    pub fn extremal_of(&self, solution: &Solution) -> Result<Extremal, OcpError> {
+        self.extremal(
+            &solution.mesh,
+            &solution.y,
+            &solution.params,
+            solution.lambda,
+            &|s| solution.eval(s),
+        )
+    }
+
     /// Reads an extremal from a TPBVP solution: `mesh` on [0, 1], `y`
     /// node-major ((N+1)·2n), `params` as in [`crate::Layout`], and the
     /// solution's interpolant y(s) for the cost integral.

@@ -1,6 +1,7 @@
 //! Initial iterates for the TPBVP: a state trajectory with zero costates
 //! and multipliers, or the nodes of an earlier solution.
 
+use bvp_core::InitialGuess;
 use serde::{Deserialize, Serialize};
 
 use crate::error::OcpError;
@@ -19,6 +20,17 @@ pub struct Guess {
     pub y: Vec<f64>,
     /// Unknown constants.
     pub params: Vec<f64>,
+}
+
+impl Guess {
+    /// The guess as bvp-core's tabulated initial iterate.
+    pub fn to_initial_guess(&self) -> InitialGuess<'static> {
+        InitialGuess::Table {
+            mesh: self.mesh.clone(),
+            y: self.y.clone(),
+            params: self.params.clone(),
+        }
+    }
 }
 
 fn check_mesh(mesh: &[f64], ends: Option<(f64, f64)>) -> Result<(), OcpError> {

@@ -107,11 +107,19 @@ pub struct Quartic {
     pub newton: bool,
 }
 
-/// The real root of u³ + u + q = 0 (Cardano; the discriminant is positive).
+/// The real root of u³ + u + q = 0 by Cardano's formula (the discriminant
+/// is positive). The two cube roots multiply to −1/3, so the smaller one is
+/// taken as −1/(3A) from the larger A instead of by a cancelling difference,
+/// which keeps the root accurate to round-off for large |q|.
 pub fn cardano<D: Scalar>(q: D) -> D {
     let r = (q * q * 0.25 + 1.0 / 27.0).sqrt();
-    let half = q * 0.5;
-    (r - half).cbrt() + (-(r + half)).cbrt()
+    if q >= 0.0 {
+        let big = (r + q * 0.5).cbrt();
+        (big * 3.0).recip() - big
+    } else {
+        let big = (r - q * 0.5).cbrt();
+        big - (big * 3.0).recip()
+    }
 }
 
 impl OptimalControlProblem for Quartic {
