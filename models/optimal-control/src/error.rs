@@ -86,3 +86,16 @@ pub enum OcpError {
         t: f64,
     },
 }
+
+/// `Ok` when a slice has the length the declared sizes imply.
+pub(crate) fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), OcpError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(OcpError::Dimension {
+            what,
+            expected,
+            found,
+        })
+    }
+}

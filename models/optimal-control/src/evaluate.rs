@@ -4,7 +4,7 @@
 use bvp_core::Solution;
 use serde::{Deserialize, Serialize};
 
-use crate::error::OcpError;
+use crate::error::{check_len, OcpError};
 use crate::problem::OptimalControlProblem;
 use crate::tpbvp::IndirectProblem;
 
@@ -112,8 +112,8 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
                 reason: format!("{} nodes, need at least 2", mesh.len()),
             });
         }
-        check("solution values", mesh.len() * ny, y.len())?;
-        check("solution parameters", l.n_params(), params.len())?;
+        check_len("solution values", mesh.len() * ny, y.len())?;
+        check_len("solution parameters", l.n_params(), params.len())?;
         let (a, b) = self.times(params);
         let span = b - a;
         let mut points = Vec::with_capacity(mesh.len());
@@ -138,7 +138,7 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
                 let s = s0 + 0.5 * h * (node + 1.0);
                 let t = a + span * s;
                 let yi = interpolant(s);
-                check("interpolant value", ny, yi.len())?;
+                check_len("interpolant value", ny, yi.len())?;
                 let (x, costate) = yi.split_at(n);
                 let u = self.control(t, x, costate, mu)?;
                 let cost = self.problem().running_cost(t, x, &u, mu);
@@ -169,18 +169,6 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
             mu,
             endpoint_cost,
             integral_cost: integral,
-        })
-    }
-}
-
-pub(crate) fn check(what: &'static str, expected: usize, found: usize) -> Result<(), OcpError> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(OcpError::Dimension {
-            what,
-            expected,
-            found,
         })
     }
 }

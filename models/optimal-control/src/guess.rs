@@ -1,11 +1,12 @@
 //! Initial iterates for the TPBVP: a state trajectory with zero costates
 //! and multipliers, or the nodes of an earlier solution.
 
+use std::cmp::Ordering;
+
 use bvp_core::InitialGuess;
 use serde::{Deserialize, Serialize};
 
-use crate::error::OcpError;
-use crate::evaluate::check;
+use crate::error::{check_len, OcpError};
 use crate::problem::OptimalControlProblem;
 use crate::tpbvp::IndirectProblem;
 
@@ -39,7 +40,10 @@ fn check_mesh(mesh: &[f64], ends: Option<(f64, f64)>) -> Result<(), OcpError> {
             reason: format!("{} nodes, need at least 2", mesh.len()),
         });
     }
-    if let Some(i) = mesh.windows(2).position(|w| !(w[0] < w[1])) {
+    if let Some(i) = mesh
+        .windows(2)
+        .position(|w| w[0].partial_cmp(&w[1]) != Some(Ordering::Less))
+    {
         return Err(OcpError::InvalidMesh {
             reason: format!("not strictly increasing at node {i}"),
         });
@@ -106,7 +110,7 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
         check_mesh(times, None)?;
         let l = self.layout();
         let (n, ny) = (l.n_state, l.n_ode());
-        check("tabulated states", times.len() * n, states.len())?;
+        check_len("tabulated states", times.len() * n, states.len())?;
         let (a, b) = (times[0], times[times.len() - 1]);
         let mut y = vec![0.0; times.len() * ny];
         for ((&t, xi), yi) in times
@@ -141,8 +145,8 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
     ) -> Result<Guess, OcpError> {
         check_mesh(mesh, Some((0.0, 1.0)))?;
         let l = self.layout();
-        check("solution values", mesh.len() * l.n_ode(), y.len())?;
-        check("solution parameters", l.n_params(), params.len())?;
+        check_len("solution values", mesh.len() * l.n_ode(), y.len())?;
+        check_len("solution parameters", l.n_params(), params.len())?;
         if y.iter().chain(params).any(|v| !v.is_finite()) {
             return Err(OcpError::NonFinite {
                 what: "earlier solution",

@@ -20,7 +20,7 @@ pub(crate) fn solve_in_place(
                     (col, -1.0),
                     |best, cand| if cand.1 > best.1 { cand } else { best },
                 );
-        if !(pivot > threshold) {
+        if pivot.is_nan() || pivot <= threshold {
             return Err(col);
         }
         if pivot_row != col {

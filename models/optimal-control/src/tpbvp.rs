@@ -8,10 +8,8 @@ use std::sync::Mutex;
 use bvp_core::{BcJacobian, BvpFunctions, BvpProblem, Dims, OdeJacobian};
 
 use crate::ad::{self, with_buffer};
-use crate::control_law::{
-    control_jacobian, solve_control, ControlMethod, ControlScratch, Directions,
-};
-use crate::error::OcpError;
+use crate::control_law::{ControlLaw, ControlMethod, ControlScratch, Directions};
+use crate::error::{check_len, OcpError};
 use crate::hamiltonian::{Endpoint, Hamiltonian};
 use crate::layout::Layout;
 use crate::problem::{OptimalControlProblem, Time};
@@ -131,18 +129,6 @@ fn probe<R>(
             len,
         }),
         None => Ok(r),
-    }
-}
-
-fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), OcpError> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(OcpError::Dimension {
-            what,
-            expected,
-            found,
-        })
     }
 }
 
@@ -344,6 +330,15 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
         check_len("costate", self.layout.n_state, lambda.len())
     }
 
+    fn control_law(&self) -> ControlLaw<'_, P> {
+        ControlLaw {
+            problem: &self.problem,
+            layout: &self.layout,
+            method: self.method,
+            dirs: &self.dirs,
+        }
+    }
+
     fn hamiltonian_fn(&self) -> Hamiltonian<'_, P> {
         Hamiltonian {
             problem: &self.problem,
@@ -366,14 +361,7 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
     }
 
     fn solve_u(&self, w: &mut Work<'_>) -> Result<(), OcpError> {
-        solve_control(
-            &self.problem,
-            &self.layout,
-            self.method,
-            &self.dirs,
-            w.z,
-            &mut w.control,
-        )
+        self.control_law().solve(w.z, &mut w.control)
     }
 
     /// At the point in `w.z`: u = π, the gradient and Hessian of H along z,
@@ -385,16 +373,8 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
         let l = &self.layout;
         let (n, m, nz, nw) = (l.n_state, l.n_control, l.z_len(), l.w_len());
         ad::hessian(&self.hamiltonian_fn(), w.z, &self.dirs.z, w.grad, w.hess);
-        control_jacobian(
-            &self.problem,
-            l,
-            self.method,
-            &self.dirs,
-            w.z,
-            w.hess,
-            w.pi_w,
-            &mut w.control,
-        )?;
+        self.control_law()
+            .jacobian(w.z, w.hess, w.pi_w, &mut w.control)?;
         let hess = &*w.hess;
         let pi_w = &*w.pi_w;
         // Row of Φ: f̂ᵢ is ∂H/∂λᵢ, Ĥ_{xᵢ} is ∂H/∂xᵢ, both at fixed u; the
