@@ -63,3 +63,42 @@ proptest! {
         check(KitchenSink, s, &y[..4], &y[4..8], &y[8..], &params, mu)?;
     }
 }
+
+/// The same check at one fixed point per problem, printing the measured
+/// discrepancies (run with --nocapture).
+#[test]
+fn fixed_point_discrepancies() {
+    let y = [0.3, -0.7, 0.9, -1.1];
+    let (ya, yb) = ([0.1, 0.2, -0.4, 0.5], [1.2, -0.3, 0.6, 0.8]);
+    let s = 0.37;
+    let cases: [(&str, f64); 6] = [
+        ("double integrator (analytic)", {
+            let p = IndirectProblem::new(DoubleIntegrator { newton: false }).unwrap();
+            jacobian_errors(&p, s, &y, &ya, &yb, &[0.5, -0.2, 0.3, 0.1], 0.2).max()
+        }),
+        ("double integrator (Newton)", {
+            let p = IndirectProblem::new(DoubleIntegrator { newton: true }).unwrap();
+            jacobian_errors(&p, s, &y, &ya, &yb, &[0.5, -0.2, 0.3, 0.1], 0.2).max()
+        }),
+        ("free final time", {
+            let p = IndirectProblem::new(FreeFinalTime { guess: 1.0 }).unwrap();
+            jacobian_errors(&p, s, &y[..2], &ya[..2], &yb[..2], &[0.5, -0.2, 0.8], 0.2).max()
+        }),
+        ("quartic (Cardano)", {
+            let p = IndirectProblem::new(Quartic { newton: false }).unwrap();
+            jacobian_errors(&p, s, &y, &ya, &yb, &[0.5, -0.2, 0.3, 0.1], 0.2).max()
+        }),
+        ("quartic (Newton)", {
+            let p = IndirectProblem::new(Quartic { newton: true }).unwrap();
+            jacobian_errors(&p, s, &y, &ya, &yb, &[0.5, -0.2, 0.3, 0.1], 0.2).max()
+        }),
+        ("kitchen sink (Newton, a and b free)", {
+            let p = IndirectProblem::new(KitchenSink).unwrap();
+            jacobian_errors(&p, s, &y, &ya, &yb, &[0.5, -0.2, 0.3, -0.1, 1.2], 0.2).max()
+        }),
+    ];
+    for (name, err) in cases {
+        println!("{name}: max scaled |AD − central difference| = {err:e}");
+        assert!(err < TOL, "{name}: {err}");
+    }
+}
