@@ -46,8 +46,8 @@ pub(crate) fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<()
 pub(crate) fn lu_solve(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64], nrhs: usize) {
     for r in 0..nrhs {
         let x = &mut b[r * n..(r + 1) * n];
-        for k in 0..n {
-            x.swap(k, piv[k]);
+        for (k, p) in piv.iter().enumerate().take(n) {
+            x.swap(k, *p);
         }
         for k in 0..n {
             let xk = x[k];

@@ -79,7 +79,7 @@ pub(crate) fn estimate<P: BvpProblem + ?Sized>(
     let (mut value, mut slope, mut f) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut mean_square = vec![0.0; n];
     let second = !ypp.is_empty();
-    for k in 0..big_n {
+    for (k, indicator) in local.iter_mut().enumerate() {
         let h = colloc.mesh[k + 1] - colloc.mesh[k];
         let (r0, r1) = (k * n..(k + 1) * n, (k + 1) * n..(k + 2) * n);
         let data = IntervalData {
@@ -108,7 +108,7 @@ pub(crate) fn estimate<P: BvpProblem + ?Sized>(
                 mean_square[i] += wq * d * d;
             }
         }
-        local[k] = (0..n).fold(0.0f64, |m, i| {
+        *indicator = (0..n).fold(0.0f64, |m, i| {
             let scale = opts.atol + opts.rtol * data.y0[i].abs().max(data.y1[i].abs());
             m.max(h * mean_square[i].sqrt() / scale)
         });

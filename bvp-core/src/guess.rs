@@ -79,7 +79,7 @@ pub(crate) fn validate_mesh(mesh: &[f64], a: f64, b: f64) -> Result<(), SolveErr
     }
     if let Some(k) = mesh
         .windows(2)
-        .position(|w| !(w[1] > w[0]) || !w[0].is_finite())
+        .position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) || !w[0].is_finite())
     {
         return Err(SolveError::InvalidMesh(format!(
             "not strictly increasing at node {k}: {} then {}",

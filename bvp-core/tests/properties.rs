@@ -49,10 +49,10 @@ proptest! {
         for k in 0..=40 {
             let s = k as f64 / 40.0;
             let y = sol.eval(s);
-            for i in 0..n {
+            for (i, yi) in y.iter().enumerate() {
                 let exact = sys.exact(i, s);
-                let err = (y[i] - exact).abs() / (opts.atol + opts.rtol * exact.abs());
-                prop_assert!(err <= 10.0, "n {} seed {} comp {} at {}: {} vs {}", n, seed, i, s, y[i], exact);
+                let err = (yi - exact).abs() / (opts.atol + opts.rtol * exact.abs());
+                prop_assert!(err <= 10.0, "n {} seed {} comp {} at {}: {} vs {}", n, seed, i, s, yi, exact);
             }
         }
     }

@@ -312,14 +312,14 @@ impl AdFunctions for LinearSystem {
     }
     fn ode<D: DualNum<Primitive = f64> + Copy>(&self, s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) {
         let n = self.n;
-        for i in 0..n {
+        for (i, fi) in f.iter_mut().enumerate().take(n) {
             let (_, dyi) = self.exact_dual(i, s);
             let mut acc = dyi;
-            for j in 0..n {
-                let (yj, _) = self.exact_dual(j, s);
-                acc += (y[j] - yj) * self.a[i * n + j];
+            for (j, yj) in y.iter().enumerate().take(n) {
+                let (exact, _) = self.exact_dual(j, s);
+                acc += (*yj - exact) * self.a[i * n + j];
             }
-            f[i] = acc;
+            *fi = acc;
         }
     }
     fn bc<D: DualNum<Primitive = f64> + Copy>(
@@ -331,13 +331,13 @@ impl AdFunctions for LinearSystem {
         g: &mut [D],
     ) {
         let n = self.n;
-        for i in 0..n {
+        for (i, gi) in g.iter_mut().enumerate().take(n) {
             let mut acc = D::from(0.0);
             for j in 0..n {
                 acc += (ya[j] - self.exact(j, 0.0)) * self.ba[i * n + j]
                     + (yb[j] - self.exact(j, 1.0)) * self.bb[i * n + j];
             }
-            g[i] = acc;
+            *gi = acc;
         }
     }
     fn linearity(&self) -> Linearity {
