@@ -3,7 +3,9 @@
 //!
 //! `cargo run --release -p bvp-core --example standard_set`
 
-use bvp_core::{uniform_mesh, AdFunctions, AutoDiff, InitialGuess, Scheme, Solution, SolveError, SolverOptions};
+use bvp_core::{
+    uniform_mesh, AdFunctions, AutoDiff, InitialGuess, Scheme, Solution, SolveError, SolverOptions,
+};
 use bvp_testset::{BoundaryLayer, Bratu, Eigenvalue, Periodic, Troesch, TROESCH_SLOPE_MU5};
 
 struct Case {
@@ -15,7 +17,12 @@ struct Case {
     error: fn(&Solution) -> f64,
 }
 
-fn run<P: AdFunctions>(problem: P, case: &Case, scheme: Scheme, rtol: f64) -> Result<(), SolveError> {
+fn run<P: AdFunctions>(
+    problem: P,
+    case: &Case,
+    scheme: Scheme,
+    rtol: f64,
+) -> Result<(), SolveError> {
     let problem = AutoDiff::new(problem);
     let (a, b) = problem.inner().interval();
     let g = case.guess;
@@ -24,7 +31,11 @@ fn run<P: AdFunctions>(problem: P, case: &Case, scheme: Scheme, rtol: f64) -> Re
     let sol = bvp_core::solve(
         &problem,
         case.lambda,
-        InitialGuess::Function { mesh: uniform_mesh(a, b, 10), y: &guess, params: case.params.clone() },
+        InitialGuess::Function {
+            mesh: uniform_mesh(a, b, 10),
+            y: &guess,
+            params: case.params.clone(),
+        },
         &opts,
     )?;
     println!(
@@ -89,8 +100,18 @@ fn main() -> Result<(), SolveError> {
         for rtol in [1e-6, 1e-8] {
             run(Bratu, &bratu, scheme, rtol)?;
             run(Troesch, &troesch, scheme, rtol)?;
-            run(BoundaryLayer, &layer(1e-3, "layer ε=1e-3: max err"), scheme, rtol)?;
-            run(BoundaryLayer, &layer(1e-4, "layer ε=1e-4: max err"), scheme, rtol)?;
+            run(
+                BoundaryLayer,
+                &layer(1e-3, "layer ε=1e-3: max err"),
+                scheme,
+                rtol,
+            )?;
+            run(
+                BoundaryLayer,
+                &layer(1e-4, "layer ε=1e-4: max err"),
+                scheme,
+                rtol,
+            )?;
             run(Eigenvalue, &eigen, scheme, rtol)?;
             run(Periodic, &periodic, scheme, rtol)?;
         }

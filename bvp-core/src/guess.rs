@@ -77,10 +77,9 @@ pub(crate) fn validate_mesh(mesh: &[f64], a: f64, b: f64) -> Result<(), SolveErr
             "mesh spans [{first}, {last}], the problem [{a}, {b}]"
         )));
     }
-    if let Some(k) = mesh
-        .windows(2)
-        .position(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) || !w[0].is_finite())
-    {
+    if let Some(k) = mesh.windows(2).position(|w| {
+        w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) || !w[0].is_finite()
+    }) {
         return Err(SolveError::InvalidMesh(format!(
             "not strictly increasing at node {k}: {} then {}",
             mesh[k],
