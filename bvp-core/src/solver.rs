@@ -15,17 +15,24 @@ use crate::problem::{BvpProblem, Dims};
 use crate::solution::Solution;
 use crate::stats::{MeshRecord, SolveStats};
 
-/// Largest assumed ratio of global to local error when the mesh target is
-/// tightened; beyond it the estimates are not trusted to extrapolate.
+/// Bounds of the measured ratio of global error to residual indicator used
+/// to set the mesh target; beyond them the estimates are not trusted to
+/// extrapolate.
 const MAX_AMPLIFICATION: f64 = 1e3;
+const MIN_AMPLIFICATION: f64 = 1e-3;
 
 /// A reusable solver: keeps its workspace (buffers, sparsity pattern and
 /// symbolic factorization) between calls on meshes of the same size, as in
 /// continuation.
 pub struct Solver {
     options: SolverOptions,
-    workspace: Option<Collocation>,
+    /// Most recently used first; a solve alternates between a mesh and its
+    /// halving, and continuation revisits both.
+    workspaces: Vec<Collocation>,
 }
+
+/// Number of workspaces (mesh sizes) kept.
+const CACHED_WORKSPACES: usize = 3;
 
 /// Solves the BVP at continuation parameter `lambda` from `guess`.
 ///
@@ -45,7 +52,7 @@ pub fn solve<P: BvpProblem + ?Sized>(
 struct Pass {
     solution: Solution,
     max_local: f64,
-    local_ok: bool,
+    bc_ok: bool,
 }
 
 impl Solver {
@@ -53,7 +60,7 @@ impl Solver {
     pub fn new(options: SolverOptions) -> Self {
         Self {
             options,
-            workspace: None,
+            workspaces: Vec::new(),
         }
     }
 
@@ -103,6 +110,9 @@ impl Solver {
         let mut best: Option<Solution> = None;
         let mut fallback: Option<Solution> = None;
         let mut coarsened = false;
+        // Measured ratio of the global error (mesh halving) to the largest
+        // residual indicator; 1 until the first verification.
+        let mut amplification = 1.0f64;
         for _pass in 0..opts.max_mesh_passes {
             let intervals = mesh.len() - 1;
             let pass = match self.pass(problem, &mesh, &mut x, lambda, &opts, &mut stats) {
@@ -117,40 +127,40 @@ impl Solver {
             if !opts.adapt_mesh {
                 return Ok(finish(pass.solution, stats, start));
             }
-            let mut target = opts.safety;
-            if pass.local_ok {
+            if pass.bc_ok && amplification * pass.max_local <= 1.0 {
                 match self.verify(problem, &pass.solution, lambda, &opts, &mut stats) {
-                    Ok((fine, global)) if global <= 1.0 => {
-                        let need = required_intervals(&fine.interval_errors, order, opts.safety);
-                        if opts.coarsen
-                            && !coarsened
-                            && fallback.is_none()
-                            && need <= 0.25 * fine.n_intervals() as f64
-                        {
-                            coarsened = true;
-                            mesh = equidistribute(
-                                &fine.mesh,
-                                &fine.interval_errors,
-                                order,
-                                opts.safety,
-                                (need.ceil() as usize).max(1),
-                            );
-                            x = resample(&fine, &mesh, opts.scheme);
-                            fallback = Some(fine);
-                            continue;
+                    Ok((fine, global)) => {
+                        amplification = (global / pass.max_local.max(f64::MIN_POSITIVE))
+                            .clamp(MIN_AMPLIFICATION, MAX_AMPLIFICATION);
+                        if global <= 1.0 {
+                            let target = opts.safety / amplification;
+                            let need =
+                                required_intervals(&pass.solution.interval_errors, order, target);
+                            if opts.coarsen
+                                && !coarsened
+                                && fallback.is_none()
+                                && need <= 0.5 * intervals as f64
+                            {
+                                coarsened = true;
+                                let coarse = (need.ceil() as usize).max(1);
+                                mesh = equidistribute(
+                                    &mesh,
+                                    &pass.solution.interval_errors,
+                                    order,
+                                    target,
+                                    coarse,
+                                );
+                                x = resample(&fine, &mesh, opts.scheme);
+                                fallback = Some(fine);
+                                continue;
+                            }
+                            return Ok(finish(fine, stats, start));
                         }
-                        return Ok(finish(fine, stats, start));
                     }
-                    Ok((_, global)) => {
-                        // The problem amplifies local residuals into a larger
-                        // global error: tighten the local target accordingly.
-                        let amplification = (global / pass.max_local.max(f64::MIN_POSITIVE))
-                            .clamp(1.0, MAX_AMPLIFICATION);
-                        target = opts.safety / amplification;
-                    }
-                    Err(_) => target = 0.5 * opts.safety,
+                    Err(_) => amplification = amplification.max(1.0) * 2.0,
                 }
             }
+            let target = opts.safety / amplification;
             if let Some(accepted) = fallback.take() {
                 return Ok(finish(accepted, stats, start));
             }
@@ -190,7 +200,8 @@ impl Solver {
 
     /// Global error by mesh halving: the solution on the halved mesh, with
     /// the Richardson estimate |y_h − y_{h/2}| / (2^p − 1) of its error at
-    /// the common nodes and in the parameters (scaled, 1 = tolerance).
+    /// every fine node (the coarse interpolant at the midpoints) and in the
+    /// parameters (scaled, 1 = tolerance).
     fn verify<P: BvpProblem + ?Sized>(
         &mut self,
         problem: &P,
@@ -207,17 +218,24 @@ impl Solver {
         fine_mesh.push(coarse.mesh[coarse.mesh.len() - 1]);
         let mut x = resample(coarse, &fine_mesh, opts.scheme);
         let fine = self.pass(problem, &fine_mesh, &mut x, lambda, opts, stats)?;
-        if !fine.local_ok {
+        if !fine.bc_ok {
             return Ok((fine.solution, f64::INFINITY));
         }
         let n = coarse.dims.n;
         let factor = 1.0 / (2f64.powi(opts.scheme.order() as i32) - 1.0);
         let scaled = |d: f64, v: f64| d.abs() * factor / (opts.atol + opts.rtol * v.abs());
         let mut global = 0.0f64;
-        for k in 0..coarse.mesh.len() {
-            for i in 0..n {
-                let v = fine.solution.y[2 * k * n + i];
-                global = global.max(scaled(coarse.y[k * n + i] - v, v));
+        let mut interpolated = vec![0.0; n];
+        for k in 0..fine_mesh.len() {
+            let approx = if k % 2 == 0 {
+                &coarse.y[(k / 2) * n..(k / 2 + 1) * n]
+            } else {
+                coarse.eval_into(fine_mesh[k], &mut interpolated);
+                &interpolated[..]
+            };
+            for (i, c) in approx.iter().enumerate() {
+                let v = fine.solution.y[k * n + i];
+                global = global.max(scaled(c - v, v));
             }
         }
         for (c, f) in coarse.params.iter().zip(&fine.solution.params) {
@@ -238,16 +256,22 @@ impl Solver {
         opts: &SolverOptions,
         mesh: &[f64],
     ) -> Result<&mut Collocation, SolveError> {
-        let reuse = matches!(&self.workspace, Some(w) if w.dims == dims && w.scheme == opts.scheme && w.mesh.len() == mesh.len());
-        if reuse {
-            if let Some(w) = self.workspace.as_mut() {
+        let found = self
+            .workspaces
+            .iter()
+            .position(|w| w.dims == dims && w.scheme == opts.scheme && w.mesh.len() == mesh.len());
+        let colloc = match found {
+            Some(i) => {
+                let mut w = self.workspaces.remove(i);
                 w.mesh.copy_from_slice(mesh);
+                w
             }
-        } else {
-            self.workspace = Some(Collocation::new(dims, opts.scheme, mesh.to_vec())?);
-        }
-        self.workspace
-            .as_mut()
+            None => Collocation::new(dims, opts.scheme, mesh.to_vec())?,
+        };
+        self.workspaces.insert(0, colloc);
+        self.workspaces.truncate(CACHED_WORKSPACES);
+        self.workspaces
+            .first_mut()
             .ok_or_else(|| SolveError::InvalidMesh("workspace unavailable".into()))
     }
 
@@ -289,7 +313,7 @@ impl Solver {
         };
         let est = estimate(problem, colloc, x, &ypp, lambda, opts)?;
         let bc_residual = res.bc_norm();
-        let local_ok = est.max_local <= 1.0 && bc_residual <= opts.bc_tol;
+        let bc_ok = bc_residual <= opts.bc_tol;
         record.max_local_error = Some(est.max_local);
         stats.mesh_history.push(record);
         let solution = Solution {
@@ -310,7 +334,7 @@ impl Solver {
         Ok(Pass {
             solution,
             max_local,
-            local_ok,
+            bc_ok,
         })
     }
 }

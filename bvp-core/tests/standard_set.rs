@@ -160,10 +160,19 @@ fn global_error_estimate_tracks_true_error() {
                 Ok(s) => s,
                 Err(e) => panic!("{scheme:?}: {e}"),
             };
-            let true_scaled = (0..sol.mesh.len())
-                .flat_map(|k| {
-                    let exact = Bratu::exact(1.0, true, sol.mesh[k]);
-                    let y = sol.node(k).to_vec();
+            // The estimate covers the nodes and the interpolant at the
+            // interval midpoints.
+            let points: Vec<f64> = sol
+                .mesh
+                .windows(2)
+                .flat_map(|w| [w[0], 0.5 * (w[0] + w[1])])
+                .chain(std::iter::once(1.0))
+                .collect();
+            let true_scaled = points
+                .iter()
+                .flat_map(|s| {
+                    let exact = Bratu::exact(1.0, true, *s);
+                    let y = sol.eval(*s);
                     (0..2).map(move |i| {
                         (y[i] - exact[i]).abs() / (opts.atol + opts.rtol * exact[i].abs())
                     })
