@@ -226,16 +226,19 @@ impl Solver {
         let scaled = |d: f64, v: f64| d.abs() * factor / (opts.atol + opts.rtol * v.abs());
         let mut global = 0.0f64;
         let mut interpolated = vec![0.0; n];
-        for k in 0..fine_mesh.len() {
+        for (k, (s, fine_y)) in fine_mesh
+            .iter()
+            .zip(fine.solution.y.chunks_exact(n))
+            .enumerate()
+        {
             let approx = if k % 2 == 0 {
                 &coarse.y[(k / 2) * n..(k / 2 + 1) * n]
             } else {
-                coarse.eval_into(fine_mesh[k], &mut interpolated);
+                coarse.eval_into(*s, &mut interpolated);
                 &interpolated[..]
             };
-            for (i, c) in approx.iter().enumerate() {
-                let v = fine.solution.y[k * n + i];
-                global = global.max(scaled(c - v, v));
+            for (c, v) in approx.iter().zip(fine_y) {
+                global = global.max(scaled(c - v, *v));
             }
         }
         for (c, f) in coarse.params.iter().zip(&fine.solution.params) {
