@@ -1,0 +1,285 @@
+//! Plumbing shared by the augmented problems: buffers for the user's
+//! Jacobians (allocated once per problem, so that F and its Jacobian never
+//! allocate), and the conversions between a user solution (y, p, λ) and an
+//! augmented one ([y, w], [p, λ]).
+
+use bvp_core::{BcJacobian, BvpProblem, Dims, OdeJacobian, Solution};
+use faer::MatMut;
+
+/// F_y, F_p, F_λ at one point, column-major.
+pub(crate) struct OdeJac {
+    n: usize,
+    np: usize,
+    pub fy: Vec<f64>,
+    pub fp: Vec<f64>,
+    pub fl: Vec<f64>,
+}
+
+impl OdeJac {
+    pub fn new(d: Dims) -> Self {
+        Self {
+            n: d.n,
+            np: d.n_params,
+            fy: vec![0.0; d.n * d.n],
+            fp: vec![0.0; d.n * d.n_params],
+            fl: vec![0.0; d.n],
+        }
+    }
+
+    pub fn eval<P: BvpProblem + ?Sized>(&mut self, p: &P, s: f64, y: &[f64], q: &[f64], l: f64) {
+        self.fy.fill(0.0);
+        self.fp.fill(0.0);
+        self.fl.fill(0.0);
+        p.ode_jacobian(
+            s,
+            y,
+            q,
+            l,
+            OdeJacobian {
+                dy: MatMut::from_column_major_slice_mut(&mut self.fy, self.n, self.n),
+                dp: MatMut::from_column_major_slice_mut(&mut self.fp, self.n, self.np),
+                dlambda: &mut self.fl,
+            },
+        );
+    }
+
+    /// F_y[i, k].
+    pub fn y(&self, i: usize, k: usize) -> f64 {
+        self.fy[i + k * self.n]
+    }
+
+    /// F_p[i, l].
+    pub fn p(&self, i: usize, l: usize) -> f64 {
+        self.fp[i + l * self.n]
+    }
+}
+
+/// G_{y(a)}, G_{y(b)}, G_p, G_λ, column-major with n + n_p rows.
+#[derive(Clone)]
+pub(crate) struct BcJac {
+    m: usize,
+    pub ga: Vec<f64>,
+    pub gb: Vec<f64>,
+    pub gp: Vec<f64>,
+    pub gl: Vec<f64>,
+}
+
+impl BcJac {
+    pub fn new(d: Dims) -> Self {
+        let m = d.n_bc();
+        Self {
+            m,
+            ga: vec![0.0; m * d.n],
+            gb: vec![0.0; m * d.n],
+            gp: vec![0.0; m * d.n_params],
+            gl: vec![0.0; m],
+        }
+    }
+
+    pub fn eval<P: BvpProblem + ?Sized>(
+        &mut self,
+        p: &P,
+        ya: &[f64],
+        yb: &[f64],
+        q: &[f64],
+        l: f64,
+    ) {
+        let d = p.dims();
+        self.ga.fill(0.0);
+        self.gb.fill(0.0);
+        self.gp.fill(0.0);
+        self.gl.fill(0.0);
+        p.bc_jacobian(
+            ya,
+            yb,
+            q,
+            l,
+            BcJacobian {
+                dya: MatMut::from_column_major_slice_mut(&mut self.ga, self.m, d.n),
+                dyb: MatMut::from_column_major_slice_mut(&mut self.gb, self.m, d.n),
+                dp: MatMut::from_column_major_slice_mut(&mut self.gp, self.m, d.n_params),
+                dlambda: &mut self.gl,
+            },
+        );
+    }
+
+    pub fn a(&self, i: usize, k: usize) -> f64 {
+        self.ga[i + k * self.m]
+    }
+    pub fn b(&self, i: usize, k: usize) -> f64 {
+        self.gb[i + k * self.m]
+    }
+    pub fn p(&self, i: usize, l: usize) -> f64 {
+        self.gp[i + l * self.m]
+    }
+}
+
+/// Sizes of an augmented problem: one more component (w) and one more
+/// parameter (τ, δλ or λ).
+pub(crate) fn augmented_dims(d: Dims) -> Dims {
+    Dims {
+        n: d.n + 1,
+        n_params: d.n_params + 1,
+    }
+}
+
+/// Splits an augmented solution ([y, w], [p, μ]) into the user-sized
+/// function (y, p) and the extra constant μ. `lambda` is stored in the
+/// result. The per-mesh history is dropped from the statistics: it may hold
+/// NaN, which JSON (branch files, checkpoints) cannot represent.
+pub(crate) fn strip(aug: &Solution, d: Dims, lambda: Option<f64>) -> (Solution, f64) {
+    let na = d.n + 1;
+    let take = |v: &[f64]| -> Vec<f64> {
+        if v.is_empty() {
+            return Vec::new();
+        }
+        v.chunks_exact(na)
+            .flat_map(|c| c[..d.n].iter().copied())
+            .collect()
+    };
+    let extra = aug.params.get(d.n_params).copied().unwrap_or(0.0);
+    let mut stats = aug.stats.clone();
+    stats.mesh_history.clear();
+    let sol = Solution {
+        scheme: aug.scheme,
+        dims: d,
+        lambda: lambda.unwrap_or(extra),
+        mesh: aug.mesh.clone(),
+        y: take(&aug.y),
+        yp: take(&aug.yp),
+        ypp: take(&aug.ypp),
+        params: aug.params[..d.n_params.min(aug.params.len())].to_vec(),
+        interval_errors: aug.interval_errors.clone(),
+        max_error: aug.max_error,
+        bc_residual: aug.bc_residual,
+        stats,
+    };
+    (sol, extra)
+}
+
+/// The augmented function ([y, 0], [p, μ]) of a user solution: the point
+/// itself as the σ = 0 solution of the sweep problem (D.14), where w ≡ 0.
+pub(crate) fn lift(sol: &Solution, extra: f64) -> Solution {
+    let n = sol.dims.n;
+    let put = |v: &[f64]| -> Vec<f64> {
+        if v.is_empty() {
+            return Vec::new();
+        }
+        v.chunks_exact(n)
+            .flat_map(|c| c.iter().copied().chain(std::iter::once(0.0)))
+            .collect()
+    };
+    let mut params = sol.params.clone();
+    params.push(extra);
+    Solution {
+        scheme: sol.scheme,
+        dims: augmented_dims(sol.dims),
+        lambda: sol.lambda,
+        mesh: sol.mesh.clone(),
+        y: put(&sol.y),
+        yp: put(&sol.yp),
+        ypp: put(&sol.ypp),
+        params,
+        interval_errors: sol.interval_errors.clone(),
+        max_error: sol.max_error,
+        bc_residual: sol.bc_residual,
+        stats: sol.stats.clone(),
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod fd {
+    //! Central finite-difference checks of an augmented problem's Jacobians.
+    use super::*;
+    use bvp_core::BvpFunctions;
+
+    fn ode_jac_of<P: BvpProblem>(p: &P, s: f64, y: &[f64], q: &[f64], l: f64) -> OdeJac {
+        let mut j = OdeJac::new(p.dims());
+        j.eval(p, s, y, q, l);
+        j
+    }
+
+    /// Largest difference between the analytic Jacobians of F and G of `p`
+    /// and central differences (step 1e-6), over F_y, F_p, F_λ and the four
+    /// blocks of G.
+    pub fn max_jacobian_error<P: BvpProblem>(
+        p: &P,
+        s: f64,
+        y: &[f64],
+        ya: &[f64],
+        yb: &[f64],
+        q: &[f64],
+        l: f64,
+    ) -> f64 {
+        let d = p.dims();
+        let h = 1e-6;
+        let mut worst: f64 = 0.0;
+        let jac = ode_jac_of(p, s, y, q, l);
+        let (mut fplus, mut fminus) = (vec![0.0; d.n], vec![0.0; d.n]);
+        for k in 0..d.n + d.n_params + 1 {
+            let (mut y1, mut y2, mut q1, mut q2, mut l1, mut l2) =
+                (y.to_vec(), y.to_vec(), q.to_vec(), q.to_vec(), l, l);
+            if k < d.n {
+                y1[k] += h;
+                y2[k] -= h;
+            } else if k < d.n + d.n_params {
+                q1[k - d.n] += h;
+                q2[k - d.n] -= h;
+            } else {
+                l1 += h;
+                l2 -= h;
+            }
+            p.ode(s, &y1, &q1, l1, &mut fplus);
+            p.ode(s, &y2, &q2, l2, &mut fminus);
+            for i in 0..d.n {
+                let fdv = (fplus[i] - fminus[i]) / (2.0 * h);
+                let an = if k < d.n {
+                    jac.y(i, k)
+                } else if k < d.n + d.n_params {
+                    jac.p(i, k - d.n)
+                } else {
+                    jac.fl[i]
+                };
+                worst = worst.max((fdv - an).abs());
+            }
+        }
+        let mut bj = BcJac::new(d);
+        bj.eval(p, ya, yb, q, l);
+        let m = d.n_bc();
+        let (mut gplus, mut gminus) = (vec![0.0; m], vec![0.0; m]);
+        for k in 0..2 * d.n + d.n_params + 1 {
+            let (mut a1, mut a2, mut b1, mut b2) =
+                (ya.to_vec(), ya.to_vec(), yb.to_vec(), yb.to_vec());
+            let (mut q1, mut q2, mut l1, mut l2) = (q.to_vec(), q.to_vec(), l, l);
+            if k < d.n {
+                a1[k] += h;
+                a2[k] -= h;
+            } else if k < 2 * d.n {
+                b1[k - d.n] += h;
+                b2[k - d.n] -= h;
+            } else if k < 2 * d.n + d.n_params {
+                q1[k - 2 * d.n] += h;
+                q2[k - 2 * d.n] -= h;
+            } else {
+                l1 += h;
+                l2 -= h;
+            }
+            p.bc(&a1, &b1, &q1, l1, &mut gplus);
+            p.bc(&a2, &b2, &q2, l2, &mut gminus);
+            for i in 0..m {
+                let fdv = (gplus[i] - gminus[i]) / (2.0 * h);
+                let an = if k < d.n {
+                    bj.a(i, k)
+                } else if k < 2 * d.n {
+                    bj.b(i, k - d.n)
+                } else if k < 2 * d.n + d.n_params {
+                    bj.p(i, k - 2 * d.n)
+                } else {
+                    bj.gl[i]
+                };
+                worst = worst.max((fdv - an).abs());
+            }
+        }
+        worst
+    }
+}

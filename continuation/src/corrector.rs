@@ -1,0 +1,195 @@
+//! The Newton corrector (C.24) of Algorithm 1 with the orthogonality
+//! constraint (C.23), extended with parameters.
+//!
+//! Unknowns x = [δy, w], constants [δp, δλ], about the iterate
+//! (y_k^c, p_k^c, λ_k^c):
+//!
+//! ```text
+//! δy' = F_y δy + F_p δp + F_λ δλ − (y_k^c)' + F(s, y_k^c, p_k^c, λ_k^c)
+//! w'  = v_j·δy + v_p·δp
+//! G_ya δy(a) + G_yb δy(b) + G_p δp + G_λ δλ + G = 0
+//! w(a) = 0,   w(b) + τ_j δλ = 0
+//! ```
+//!
+//! H^c of (C.29) with Jacobian (C.30); K^c of (C.32) with (C.33)-(C.34).
+
+use std::cell::RefCell;
+
+use bvp_core::{
+    BcJacobian, BvpFunctions, BvpProblem, Dims, InitialGuess, Linearity, OdeJacobian, Solution,
+    SolveError, Solver,
+};
+
+use crate::augment::{augmented_dims, strip, BcJac, OdeJac};
+use crate::inner_product::Tangent;
+use crate::predictor::Combination;
+use crate::tangent::dot;
+
+struct Scratch {
+    y: Vec<f64>,
+    yd: Vec<f64>,
+    f: Vec<f64>,
+    v: Vec<f64>,
+    jac: OdeJac,
+}
+
+/// The corrector problem (C.24) as a linear [`BvpProblem`].
+pub struct CorrectorProblem<'a, P: ?Sized> {
+    problem: &'a P,
+    iterate: &'a Combination,
+    params: Vec<f64>,
+    tangent: &'a Tangent,
+    dims: Dims,
+    g: BcJac,
+    g0: Vec<f64>,
+    scratch: RefCell<Scratch>,
+}
+
+impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
+    /// (C.24) about `iterate` = (y_k^c, p_k^c, λ_k^c) with unit tangent t_j.
+    pub fn new(problem: &'a P, iterate: &'a Combination, tangent: &'a Tangent) -> Self {
+        let dims = problem.dims();
+        let (a, b) = problem.interval();
+        let params = iterate.params();
+        let (mut ya, mut yb) = (vec![0.0; dims.n], vec![0.0; dims.n]);
+        iterate.eval_into(a, &mut ya);
+        iterate.eval_into(b, &mut yb);
+        let mut g = BcJac::new(dims);
+        g.eval(problem, &ya, &yb, &params, iterate.lambda);
+        let mut g0 = vec![0.0; dims.n_bc()];
+        problem.bc(&ya, &yb, &params, iterate.lambda, &mut g0);
+        Self {
+            problem,
+            iterate,
+            params,
+            tangent,
+            dims,
+            g,
+            g0,
+            scratch: RefCell::new(Scratch {
+                y: vec![0.0; dims.n],
+                yd: vec![0.0; dims.n],
+                f: vec![0.0; dims.n],
+                v: vec![0.0; dims.n],
+                jac: OdeJac::new(dims),
+            }),
+        }
+    }
+}
+
+impl<P: BvpProblem + ?Sized> BvpFunctions for CorrectorProblem<'_, P> {
+    fn dims(&self) -> Dims {
+        augmented_dims(self.dims)
+    }
+    fn interval(&self) -> (f64, f64) {
+        self.problem.interval()
+    }
+    fn linearity(&self) -> Linearity {
+        Linearity::Linear
+    }
+    fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, out: &mut [f64]) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let sc = &mut *self.scratch.borrow_mut();
+        let lam = self.iterate.lambda;
+        self.iterate.eval_into(s, &mut sc.y);
+        self.iterate.eval_derivative_into(s, &mut sc.yd);
+        self.problem.ode(s, &sc.y, &self.params, lam, &mut sc.f);
+        sc.jac.eval(self.problem, s, &sc.y, &self.params, lam);
+        let (dy, dp, dl) = (&x[..n], &q[..np], q[np]);
+        for i in 0..n {
+            let mut acc = sc.jac.fl[i] * dl - sc.yd[i] + sc.f[i];
+            for k in 0..n {
+                acc += sc.jac.y(i, k) * dy[k];
+            }
+            for l in 0..np {
+                acc += sc.jac.p(i, l) * dp[l];
+            }
+            out[i] = acc;
+        }
+        self.tangent.v.eval_into(s, &mut sc.v);
+        out[n] = dot(&sc.v, dy) + dot(&self.tangent.v.params, dp);
+    }
+    fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let m = n + np;
+        let (dp, dl) = (&q[..np], q[np]);
+        for i in 0..m {
+            let mut acc = self.g.gl[i] * dl + self.g0[i];
+            for k in 0..n {
+                acc += self.g.a(i, k) * xa[k] + self.g.b(i, k) * xb[k];
+            }
+            for l in 0..np {
+                acc += self.g.p(i, l) * dp[l];
+            }
+            r[i] = acc;
+        }
+        r[m] = xa[n];
+        r[m + 1] = xb[n] + self.tangent.tau * dl;
+    }
+}
+
+impl<P: BvpProblem + ?Sized> BvpProblem for CorrectorProblem<'_, P> {
+    fn ode_jacobian(&self, s: f64, _x: &[f64], _q: &[f64], _mu: f64, mut jac: OdeJacobian<'_>) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let sc = &mut *self.scratch.borrow_mut();
+        self.iterate.eval_into(s, &mut sc.y);
+        sc.jac
+            .eval(self.problem, s, &sc.y, &self.params, self.iterate.lambda);
+        for i in 0..n {
+            for k in 0..n {
+                jac.dy[(i, k)] = sc.jac.y(i, k);
+            }
+            for l in 0..np {
+                jac.dp[(i, l)] = sc.jac.p(i, l);
+            }
+            jac.dp[(i, np)] = sc.jac.fl[i];
+        }
+        self.tangent.v.eval_into(s, &mut sc.v);
+        for k in 0..n {
+            jac.dy[(n, k)] = sc.v[k];
+        }
+        for l in 0..np {
+            jac.dp[(n, l)] = self.tangent.v.params[l];
+        }
+    }
+    fn bc_jacobian(&self, _xa: &[f64], _xb: &[f64], _q: &[f64], _mu: f64, mut jac: BcJacobian<'_>) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let m = n + np;
+        for i in 0..m {
+            for k in 0..n {
+                jac.dya[(i, k)] = self.g.a(i, k);
+                jac.dyb[(i, k)] = self.g.b(i, k);
+            }
+            for l in 0..np {
+                jac.dp[(i, l)] = self.g.p(i, l);
+            }
+            jac.dp[(i, np)] = self.g.gl[i];
+        }
+        jac.dya[(m, n)] = 1.0;
+        jac.dyb[(m + 1, n)] = 1.0;
+        jac.dp[(m + 1, np)] = self.tangent.tau;
+    }
+}
+
+/// One Newton correction: solves (C.24) about `iterate` from the zero guess
+/// and returns (δy with δp, δλ).
+pub fn newton_correction<P: BvpProblem + ?Sized>(
+    problem: &P,
+    iterate: &Combination,
+    tangent: &Tangent,
+    solver: &mut Solver,
+) -> Result<(Solution, f64), SolveError> {
+    let cp = CorrectorProblem::new(problem, iterate, tangent);
+    let d = problem.dims();
+    let zero = |_s: f64, out: &mut [f64]| out.fill(0.0);
+    let sol = solver.solve(
+        &cp,
+        iterate.lambda,
+        InitialGuess::Function {
+            mesh: iterate.finest_mesh().to_vec(),
+            y: &zero,
+            params: vec![0.0; d.n_params + 1],
+        },
+    )?;
+    Ok(strip(&sol, d, Some(0.0)))
+}

@@ -1,0 +1,226 @@
+//! Special points on a step's segment of the branch: turning points (folds
+//! in λ) and user points at given λ (AUTO's LP and UZ).
+//!
+//! Between the point (y_j, λ_j) and the next one, the branch is the family
+//! of solutions of the sweep problem (D.14) through (y_j, λ_j) along t_j,
+//! parameterized by σ (the hyperplanes are transversal to the branch there,
+//! also at a fold in λ). On this family the pseudo-arclength tangent (C.12)
+//! with t_{j-1} = t_j is exactly d(y, p, λ)/dσ (differentiate (D.13) in σ),
+//! so its τ is dλ/dσ: a fold is a root of τ(σ) and a user point a root of
+//! λ(σ) − λ_u. Both are found by the Illinois variant of regula falsi on a
+//! bracket from the step's samples, each evaluation a solve of (D.14).
+
+use bvp_core::{BvpProblem, Solution, SolveError, Solver};
+
+use crate::augment::strip;
+use crate::inner_product::Tangent;
+use crate::sweep::{solve_at, Sample};
+use crate::tangent::pseudo_arclength_tangent;
+
+/// What to locate.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Target {
+    /// λ(σ) = λ_u.
+    Lambda(f64),
+    /// τ(σ) = dλ/dσ = 0.
+    Fold,
+}
+
+/// A located special point.
+pub(crate) struct Located {
+    pub sigma: f64,
+    pub point: Solution,
+    pub lambda: f64,
+    pub tau: f64,
+    pub newton_iterations: usize,
+    pub evaluations: usize,
+}
+
+struct Ctx<'a, P: ?Sized> {
+    problem: &'a P,
+    base: &'a Solution,
+    tangent: &'a Tangent,
+    solver: &'a mut Solver,
+    samples: Vec<Sample>,
+    iterations: usize,
+}
+
+impl<P: BvpProblem + ?Sized> Ctx<'_, P> {
+    fn value(&mut self, target: Target, sol: &Solution) -> Result<(f64, f64), SolveError> {
+        let d = self.problem.dims();
+        let (point, lambda) = strip(sol, d, None);
+        Ok(match target {
+            Target::Lambda(l) => (lambda - l, lambda),
+            Target::Fold => {
+                let t = pseudo_arclength_tangent(self.problem, &point, self.tangent, self.solver)?;
+                (t.tau, lambda)
+            }
+        })
+    }
+
+    fn solve(&mut self, sigma: f64) -> Result<Solution, SolveError> {
+        let sol = solve_at(
+            self.problem,
+            self.base,
+            self.tangent,
+            &self.samples,
+            sigma,
+            self.solver,
+        )?;
+        self.iterations += sol.stats.newton_iterations;
+        let pos = self.samples.partition_point(|s| s.sigma < sigma);
+        self.samples.insert(
+            pos,
+            Sample {
+                sigma,
+                solution: sol.clone(),
+            },
+        );
+        Ok(sol)
+    }
+}
+
+/// Locates `target` between samples `lo` and `hi` of the step (indices into
+/// `samples`, σ increasing) whose values have opposite signs (or are found
+/// to); returns None when no sign change is found.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn locate<P: BvpProblem + ?Sized>(
+    problem: &P,
+    base: &Solution,
+    tangent: &Tangent,
+    samples: &[Sample],
+    target: Target,
+    solver: &mut Solver,
+    sigma_tol: f64,
+    value_tol: f64,
+) -> Result<Option<Located>, SolveError> {
+    if samples.len() < 2 {
+        return Ok(None);
+    }
+    let mut ctx = Ctx {
+        problem,
+        base,
+        tangent,
+        solver,
+        samples: samples.to_vec(),
+        iterations: 0,
+    };
+    // Bracket: for a user point, consecutive samples with a sign change of
+    // λ − λ_u; for a fold, around the λ-extremal sample, widened to all
+    // samples if that fails.
+    let lambdas: Vec<f64> = samples
+        .iter()
+        .map(|s| s.solution.params.last().copied().unwrap_or(f64::NAN))
+        .collect();
+    let mut candidates: Vec<(usize, usize)> = Vec::new();
+    match target {
+        Target::Lambda(l) => {
+            for k in 0..samples.len() - 1 {
+                if (lambdas[k] - l) * (lambdas[k + 1] - l) <= 0.0 {
+                    candidates.push((k, k + 1));
+                }
+            }
+        }
+        Target::Fold => {
+            let sense = if lambdas[1] >= lambdas[0] { 1.0 } else { -1.0 };
+            let mut best = 0;
+            for k in 0..samples.len() {
+                if sense * lambdas[k] > sense * lambdas[best] {
+                    best = k;
+                }
+            }
+            let lo = best.saturating_sub(1);
+            let hi = (best + 1).min(samples.len() - 1);
+            candidates.push((lo, hi));
+            candidates.push((0, samples.len() - 1));
+        }
+    }
+    let mut found = None;
+    for (lo, hi) in candidates {
+        let (sa, sb) = (samples[lo].sigma, samples[hi].sigma);
+        let (ga, la) = ctx.value(target, &samples[lo].solution)?;
+        let (gb, lb) = ctx.value(target, &samples[hi].solution)?;
+        if ga == 0.0 {
+            found = Some((sa, samples[lo].solution.clone(), ga, la));
+            break;
+        }
+        if gb == 0.0 {
+            found = Some((sb, samples[hi].solution.clone(), gb, lb));
+            break;
+        }
+        if ga * gb > 0.0 {
+            continue;
+        }
+        found = Some(illinois(
+            &mut ctx,
+            target,
+            (sa, ga),
+            (sb, gb),
+            sigma_tol,
+            value_tol,
+        )?);
+        break;
+    }
+    let evaluations = ctx.samples.len() - samples.len();
+    let iterations = ctx.iterations;
+    Ok(found.map(|(sigma, sol, g, lambda)| {
+        let (point, _) = strip(&sol, problem.dims(), None);
+        Located {
+            sigma,
+            point,
+            lambda,
+            tau: match target {
+                Target::Fold => g,
+                Target::Lambda(_) => f64::NAN,
+            },
+            newton_iterations: iterations,
+            evaluations,
+        }
+    }))
+}
+
+/// Illinois regula falsi on g(σ) with g(a)·g(b) < 0.
+fn illinois<P: BvpProblem + ?Sized>(
+    ctx: &mut Ctx<'_, P>,
+    target: Target,
+    (mut a, mut ga): (f64, f64),
+    (mut b, mut gb): (f64, f64),
+    sigma_tol: f64,
+    value_tol: f64,
+) -> Result<(f64, Solution, f64, f64), SolveError> {
+    let mut side = 0i8;
+    let mut best: Option<(f64, Solution, f64, f64)> = None;
+    for _ in 0..80 {
+        let mut c = (a * gb - b * ga) / (gb - ga);
+        if !(c > a && c < b) {
+            c = 0.5 * (a + b);
+        }
+        let sol = ctx.solve(c)?;
+        let (g, lambda) = ctx.value(target, &sol)?;
+        let done = g.abs() <= value_tol || (b - a) <= sigma_tol;
+        best = Some((c, sol, g, lambda));
+        if done {
+            break;
+        }
+        if g * gb > 0.0 {
+            b = c;
+            gb = g;
+            if side == 1 {
+                ga *= 0.5;
+            }
+            side = 1;
+        } else {
+            a = c;
+            ga = g;
+            if side == -1 {
+                gb *= 0.5;
+            }
+            side = -1;
+        }
+    }
+    best.ok_or_else(|| SolveError::InvalidOption {
+        name: "event iterations",
+        value: 0.0,
+        reason: "no iteration ran",
+    })
+}

@@ -1,0 +1,130 @@
+//! The tangent predictor (C.22) and the Newton iterates of (C.24) as exact
+//! linear combinations of solutions on different meshes.
+//!
+//! y_1^c = y_j + σ v_j, and y_{k+1}^c = y_k^c + δy_k^c: every term keeps its
+//! own mesh and interpolant, so the corrector equations see y_k^c and its
+//! derivative exactly, with no re-interpolation error (the paper's interp1).
+
+use std::cell::RefCell;
+
+use bvp_core::{Dims, Scheme, Solution, SolveError, SolveStats};
+
+/// Σ cᵢ fᵢ over solution-like functions fᵢ (same sizes, same interval), plus
+/// the λ component.
+#[derive(Clone, Debug)]
+pub struct Combination {
+    terms: Vec<(f64, Solution)>,
+    /// λ component of the combination.
+    pub lambda: f64,
+    dims: Dims,
+    scratch: RefCell<Vec<f64>>,
+}
+
+impl Combination {
+    /// c·f, with λ component `lambda`.
+    pub fn new(c: f64, f: Solution, lambda: f64) -> Self {
+        let dims = f.dims;
+        Self {
+            terms: vec![(c, f)],
+            lambda,
+            dims,
+            scratch: RefCell::new(vec![0.0; dims.n]),
+        }
+    }
+
+    /// The tangent predictor (C.22): (y_j, λ_j) + σ (v_j, τ_j).
+    pub fn predictor(point: &Solution, lambda: f64, tangent: &crate::Tangent, sigma: f64) -> Self {
+        let mut c = Self::new(1.0, point.clone(), lambda);
+        c.push(sigma, tangent.v.clone(), sigma * tangent.tau);
+        c
+    }
+
+    /// Adds c·f and `dlambda` to λ.
+    pub fn push(&mut self, c: f64, f: Solution, dlambda: f64) {
+        self.terms.push((c, f));
+        self.lambda += dlambda;
+    }
+
+    /// Sizes of the functions.
+    pub fn dims(&self) -> Dims {
+        self.dims
+    }
+
+    /// Writes the combination's value at s.
+    pub fn eval_into(&self, s: f64, out: &mut [f64]) {
+        let mut sc = self.scratch.borrow_mut();
+        out.fill(0.0);
+        for (c, f) in &self.terms {
+            f.eval_into(s, &mut sc);
+            out.iter_mut().zip(sc.iter()).for_each(|(o, x)| *o += c * x);
+        }
+    }
+
+    /// Writes the combination's derivative at s.
+    pub fn eval_derivative_into(&self, s: f64, out: &mut [f64]) {
+        let mut sc = self.scratch.borrow_mut();
+        out.fill(0.0);
+        for (c, f) in &self.terms {
+            f.eval_derivative_into(s, &mut sc);
+            out.iter_mut().zip(sc.iter()).for_each(|(o, x)| *o += c * x);
+        }
+    }
+
+    /// The parameter part Σ cᵢ pᵢ.
+    pub fn params(&self) -> Vec<f64> {
+        let mut p = vec![0.0; self.dims.n_params];
+        for (c, f) in &self.terms {
+            p.iter_mut().zip(&f.params).for_each(|(o, x)| *o += c * x);
+        }
+        p
+    }
+
+    /// The norm (C.4) of (y, λ), exact: Σᵢⱼ cᵢcⱼ⟨fᵢ, fⱼ⟩ + λ².
+    pub fn norm(&self) -> Result<f64, SolveError> {
+        let mut acc = self.lambda * self.lambda;
+        for (ci, fi) in &self.terms {
+            for (cj, fj) in &self.terms {
+                acc += ci * cj * fi.dot(fj)?;
+            }
+        }
+        Ok(acc.max(0.0).sqrt())
+    }
+
+    /// The finest mesh among the terms.
+    pub fn finest_mesh(&self) -> &[f64] {
+        let mut best = &self.terms[0].1.mesh;
+        for (_, f) in &self.terms {
+            if f.mesh.len() > best.len() {
+                best = &f.mesh;
+            }
+        }
+        best
+    }
+
+    /// The combination as one solution-like function on `mesh`: nodal values
+    /// and derivatives, cubic Hermite interpolant (the second derivatives
+    /// Lobatto4's quintic needs are not available for a sum on a new mesh).
+    pub fn materialize(&self, mesh: &[f64]) -> Solution {
+        let n = self.dims.n;
+        let mut y = vec![0.0; mesh.len() * n];
+        let mut yp = vec![0.0; mesh.len() * n];
+        for (k, s) in mesh.iter().enumerate() {
+            self.eval_into(*s, &mut y[k * n..(k + 1) * n]);
+            self.eval_derivative_into(*s, &mut yp[k * n..(k + 1) * n]);
+        }
+        Solution {
+            scheme: Scheme::Lobatto3,
+            dims: self.dims,
+            lambda: self.lambda,
+            mesh: mesh.to_vec(),
+            y,
+            yp,
+            ypp: Vec::new(),
+            params: self.params(),
+            interval_errors: vec![0.0; mesh.len().saturating_sub(1)],
+            max_error: 0.0,
+            bc_residual: 0.0,
+            stats: SolveStats::default(),
+        }
+    }
+}

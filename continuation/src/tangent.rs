@@ -1,0 +1,284 @@
+//! The tangent problems: the pseudo-arclength tangent (C.12) of Algorithm 1
+//! and the unit tangent (D.2) of Algorithm 2, extended with parameters.
+//!
+//! Unknowns x = [v, w], constants [v_p, τ]:
+//!
+//! ```text
+//! v' = F_y v + F_p v_p + F_λ τ                 (at the point (y_j, p_j, λ_j))
+//! w' = u·v + u_p·v_p                            u = v_{j-1} (C.12), u = v (D.2)
+//! G_ya v(a) + G_yb v(b) + G_p v_p + G_λ τ = 0
+//! w(a) = 0
+//! w(b) + τ_{j-1} τ − 1 = 0   (C.12)   or   w(b) + τ² − 1 = 0   (D.2)
+//! ```
+//!
+//! so w(b) is the ∫ part of the inner product (C.3) with parameters, and the
+//! last row is (C.11) or (D.1). bvp-core carries constants as parameters,
+//! not as components of x(a) and x(b), so the "special care" of (C.18)-(C.19)
+//! (one copy of τ only) holds by construction.
+
+use std::cell::RefCell;
+
+use bvp_core::{
+    BcJacobian, BvpFunctions, BvpProblem, Dims, InitialGuess, Linearity, OdeJacobian, Solution,
+    SolveError, Solver,
+};
+
+use crate::augment::{augmented_dims, strip, BcJac, OdeJac};
+use crate::inner_product::Tangent;
+
+/// Which constraint closes the tangent problem.
+#[derive(Clone, Copy, Debug)]
+pub enum Normalization<'a> {
+    /// Pseudo-arclength (C.11): ⟨t_{j-1}, t⟩ = 1; the problem is linear.
+    PseudoArclength(&'a Tangent),
+    /// Arclength (D.1): ‖t‖ = 1; nonlinear.
+    Arclength,
+}
+
+struct Scratch {
+    y: Vec<f64>,
+    u: Vec<f64>,
+    jac: OdeJac,
+}
+
+/// The tangent problem (C.12) or (D.2) at a point (y_j, p_j, λ_j) as a
+/// [`BvpProblem`]; H^t of (C.14)/(D.4) with Jacobian (C.15)/(D.5) and
+/// boundary function (C.17)/(D.7) with Jacobians (C.18)-(C.19)/(D.8)-(D.9).
+/// The BVP's own λ argument is ignored (λ_j is fixed).
+pub struct TangentProblem<'a, P: ?Sized> {
+    problem: &'a P,
+    point: &'a Solution,
+    lambda: f64,
+    normalization: Normalization<'a>,
+    dims: Dims,
+    g: BcJac,
+    scratch: RefCell<Scratch>,
+}
+
+impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
+    /// The tangent problem at `point` (a solution at λ = `point.lambda`).
+    pub fn new(problem: &'a P, point: &'a Solution, normalization: Normalization<'a>) -> Self {
+        let dims = problem.dims();
+        let lambda = point.lambda;
+        let last = point.mesh.len() - 1;
+        let mut g = BcJac::new(dims);
+        g.eval(
+            problem,
+            point.node(0),
+            point.node(last),
+            &point.params,
+            lambda,
+        );
+        Self {
+            problem,
+            point,
+            lambda,
+            normalization,
+            dims,
+            g,
+            scratch: RefCell::new(Scratch {
+                y: vec![0.0; dims.n],
+                u: vec![0.0; dims.n],
+                jac: OdeJac::new(dims),
+            }),
+        }
+    }
+}
+
+impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
+    fn dims(&self) -> Dims {
+        augmented_dims(self.dims)
+    }
+    fn interval(&self) -> (f64, f64) {
+        self.problem.interval()
+    }
+    fn linearity(&self) -> Linearity {
+        match self.normalization {
+            Normalization::PseudoArclength(_) => Linearity::Linear,
+            Normalization::Arclength => Linearity::Nonlinear,
+        }
+    }
+    fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, f: &mut [f64]) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let sc = &mut *self.scratch.borrow_mut();
+        self.point.eval_into(s, &mut sc.y);
+        sc.jac
+            .eval(self.problem, s, &sc.y, &self.point.params, self.lambda);
+        let (v, vp, tau) = (&x[..n], &q[..np], q[np]);
+        for i in 0..n {
+            let mut acc = sc.jac.fl[i] * tau;
+            for k in 0..n {
+                acc += sc.jac.y(i, k) * v[k];
+            }
+            for l in 0..np {
+                acc += sc.jac.p(i, l) * vp[l];
+            }
+            f[i] = acc;
+        }
+        f[n] = match self.normalization {
+            Normalization::PseudoArclength(prev) => {
+                prev.v.eval_into(s, &mut sc.u);
+                dot(&sc.u, v) + dot(&prev.v.params, vp)
+            }
+            Normalization::Arclength => dot(v, v) + dot(vp, vp),
+        };
+    }
+    fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let m = n + np;
+        let (vp, tau) = (&q[..np], q[np]);
+        for i in 0..m {
+            let mut acc = self.g.gl[i] * tau;
+            for k in 0..n {
+                acc += self.g.a(i, k) * xa[k] + self.g.b(i, k) * xb[k];
+            }
+            for l in 0..np {
+                acc += self.g.p(i, l) * vp[l];
+            }
+            r[i] = acc;
+        }
+        r[m] = xa[n];
+        r[m + 1] = xb[n]
+            + match self.normalization {
+                Normalization::PseudoArclength(prev) => prev.tau * tau,
+                Normalization::Arclength => tau * tau,
+            }
+            - 1.0;
+    }
+}
+
+impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
+    fn ode_jacobian(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, mut jac: OdeJacobian<'_>) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let sc = &mut *self.scratch.borrow_mut();
+        self.point.eval_into(s, &mut sc.y);
+        sc.jac
+            .eval(self.problem, s, &sc.y, &self.point.params, self.lambda);
+        for i in 0..n {
+            for k in 0..n {
+                jac.dy[(i, k)] = sc.jac.y(i, k);
+            }
+            for l in 0..np {
+                jac.dp[(i, l)] = sc.jac.p(i, l);
+            }
+            jac.dp[(i, np)] = sc.jac.fl[i];
+        }
+        match self.normalization {
+            Normalization::PseudoArclength(prev) => {
+                prev.v.eval_into(s, &mut sc.u);
+                for k in 0..n {
+                    jac.dy[(n, k)] = sc.u[k];
+                }
+                for l in 0..np {
+                    jac.dp[(n, l)] = prev.v.params[l];
+                }
+            }
+            Normalization::Arclength => {
+                for k in 0..n {
+                    jac.dy[(n, k)] = 2.0 * x[k];
+                }
+                for l in 0..np {
+                    jac.dp[(n, l)] = 2.0 * q[l];
+                }
+            }
+        }
+    }
+    fn bc_jacobian(&self, _xa: &[f64], _xb: &[f64], q: &[f64], _mu: f64, mut jac: BcJacobian<'_>) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let m = n + np;
+        for i in 0..m {
+            for k in 0..n {
+                jac.dya[(i, k)] = self.g.a(i, k);
+                jac.dyb[(i, k)] = self.g.b(i, k);
+            }
+            for l in 0..np {
+                jac.dp[(i, l)] = self.g.p(i, l);
+            }
+            jac.dp[(i, np)] = self.g.gl[i];
+        }
+        jac.dya[(m, n)] = 1.0;
+        jac.dyb[(m + 1, n)] = 1.0;
+        jac.dp[(m + 1, np)] = match self.normalization {
+            Normalization::PseudoArclength(prev) => prev.tau,
+            Normalization::Arclength => 2.0 * q[np],
+        };
+    }
+}
+
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Solves a tangent problem from `start` (its v, v_p, τ; w = 0) on the mesh
+/// of `start.v` and returns the tangent, not normalized.
+fn solve_tangent<P: BvpProblem + ?Sized>(
+    problem: &P,
+    point: &Solution,
+    normalization: Normalization<'_>,
+    start: &Tangent,
+    solver: &mut Solver,
+) -> Result<(Tangent, usize), SolveError> {
+    let tp = TangentProblem::new(problem, point, normalization);
+    let n = problem.dims().n;
+    let guess = |s: f64, out: &mut [f64]| {
+        start.v.eval_into(s, &mut out[..n]);
+        out[n] = 0.0;
+    };
+    let mut params = start.v.params.clone();
+    params.push(start.tau);
+    let sol = solver.solve(
+        &tp,
+        point.lambda,
+        InitialGuess::Function {
+            mesh: point.mesh.clone(),
+            y: &guess,
+            params,
+        },
+    )?;
+    let iterations = sol.stats.newton_iterations;
+    let (v, tau) = strip(&sol, problem.dims(), Some(point.lambda));
+    Ok((Tangent { v, tau }, iterations))
+}
+
+/// Tangent (C.12) at `point` from the previous unit tangent `prev`, with
+/// (C.11) ⟨prev, t⟩ = 1; the guess is `prev` itself (the problem is linear,
+/// so the guess only fixes the starting mesh). Not normalized: apply
+/// (C.20)-(C.21) with [`Tangent::norm`] and [`Tangent::scale`].
+pub fn pseudo_arclength_tangent<P: BvpProblem + ?Sized>(
+    problem: &P,
+    point: &Solution,
+    prev: &Tangent,
+    solver: &mut Solver,
+) -> Result<Tangent, SolveError> {
+    solve_tangent(
+        problem,
+        point,
+        Normalization::PseudoArclength(prev),
+        prev,
+        solver,
+    )
+    .map(|r| r.0)
+}
+
+/// Unit tangent (D.2) at `point` by Newton's method from (0, 1) (line 4 of
+/// Algorithm 2). Newton's matrix at (0, 1) is the linearized BVP with τ
+/// fixed, singular at a fold; if that start fails and `fallback` is given,
+/// the solve is retried from it (the previous unit tangent). The sign is
+/// whatever Newton converged to: orient it with (D.10)-(D.11).
+pub fn unit_tangent<P: BvpProblem + ?Sized>(
+    problem: &P,
+    point: &Solution,
+    fallback: Option<&Tangent>,
+    solver: &mut Solver,
+) -> Result<Tangent, SolveError> {
+    let start = Tangent::initial(point);
+    match solve_tangent(problem, point, Normalization::Arclength, &start, solver) {
+        Ok((t, _)) => Ok(t),
+        Err(e) => match fallback {
+            Some(prev) => {
+                solve_tangent(problem, point, Normalization::Arclength, prev, solver).map(|r| r.0)
+            }
+            None => Err(e),
+        },
+    }
+}
