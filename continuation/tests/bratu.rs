@@ -1,0 +1,117 @@
+//! Bratu's problem around its fold with both algorithms and both schemes.
+
+mod common;
+
+use bvp_core::Scheme;
+use common::*;
+use continuation::*;
+
+/// λ_c of Bratu's problem, from the closed form (θ_c/4) tanh(θ_c/4) = 1.
+const LAMBDA_C: f64 = 3.513830719125162;
+
+fn check_branch(branch: &Branch, label: &str) -> (f64, f64) {
+    let folds: Vec<_> = branch.folds().collect();
+    assert_eq!(
+        folds.len(),
+        1,
+        "{label}: one fold expected, got {}",
+        folds.len()
+    );
+    let fold = folds[0];
+    let err = (fold.lambda - LAMBDA_C).abs();
+    eprintln!(
+        "{label}: fold λ = {:.15} error {:.3e} τ = {:.2e}",
+        fold.lambda, err, fold.tau
+    );
+    assert!(
+        err < 1e-7 * LAMBDA_C,
+        "{label}: fold at {} (error {err:e})",
+        fold.lambda
+    );
+    let users: Vec<_> = branch.user_points().collect();
+    assert_eq!(users.len(), 2, "{label}: λ = 2 crossed on both branches");
+    let mut slopes: Vec<f64> = users.iter().map(|p| p.monitors[0]).collect();
+    slopes.sort_by(f64::total_cmp);
+    for u in &users {
+        assert!(
+            (u.lambda - 2.0).abs() < 1e-12,
+            "{label}: user point λ = {}",
+            u.lambda
+        );
+    }
+    let (lo, hi) = (bratu_slope(2.0, true), bratu_slope(2.0, false));
+    eprintln!(
+        "{label}: u'(0) at λ = 2: {:.12} (exact {:.12}), {:.12} (exact {:.12})",
+        slopes[0], lo, slopes[1], hi
+    );
+    assert!((slopes[0] - lo).abs() < 1e-6 * lo, "{label}: lower u'(0)");
+    assert!((slopes[1] - hi).abs() < 1e-6 * hi, "{label}: upper u'(0)");
+    // Every regular point lies on the exact branch: u'(0) matches the
+    // closed form for its λ, on the side given by the sign of τ.
+    for p in &branch.points[1..] {
+        if (p.lambda - LAMBDA_C).abs() < 1e-3 {
+            continue;
+        }
+        let exact = bratu_slope(p.lambda, p.tau > 0.0);
+        assert!(
+            (p.monitors[0] - exact).abs() < 1e-6 * exact.max(1.0),
+            "{label}: point at λ = {} has u'(0) = {}, exact {exact}",
+            p.lambda,
+            p.monitors[0]
+        );
+    }
+    (slopes[0], slopes[1])
+}
+
+fn run_sweep(scheme: Scheme) -> Branch {
+    let p = bratu();
+    let start = bratu_start(scheme);
+    let mut opts = SweepPacOptions::new(vec![1.5; 8]);
+    opts.direction = Direction::IncreasingLambda;
+    let cont = Continuation::new(&p, options(scheme))
+        .quiet(true)
+        .user_points(vec![2.0])
+        .monitor("u'(0)", |s| s.eval(0.0)[1]);
+    cont.sweep_pac(&start, &opts).expect("sweep continuation")
+}
+
+fn run_pac(scheme: Scheme) -> Branch {
+    let p = bratu();
+    let start = bratu_start(scheme);
+    let opts = PacOptions {
+        steps: 30,
+        ..PacOptions::default()
+    };
+    let cont = Continuation::new(&p, options(scheme))
+        .quiet(true)
+        .user_points(vec![2.0])
+        .monitor("u'(0)", |s| s.eval(0.0)[1]);
+    cont.pac(&start, &opts).expect("pac continuation")
+}
+
+#[test]
+fn bratu_both_algorithms_both_schemes_agree() {
+    let mut results = Vec::new();
+    for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+        let b = run_sweep(scheme);
+        for p in &b.points {
+            eprintln!(
+                "sweep {scheme:?}: λ = {:.6} σ = {:.3} τ = {:.3} u'(0) = {:.6} mesh {}",
+                p.lambda, p.sigma, p.tau, p.monitors[0], p.mesh_intervals
+            );
+        }
+        results.push(check_branch(&b, &format!("sweep {scheme:?}")));
+        let b = run_pac(scheme);
+        for p in &b.points {
+            eprintln!(
+                "pac {scheme:?}: λ = {:.6} σ = {:.3} τ = {:.3} u'(0) = {:.6} mesh {} its {}",
+                p.lambda, p.sigma, p.tau, p.monitors[0], p.mesh_intervals, p.newton_iterations
+            );
+        }
+        results.push(check_branch(&b, &format!("pac {scheme:?}")));
+    }
+    for r in &results[1..] {
+        assert!((r.0 - results[0].0).abs() < 1e-6 * results[0].0);
+        assert!((r.1 - results[0].1).abs() < 1e-6 * results[0].1);
+    }
+}
