@@ -53,3 +53,6 @@ pub use step_control::StepControl;
 pub use sweep::{sweep, SubSolverOptions, SweepProblem, SweepResult, SweepStop};
 pub use sweep_pac::SweepPacOptions;
 pub use tangent::{pseudo_arclength_tangent, unit_tangent, Normalization, TangentProblem};
+
+#[cfg(test)]
+mod jacobian_tests;

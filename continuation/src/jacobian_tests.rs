@@ -1,0 +1,134 @@
+//! Every augmented problem's Jacobians against central finite differences.
+
+use bvp_core::{AdFunctions, AutoDiff, BvpFunctions, Dims, Scheme, Solution, SolveStats};
+use num_dual::DualNum;
+
+use crate::augment::fd::max_jacobian_error;
+use crate::corrector::CorrectorProblem;
+use crate::inner_product::Tangent;
+use crate::predictor::Combination;
+use crate::sweep::SweepProblem;
+use crate::tangent::{Normalization, TangentProblem};
+
+/// A nonlinear problem with a parameter and λ everywhere.
+struct Test;
+
+impl AdFunctions for Test {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, n_params: 1 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 2.0)
+    }
+    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, s: D, y: &[D], p: &[D], l: D, f: &mut [D]) {
+        f[0] = y[1] + p[0] * y[0] * y[0];
+        f[1] = -l * y[0].sin() + p[0] * s + l * l * y[1];
+    }
+    fn bc<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        ya: &[D],
+        yb: &[D],
+        p: &[D],
+        l: D,
+        g: &mut [D],
+    ) {
+        g[0] = ya[0] - p[0] * l;
+        g[1] = yb[0] + l * ya[1] * ya[1];
+        g[2] = yb[1] * p[0] - l.exp();
+    }
+}
+
+fn function(
+    d: Dims,
+    f: impl Fn(f64) -> [f64; 2],
+    df: impl Fn(f64) -> [f64; 2],
+    p: Vec<f64>,
+) -> Solution {
+    let mesh: Vec<f64> = (0..=8).map(|k| k as f64 * 0.25).collect();
+    let y = mesh.iter().flat_map(|s| f(*s)).collect();
+    let yp = mesh.iter().flat_map(|s| df(*s)).collect();
+    Solution {
+        scheme: Scheme::Lobatto3,
+        dims: d,
+        lambda: 0.7,
+        interval_errors: vec![0.0; mesh.len() - 1],
+        mesh,
+        y,
+        yp,
+        ypp: vec![],
+        params: p,
+        max_error: 0.0,
+        bc_residual: 0.0,
+        stats: SolveStats::default(),
+    }
+}
+
+fn fixtures() -> (AutoDiff<Test>, Solution, Tangent) {
+    let p = AutoDiff::new(Test);
+    let d = p.dims();
+    let point = function(d, |s| [s.sin(), 0.5 * s * s], |s| [s.cos(), s], vec![0.3]);
+    let v = function(
+        d,
+        |s| [0.2 * s, (1.0 + s).ln()],
+        |s| [0.2, 1.0 / (1.0 + s)],
+        vec![-0.4],
+    );
+    (p, point, Tangent { v, tau: 0.6 })
+}
+
+const XS: [(f64, [f64; 3], [f64; 3], [f64; 3], [f64; 3]); 2] = [
+    (
+        0.37,
+        [0.3, -0.2, 0.1],
+        [0.5, 0.1, -0.3],
+        [-0.1, 0.4, 0.7],
+        [0.2, 0.9, 0.0],
+    ),
+    (
+        1.61,
+        [-0.8, 0.6, 0.2],
+        [1.1, -0.7, 0.4],
+        [0.3, 0.3, -0.5],
+        [-0.6, 0.25, 0.0],
+    ),
+];
+
+#[test]
+fn tangent_problems_match_finite_differences() {
+    let (p, point, prev) = fixtures();
+    for norm in [
+        Normalization::PseudoArclength(&prev),
+        Normalization::Arclength,
+    ] {
+        let tp = TangentProblem::new(&p, &point, norm);
+        for (s, x, xa, xb, q) in XS {
+            let q = [q[0], q[1] + 0.5];
+            let e = max_jacobian_error(&tp, s, &x, &xa, &xb, &q, 0.7);
+            assert!(e < 1e-7, "{norm:?}: {e:e}");
+        }
+    }
+}
+
+#[test]
+fn corrector_problem_matches_finite_differences() {
+    let (p, point, t) = fixtures();
+    let mut it = Combination::predictor(&point, 0.7, &t, 0.3);
+    it.push(0.5, t.v.clone(), 0.1);
+    let cp = CorrectorProblem::new(&p, &it, &t);
+    for (s, x, xa, xb, q) in XS {
+        let q = [q[0], q[1]];
+        let e = max_jacobian_error(&cp, s, &x, &xa, &xb, &q, 0.0);
+        assert!(e < 1e-7, "{e:e}");
+    }
+}
+
+#[test]
+fn sweep_problem_matches_finite_differences() {
+    let (p, point, t) = fixtures();
+    let sp = SweepProblem::new(&p, &point, &t);
+    for (s, x, xa, xb, q) in XS {
+        let q = [q[0], q[1] + 0.8];
+        let e = max_jacobian_error(&sp, s, &x, &xa, &xb, &q, 0.45);
+        assert!(e < 1e-7, "{e:e}");
+    }
+}
