@@ -1,0 +1,134 @@
+//! Properties of the tangents (C.12) and (D.2) on random linear and mildly
+//! nonlinear BVPs with random boundary conditions.
+
+use bvp_core::{
+    uniform_mesh, AdFunctions, AutoDiff, BvpProblem, Dims, InitialGuess, Scheme, Solution, Solver,
+    SolverOptions,
+};
+use continuation::*;
+use num_dual::DualNum;
+use proptest::prelude::*;
+
+/// y' = A y + λ b + ε sin(y₀) e₀; y₀(0) + r₁ y₁(0) = λ c₀, r₂ y₀(1) + y₁(1) = λ c₁.
+#[derive(Clone, Debug)]
+struct Random {
+    a: [f64; 4],
+    b: [f64; 2],
+    eps: f64,
+    r: [f64; 2],
+    c: [f64; 2],
+}
+
+impl AdFunctions for Random {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, n_params: 0 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, _s: D, y: &[D], _p: &[D], l: D, f: &mut [D]) {
+        let a = &self.a;
+        f[0] = y[0] * a[0] + y[1] * a[1] + l * self.b[0] + y[0].sin() * self.eps;
+        f[1] = y[0] * a[2] + y[1] * a[3] + l * self.b[1];
+    }
+    fn bc<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        ya: &[D],
+        yb: &[D],
+        _p: &[D],
+        l: D,
+        g: &mut [D],
+    ) {
+        g[0] = ya[0] + ya[1] * self.r[0] - l * self.c[0];
+        g[1] = yb[0] * self.r[1] + yb[1] - l * self.c[1];
+    }
+}
+
+fn opts() -> SolverOptions {
+    SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-10)
+}
+
+fn solve<P: BvpProblem>(p: &P, lambda: f64) -> Option<Solution> {
+    let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
+    Solver::new(opts())
+        .solve(
+            p,
+            lambda,
+            InitialGuess::Function {
+                mesh: uniform_mesh(0.0, 1.0, 8),
+                y: &zero,
+                params: vec![],
+            },
+        )
+        .ok()
+}
+
+fn sol_diff(a: &Solution, b: &Solution, s: f64) -> [f64; 2] {
+    let (x, y) = (a.eval(s), b.eval(s));
+    [x[0] - y[0], x[1] - y[1]]
+}
+
+fn unit(x: f64) -> impl Strategy<Value = f64> {
+    -x..x
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 16, ..ProptestConfig::default() })]
+
+    #[test]
+    fn tangents_are_unit_tangents_of_the_linearized_bvp(
+        a in prop::array::uniform4(unit(1.5)),
+        b in prop::array::uniform2(unit(1.0)),
+        eps in 0.0..0.3f64,
+        r in prop::array::uniform2(unit(0.5)),
+        c in prop::array::uniform2(0.2..1.0f64),
+        lambda in 0.1..1.0f64,
+    ) {
+        let rp = Random { a, b, eps, r, c };
+        let p = AutoDiff::new(rp.clone());
+        let h = 1e-4;
+        let (Some(y0), Some(yp), Some(ym), Some(y2)) =
+            (solve(&p, lambda), solve(&p, lambda + h), solve(&p, lambda - h), solve(&p, lambda + 0.1))
+        else {
+            return Err(TestCaseError::reject("singular BVP"));
+        };
+        let mut solver = Solver::new(opts());
+        let t = unit_tangent(&p, &y0, None, &mut solver).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        // Unit (C.4) norm, (D.1).
+        prop_assert!((t.norm().unwrap() - 1.0).abs() < 1e-8, "‖t‖ = {}", t.norm().unwrap());
+        prop_assume!(t.tau.abs() > 1e-3);
+        // The linearized boundary conditions.
+        let (va, vb) = (t.v.eval(0.0), t.v.eval(1.0));
+        prop_assert!((va[0] + r[0] * va[1] - c[0] * t.tau).abs() < 1e-9);
+        prop_assert!((r[1] * vb[0] + vb[1] - c[1] * t.tau).abs() < 1e-9);
+        // The linearized ODE: v/τ is dy/dλ, compared with a central
+        // difference of solutions (error O(h²) ≈ 1e-8 plus solver tolerance).
+        for s in [0.0, 0.3, 0.5, 0.8, 1.0] {
+            let d = sol_diff(&yp, &ym, s);
+            let v = t.v.eval(s);
+            for i in 0..2 {
+                let fd = d[i] / (2.0 * h);
+                prop_assert!((v[i] / t.tau - fd).abs() < 1e-5 * (1.0 + fd.abs()), "s = {s}: {} vs {fd}", v[i] / t.tau);
+            }
+        }
+        // (C.12) from t satisfies (C.11) and normalizes to t.
+        let mut tc = pseudo_arclength_tangent(&p, &y0, &t, &mut solver).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        prop_assert!((t.dot(&tc).unwrap() - 1.0).abs() < 1e-8);
+        let k = tc.norm().unwrap();
+        tc.scale(1.0 / k);
+        prop_assert!((tc.tau - t.tau).abs() < 1e-7);
+        prop_assert!((tc.dot(&t).unwrap() - 1.0).abs() < 1e-8);
+        // Direction (D.10)-(D.12): orient t along the secant to the point at
+        // λ + 0.1; the next tangent oriented by (D.11) has ⟨t, t₂⟩ > 0 and
+        // points along the secant too.
+        // ⟨u, (y2 − y0, 0.1)⟩, exact for the interpolants.
+        let secant_dot =
+            |u: &Tangent| -> f64 { u.v.dot(&y2).unwrap() - u.v.dot(&y0).unwrap() + u.tau * 0.1 };
+        let mut t1 = t.clone();
+        if secant_dot(&t1) < 0.0 { t1.scale(-1.0); }
+        let mut t2 = unit_tangent(&p, &y2, Some(&t1), &mut solver).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        if t1.dot(&t2).unwrap() < 0.0 { t2.scale(-1.0); }
+        prop_assert!(t1.dot(&t2).unwrap() > 0.0);
+        prop_assert!(secant_dot(&t2) > 0.0);
+    }
+}
