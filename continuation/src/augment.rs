@@ -191,7 +191,6 @@ pub(crate) fn lift(sol: &Solution, extra: f64) -> Solution {
 pub(crate) mod fd {
     //! Central finite-difference checks of an augmented problem's Jacobians.
     use super::*;
-    use bvp_core::BvpFunctions;
 
     fn ode_jac_of<P: BvpProblem>(p: &P, s: f64, y: &[f64], q: &[f64], l: f64) -> OdeJac {
         let mut j = OdeJac::new(p.dims());

@@ -218,7 +218,7 @@ fn illinois<P: BvpProblem + ?Sized>(
             side = -1;
         }
     }
-    best.ok_or_else(|| SolveError::InvalidOption {
+    best.ok_or(SolveError::InvalidOption {
         name: "event iterations",
         value: 0.0,
         reason: "no iteration ran",

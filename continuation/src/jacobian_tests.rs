@@ -76,7 +76,10 @@ fn fixtures() -> (AutoDiff<Test>, Solution, Tangent) {
     (p, point, Tangent { v, tau: 0.6 })
 }
 
-const XS: [(f64, [f64; 3], [f64; 3], [f64; 3], [f64; 3]); 2] = [
+/// (s, x, x(a), x(b), constants).
+type Case = (f64, [f64; 3], [f64; 3], [f64; 3], [f64; 3]);
+
+const XS: [Case; 2] = [
     (
         0.37,
         [0.3, -0.2, 0.1],

@@ -1,3 +1,7 @@
+// The augmented Jacobians are block matrices written entry by entry; index
+// loops mirror the equations of the appendices.
+#![allow(clippy::needless_range_loop)]
+
 //! Continuation of two-point boundary value problems in a scalar parameter
 //! λ: the predictor-corrector method of Putkaradze & Rogers, Appendix C
 //! (Algorithm 1, [`Continuation::pac`]) and the sweep predictor-corrector

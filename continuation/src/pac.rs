@@ -85,17 +85,17 @@ impl PacOptions {
                 reason,
             })
         };
-        if !(self.sigma_min <= self.sigma_init && self.sigma_init <= self.sigma_max) {
+        if self.sigma_init < self.sigma_min || self.sigma_init > self.sigma_max {
             return bad(
                 "sigma_init",
                 self.sigma_init,
                 "must lie in [sigma_min, sigma_max]",
             );
         }
-        if !(self.sigma_r > 0.0 && self.sigma_r < 1.0) {
+        if self.sigma_r.is_nan() || self.sigma_r <= 0.0 || self.sigma_r >= 1.0 {
             return bad("sigma_r", self.sigma_r, "must lie in (0, 1)");
         }
-        if !(self.sigma_i >= 1.0) {
+        if self.sigma_i.is_nan() || self.sigma_i < 1.0 {
             return bad("sigma_i", self.sigma_i, "must be at least 1");
         }
         if self.max_corrections == 0 || self.k_fast == 0 || self.k_fast > self.max_corrections {

@@ -222,14 +222,13 @@ pub struct SweepResult {
     pub last_error: Option<String>,
 }
 
+/// Mesh, function and parameters of an initial guess.
+pub(crate) type Guess<'s> = (Vec<f64>, Box<dyn Fn(f64, &mut [f64]) + 's>, Vec<f64>);
+
 /// A warm start for the sweep problem at `sigma`: the sample nearest in σ,
 /// moved along the secant of its neighbours (or along the tangent when only
 /// one sample is known).
-pub(crate) fn predict<'s>(
-    samples: &'s [Sample],
-    tangent: &'s Tangent,
-    sigma: f64,
-) -> (Vec<f64>, Box<dyn Fn(f64, &mut [f64]) + 's>, Vec<f64>) {
+pub(crate) fn predict<'s>(samples: &'s [Sample], tangent: &'s Tangent, sigma: f64) -> Guess<'s> {
     let mut i = 0;
     for (k, smp) in samples.iter().enumerate() {
         if (smp.sigma - sigma).abs() < (samples[i].sigma - sigma).abs() {

@@ -62,14 +62,14 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
         let sub = &options.sub;
         positive("sub.initial_fraction", sub.initial_fraction)?;
         positive("sub.min_fraction", sub.min_fraction)?;
-        if !(sub.grow >= 1.0) {
+        if sub.grow.is_nan() || sub.grow < 1.0 {
             return Err(ContinuationError::InvalidOption {
                 name: "sub.grow",
                 value: sub.grow,
                 reason: "must be at least 1",
             });
         }
-        if !(sub.shrink > 0.0 && sub.shrink < 1.0) {
+        if sub.shrink.is_nan() || sub.shrink <= 0.0 || sub.shrink >= 1.0 {
             return Err(ContinuationError::InvalidOption {
                 name: "sub.shrink",
                 value: sub.shrink,
