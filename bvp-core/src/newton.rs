@@ -20,24 +20,69 @@ pub(crate) struct NewtonReport {
     pub failure: Option<NewtonFailure>,
 }
 
-/// Scaled max norm of a correction relative to the iterate (nodes and
-/// parameters; interior stages follow from them).
-fn scaled_norm(delta: &Iterate, x: &Iterate, opts: &SolverOptions) -> f64 {
-    let scaled = |d: &[f64], v: &[f64]| {
-        d.iter().zip(v).fold(0.0f64, |m, (d, v)| {
-            m.max(d.abs() / (opts.atol + opts.rtol * v.abs()))
-        })
-    };
-    scaled(&delta.y, &x.y).max(scaled(&delta.params, &x.params))
+/// Corrections within this many ulp of the iterate's largest entry are
+/// rounding noise of the discrete equations: components near zero (with a
+/// tiny atol) cannot be resolved below it, however many iterations run.
+pub(crate) const NOISE_ULPS: f64 = 1e3;
+
+/// Weights of the scaled norms: 1/(atol + rtol·max(|x|, |x + Δx|)) per
+/// entry, as Deuflhard's NLEQ codes scale by the larger of the old and new
+/// iterate, so that a component starting at zero (a costate, a multiplier)
+/// is measured against the size it is moving to rather than against atol.
+/// Entries are reduced by the rounding-noise level NOISE_ULPS·ε·max|x|.
+pub(crate) struct Scale {
+    y: Vec<f64>,
+    params: Vec<f64>,
+    noise: f64,
 }
 
-fn scaled_difference(a: &Iterate, b: &Iterate, x: &Iterate, opts: &SolverOptions) -> f64 {
-    let diff = |a: &[f64], b: &[f64], v: &[f64]| {
-        a.iter().zip(b).zip(v).fold(0.0f64, |m, ((a, b), v)| {
-            m.max((a - b).abs() / (opts.atol + opts.rtol * v.abs()))
+impl Scale {
+    pub fn new(x: &Iterate) -> Self {
+        Self {
+            y: vec![0.0; x.y.len()],
+            params: vec![0.0; x.params.len()],
+            noise: 0.0,
+        }
+    }
+
+    /// Weights for the step from `x` along `dx`.
+    pub fn update(&mut self, x: &Iterate, dx: &Iterate, opts: &SolverOptions) {
+        let fill = |w: &mut [f64], x: &[f64], d: &[f64]| {
+            for ((w, x), d) in w.iter_mut().zip(x).zip(d) {
+                *w = 1.0 / (opts.atol + opts.rtol * x.abs().max((x + d).abs()));
+            }
+        };
+        fill(&mut self.y, &x.y, &dx.y);
+        fill(&mut self.params, &x.params, &dx.params);
+        let max =
+            x.y.iter()
+                .chain(&x.params)
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+        self.noise = NOISE_ULPS * f64::EPSILON * max;
+    }
+
+    fn entries(&self, a: &[f64], b: Option<&[f64]>, w: &[f64]) -> f64 {
+        a.iter().enumerate().zip(w).fold(0.0f64, |m, ((i, a), w)| {
+            let d = b.map_or(*a, |b| a - b[i]);
+            m.max((d.abs() - self.noise).max(0.0) * w)
         })
-    };
-    diff(&a.y, &b.y, &x.y).max(diff(&a.params, &b.params, &x.params))
+    }
+
+    /// Scaled max norm of a correction (nodes and parameters; interior
+    /// stages follow from them).
+    pub fn norm(&self, delta: &Iterate) -> f64 {
+        self.entries(&delta.y, None, &self.y)
+            .max(self.entries(&delta.params, None, &self.params))
+    }
+
+    /// Scaled max norm of the difference of two corrections.
+    pub fn difference(&self, a: &Iterate, b: &Iterate) -> f64 {
+        self.entries(&a.y, Some(&b.y), &self.y).max(self.entries(
+            &a.params,
+            Some(&b.params),
+            &self.params,
+        ))
+    }
 }
 
 /// Runs Newton's method from `x`, leaving the solution in `x`, its residual
@@ -52,9 +97,7 @@ pub(crate) fn newton<P: BvpProblem + ?Sized>(
     stats: &mut SolveStats,
 ) -> Result<NewtonReport, SolveError> {
     let nopts = &opts.newton;
-    // Corrections below about 100 ulp of the solution are rounding noise and
-    // cannot contract further, whatever the requested tolerance.
-    let tol = nopts.tolerance.max(100.0 * f64::EPSILON / opts.rtol);
+    let tol = nopts.tolerance;
     let mut history = Vec::new();
     let mut dx = x.zeros_like();
     let mut dx_bar = x.zeros_like();
@@ -72,7 +115,9 @@ pub(crate) fn newton<P: BvpProblem + ?Sized>(
     colloc.solve(res, &mut dx)?;
 
     if problem.linearity() == Linearity::Linear {
-        let correction = scaled_norm(&dx, x, opts);
+        let mut scale = Scale::new(x);
+        scale.update(x, &dx, opts);
+        let correction = scale.norm(&dx);
         history.push(NewtonRecord {
             residual: res.max_norm(),
             correction,
@@ -90,10 +135,12 @@ pub(crate) fn newton<P: BvpProblem + ?Sized>(
         });
     }
 
+    let mut scale = Scale::new(x);
     let mut damping = 1.0f64;
     let mut stagnant = 0usize;
     for iteration in 0..nopts.max_iterations {
-        let norm_dx = scaled_norm(&dx, x, opts);
+        scale.update(x, &dx, opts);
+        let norm_dx = scale.norm(&dx);
         history.push(NewtonRecord {
             residual: res.max_norm(),
             correction: norm_dx,
@@ -141,7 +188,7 @@ pub(crate) fn newton<P: BvpProblem + ?Sized>(
             let theta = match evaluated {
                 Ok(()) => {
                     colloc.solve(&trial_res, &mut dx_bar)?;
-                    scaled_norm(&dx_bar, x, opts) / norm_dx
+                    scale.norm(&dx_bar) / norm_dx
                 }
                 Err(SolveError::NonFinite { .. }) if damping > nopts.min_damping => f64::INFINITY,
                 Err(e) => return Err(e),
@@ -152,7 +199,7 @@ pub(crate) fn newton<P: BvpProblem + ?Sized>(
             let predicted = if theta.is_finite() {
                 // Deuflhard's a-posteriori estimate of the Kantorovich quantity.
                 work.set_combination(&dx_bar, -(1.0 - damping), &dx);
-                let curvature = 2.0 * scaled_norm(&work, x, opts) / (damping * damping * norm_dx);
+                let curvature = 2.0 * scale.norm(&work) / (damping * damping * norm_dx);
                 (1.0 / curvature).min(0.5 * damping)
             } else {
                 0.25 * damping
@@ -215,8 +262,8 @@ pub(crate) fn newton<P: BvpProblem + ?Sized>(
         stats.factorizations += 1;
         colloc.solve(res, &mut dx)?;
         // Deuflhard's a-priori damping prediction from the last two steps.
-        let next_norm = scaled_norm(&dx, x, opts);
-        let change = scaled_difference(&dx_bar, &dx, x, opts);
+        let next_norm = scale.norm(&dx);
+        let change = scale.difference(&dx_bar, &dx);
         let mu = if change > 0.0 && next_norm > 0.0 {
             norm_dx * norm_bar / (change * next_norm) * damping
         } else {

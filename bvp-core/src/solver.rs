@@ -9,7 +9,7 @@ use crate::error::{Evaluation, SolveError};
 use crate::error_estimate::{estimate, second_derivatives};
 use crate::guess::{build_iterate, InitialGuess};
 use crate::mesh_selection::{equidistribute, required_intervals};
-use crate::newton::newton;
+use crate::newton::{newton, NOISE_ULPS};
 use crate::options::SolverOptions;
 use crate::problem::{BvpProblem, Dims};
 use crate::solution::Solution;
@@ -223,7 +223,17 @@ impl Solver {
         }
         let n = coarse.dims.n;
         let factor = 1.0 / (2f64.powi(opts.scheme.order() as i32) - 1.0);
-        let scaled = |d: f64, v: f64| d.abs() * factor / (opts.atol + opts.rtol * v.abs());
+        let noise = NOISE_ULPS
+            * f64::EPSILON
+            * fine
+                .solution
+                .y
+                .iter()
+                .chain(&fine.solution.params)
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+        let scaled = |d: f64, v: f64| {
+            (d.abs() - noise).max(0.0) * factor / (opts.atol + opts.rtol * v.abs())
+        };
         let mut global = 0.0f64;
         let mut interpolated = vec![0.0; n];
         for (k, (s, fine_y)) in fine_mesh

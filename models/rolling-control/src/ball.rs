@@ -1,0 +1,292 @@
+//! Obstacle avoidance for the rolling ball, Section 3.1: the ODE
+//! formulation (3.4)-(3.15) with the control law (3.26).
+
+use optimal_control::{OptimalControlProblem, Scalar, Time};
+use rolling_mechanics::ball::{Ball, BallState, SECTION_3_1_THETA_A};
+use serde::{Deserialize, Serialize};
+
+use crate::homotopy::{linear_weight, mu_of_weight, relu4, sigmoid};
+
+/// Number of control masses of Section 3.1.
+pub const MASSES: usize = 3;
+/// State dimension, [θ (3), θ̇ (3), q (4), Ω (3), z (2)] (3.5).
+pub const STATE: usize = 2 * MASSES + 9;
+/// Initial time a = 0 and final time b = 5 of Section 3.1.
+pub const TIMES: (f64, f64) = (0.0, 5.0);
+/// z_a of Table 3.4.
+pub const Z_A: [f64; 2] = [0.0, 0.0];
+/// z_b of Table 3.5.
+pub const Z_B: [f64; 2] = [1.0, 1.0];
+/// Obstacle centres v_j and radii ρ_j (Tables 3.6, 3.7).
+pub const OBSTACLES: [([f64; 2], f64); 2] = [([0.2, 0.2], 0.282), ([0.8, 0.8], 0.282)];
+/// Width ε of the sigmoid obstacle (2.3) in Section 3.2.
+pub const SIGMOID_EPSILON: f64 = 0.01;
+
+/// The obstacle function S of (3.15).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Obstacle {
+    /// The time-reversed sigmoid (2.3) with ε = 0.01 (Section 3.2).
+    Sigmoid,
+    /// ReLU⁴(−y) (3.16) (Section 3.3).
+    Relu4,
+}
+
+/// What the continuation parameter μ moves.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub enum BallHomotopy {
+    /// μ ∈ [0, 1] scales z_b − z_a at fixed γ and h, and moves the initial
+    /// rail angles from the exactly balanced θ_a* (system CM exactly on the
+    /// vertical through the GC) to Table 3.4's four-digit θ_a, whose CM is
+    /// off the vertical by about 1e-5: μ = 0 is then the ball exactly at
+    /// rest with zero costates and multipliers (replacing the paper's
+    /// direct-method start).
+    Displacement {
+        /// γ_1 = γ_2 = γ_3.
+        gamma: f64,
+        /// h_1 = h_2.
+        height: f64,
+    },
+    /// h_1 = h_2 = h(μ) of Table 3.6 at fixed γ.
+    Heights {
+        /// γ_1 = γ_2 = γ_3 (10 in the paper).
+        gamma: f64,
+    },
+    /// γ_i = γ(μ) of Table 3.7 at fixed h.
+    ControlWeights {
+        /// h_1 = h_2 (7.846e8 in the paper).
+        height: f64,
+    },
+}
+
+/// h(μ) of Table 3.6: 0 at μ = 0.95, 1000 at μ = 0.00001.
+pub fn height_of_mu<D: Scalar>(mu: D) -> D {
+    linear_weight(mu, 0.0, 1000.0)
+}
+
+/// The μ at which h(μ) = h.
+pub fn mu_of_height(h: f64) -> f64 {
+    mu_of_weight(h, 0.0, 1000.0)
+}
+
+/// γ(μ) of Table 3.7: 10 at μ = 0.95, −1000 at μ = 0.00001.
+pub fn gamma_of_mu<D: Scalar>(mu: D) -> D {
+    linear_weight(mu, 10.0, -1000.0)
+}
+
+/// The μ at which γ(μ) = γ.
+pub fn mu_of_gamma(gamma: f64) -> f64 {
+    mu_of_weight(gamma, 10.0, -1000.0)
+}
+
+/// The rolling ball of Section 3.1 moving from z_a to z_b past two
+/// obstacles.
+#[derive(Clone, Debug)]
+pub struct BallObstacles {
+    ball: Ball<MASSES>,
+    obstacle: Obstacle,
+    homotopy: BallHomotopy,
+    balanced_theta_a: [f64; MASSES],
+}
+
+fn state<D: Scalar>(x: &[D]) -> BallState<D, MASSES> {
+    let o = 2 * MASSES;
+    BallState {
+        theta: std::array::from_fn(|i| x[i]),
+        theta_dot: std::array::from_fn(|i| x[MASSES + i]),
+        q: std::array::from_fn(|i| x[o + i]),
+        omega: std::array::from_fn(|i| x[o + 4 + i]),
+        z: [x[o + 7], x[o + 8]],
+    }
+}
+
+impl BallObstacles {
+    /// The paper's ball (Section 3.1).
+    pub fn section_3_1(
+        obstacle: Obstacle,
+        homotopy: BallHomotopy,
+    ) -> Result<Self, rolling_mechanics::MechanicsError> {
+        let ball = Ball::section_3_1()?;
+        let balanced_theta_a = balance(&ball, SECTION_3_1_THETA_A);
+        Ok(Self {
+            ball,
+            obstacle,
+            homotopy,
+            balanced_theta_a,
+        })
+    }
+
+    /// θ_a* near Table 3.4's θ_a with θ_1 unchanged and the system CM
+    /// exactly on the vertical through the GC.
+    pub fn balanced_theta_a(&self) -> [f64; MASSES] {
+        self.balanced_theta_a
+    }
+
+    /// The initial rail angles at continuation parameter μ.
+    pub fn theta_a<D: Scalar>(&self, mu: D) -> [D; MASSES] {
+        match self.homotopy {
+            BallHomotopy::Displacement { .. } => std::array::from_fn(|i| {
+                mu * (SECTION_3_1_THETA_A[i] - self.balanced_theta_a[i]) + self.balanced_theta_a[i]
+            }),
+            _ => std::array::from_fn(|i| D::from(SECTION_3_1_THETA_A[i])),
+        }
+    }
+
+    /// The mechanics.
+    pub fn ball(&self) -> &Ball<MASSES> {
+        &self.ball
+    }
+
+    /// The obstacle function.
+    pub fn obstacle(&self) -> Obstacle {
+        self.obstacle
+    }
+
+    /// The homotopy in force.
+    pub fn homotopy(&self) -> BallHomotopy {
+        self.homotopy
+    }
+
+    /// (γ, h, displacement scale) at continuation parameter μ.
+    pub fn weights<D: Scalar>(&self, mu: D) -> (D, D, D) {
+        let one = D::from(1.0);
+        match self.homotopy {
+            BallHomotopy::Displacement { gamma, height } => (D::from(gamma), D::from(height), mu),
+            BallHomotopy::Heights { gamma } => (D::from(gamma), height_of_mu(mu), one),
+            BallHomotopy::ControlWeights { height } => (gamma_of_mu(mu), D::from(height), one),
+        }
+    }
+
+    /// S(|z − v_j| − ρ_j) summed over the obstacles.
+    pub fn obstacle_penalty<D: Scalar>(&self, z: [D; 2]) -> D {
+        OBSTACLES.iter().fold(D::from(0.0), |acc, (v, rho)| {
+            let (dx, dy) = (z[0] - v[0], z[1] - v[1]);
+            let y = (dx * dx + dy * dy).sqrt() - *rho;
+            acc + match self.obstacle {
+                Obstacle::Sigmoid => sigmoid(y, SIGMOID_EPSILON),
+                Obstacle::Relu4 => relu4(y),
+            }
+        })
+    }
+}
+
+impl OptimalControlProblem for BallObstacles {
+    fn n_state(&self) -> usize {
+        STATE
+    }
+    fn n_control(&self) -> usize {
+        MASSES
+    }
+    fn n_initial_conditions(&self) -> usize {
+        STATE
+    }
+    fn n_final_conditions(&self) -> usize {
+        2 + 2 * MASSES + 2
+    }
+    fn initial_time(&self) -> Time {
+        Time::Fixed(TIMES.0)
+    }
+    fn final_time(&self) -> Time {
+        Time::Fixed(TIMES.1)
+    }
+
+    /// L (3.15) with h_1 = h_2 and γ_1 = γ_2 = γ_3.
+    fn running_cost<D: Scalar>(&self, _t: D, x: &[D], u: &[D], mu: D) -> D {
+        let (gamma, height, _) = self.weights(mu);
+        let effort = (0..MASSES).fold(D::from(0.0), |acc, i| acc + u[i] * u[i]) * gamma * 0.5;
+        let o = 2 * MASSES;
+        effort + height * self.obstacle_penalty([x[o + 7], x[o + 8]])
+    }
+
+    /// f (3.9).
+    fn dynamics<D: Scalar>(&self, _t: D, x: &[D], u: &[D], _mu: D, f: &mut [D]) {
+        let us: [D; MASSES] = std::array::from_fn(|i| u[i]);
+        let d = self.ball.dynamics(&state(x), &us);
+        let o = 2 * MASSES;
+        f[..MASSES].copy_from_slice(&d.theta);
+        f[MASSES..o].copy_from_slice(&d.theta_dot);
+        f[o..o + 4].copy_from_slice(&d.q);
+        f[o + 4..o + 7].copy_from_slice(&d.omega);
+        f[o + 7..o + 9].copy_from_slice(&d.z);
+    }
+
+    /// σ (3.10) with Table 3.4.
+    fn initial_conditions<D: Scalar>(&self, _a: D, xa: &[D], mu: D, sigma: &mut [D]) {
+        let o = 2 * MASSES;
+        let theta_a = self.theta_a(mu);
+        for i in 0..MASSES {
+            sigma[i] = xa[i] - theta_a[i];
+            sigma[MASSES + i] = xa[MASSES + i];
+        }
+        sigma[o] = xa[o] - 1.0;
+        sigma[o + 1..o + 7].copy_from_slice(&xa[o + 1..o + 7]);
+        sigma[o + 7] = xa[o + 7] - Z_A[0];
+        sigma[o + 8] = xa[o + 8] - Z_A[1];
+    }
+
+    /// ψ (3.11) with Table 3.5.
+    fn final_conditions<D: Scalar>(&self, _b: D, xb: &[D], mu: D, psi: &mut [D]) {
+        let (_, _, scale) = self.weights(mu);
+        let o = 2 * MASSES;
+        let cm = self.ball.final_cm_projection(&state(xb));
+        psi[0] = cm[0];
+        psi[1] = cm[1];
+        for i in 0..MASSES {
+            psi[2 + i] = xb[MASSES + i];
+            psi[2 + MASSES + i] = xb[o + 4 + i];
+        }
+        for i in 0..2 {
+            psi[2 + 2 * MASSES + i] = xb[o + 7 + i] - (scale * (Z_B[i] - Z_A[i]) + Z_A[i]);
+        }
+    }
+
+    /// π (3.26).
+    fn control_law<D: Scalar>(&self, _t: D, x: &[D], lambda: &[D], mu: D, u: &mut [D]) -> bool {
+        let (gamma, _, _) = self.weights(mu);
+        // π scales as 1/γ; dividing by the dual γ carries dγ/dμ.
+        let pi = self
+            .ball
+            .control_law(&state(x), &state(lambda), &[1.0; MASSES]);
+        for i in 0..MASSES {
+            u[i] = pi[i] / gamma;
+        }
+        true
+    }
+}
+
+/// Newton on the horizontal components of the system CM in (θ_2, θ_3); the
+/// 2×2 Jacobian comes from two dual-number passes.
+fn balance(ball: &Ball<MASSES>, start: [f64; MASSES]) -> [f64; MASSES] {
+    use num_dual::Dual64;
+    let mut theta = start;
+    for _ in 0..20 {
+        let mut jac = [[0.0; 2]; 2];
+        let mut value = [0.0; 2];
+        for (col, k) in [1usize, 2].iter().enumerate() {
+            let t: [Dual64; MASSES] = std::array::from_fn(|i| {
+                let d = Dual64::from_re(theta[i]);
+                if i == *k {
+                    d.derivative()
+                } else {
+                    d
+                }
+            });
+            let cm = ball.system_cm(&t);
+            for row in 0..2 {
+                value[row] = cm[row].re;
+                jac[row][col] = cm[row].eps;
+            }
+        }
+        let det = jac[0][0] * jac[1][1] - jac[0][1] * jac[1][0];
+        if det == 0.0 || !det.is_finite() {
+            break;
+        }
+        let d2 = (value[0] * jac[1][1] - value[1] * jac[0][1]) / det;
+        let d3 = (jac[0][0] * value[1] - jac[1][0] * value[0]) / det;
+        theta[1] -= d2;
+        theta[2] -= d3;
+        if d2.abs().max(d3.abs()) < 1e-15 {
+            break;
+        }
+    }
+    theta
+}

@@ -1,0 +1,161 @@
+//! The disk and ball TPBVPs: exact Jacobians, and the rest solution at zero
+//! displacement.
+
+use bvp_core::{check_jacobians, uniform_mesh, BvpFunctions, CheckPoint, Scheme, SolverOptions};
+use optimal_control::IndirectProblem;
+use rolling_control::{BallHomotopy, BallObstacles, DiskHomotopy, DiskTracking, Obstacle};
+
+fn points(n: usize, np: usize, lambda: f64) -> Vec<CheckPoint> {
+    (0..3)
+        .map(|k| {
+            let t = 0.2 + 0.3 * k as f64;
+            let wave = |i: usize, w: f64| 0.3 * (w * t + 0.7 * i as f64).sin();
+            CheckPoint {
+                s: t,
+                y: (0..n).map(|i| wave(i, 1.0)).collect(),
+                ya: (0..n).map(|i| wave(i, 2.0)).collect(),
+                yb: (0..n).map(|i| wave(i, 3.0)).collect(),
+                params: (0..np).map(|i| wave(i, 5.0)).collect(),
+                lambda,
+            }
+        })
+        .collect()
+}
+
+fn assert_jacobians<P: optimal_control::OptimalControlProblem>(problem: P, lambda: f64) {
+    let tpbvp = match IndirectProblem::new(problem) {
+        Ok(p) => p,
+        Err(e) => panic!("{e}"),
+    };
+    let dims = tpbvp.dims();
+    let report = match check_jacobians(&tpbvp, &points(dims.n, dims.n_params, lambda)) {
+        Ok(r) => r,
+        Err(e) => panic!("{e}"),
+    };
+    assert!(report.max_error < 1e-6, "{report}");
+}
+
+#[test]
+fn disk_jacobians_are_exact() {
+    let disk = |h| DiskTracking::section_2_1(h).unwrap_or_else(|e| panic!("{e}"));
+    assert_jacobians(disk(DiskHomotopy::Displacement { alpha: 0.1 }), 0.4);
+    assert_jacobians(disk(DiskHomotopy::PathWeight), 0.93);
+}
+
+#[test]
+fn ball_jacobians_are_exact() {
+    let ball = |o, h| BallObstacles::section_3_1(o, h).unwrap_or_else(|e| panic!("{e}"));
+    assert_jacobians(
+        ball(
+            Obstacle::Sigmoid,
+            BallHomotopy::Displacement {
+                gamma: 10.0,
+                height: 0.0,
+            },
+        ),
+        0.4,
+    );
+    assert_jacobians(
+        ball(Obstacle::Sigmoid, BallHomotopy::Heights { gamma: 10.0 }),
+        0.94,
+    );
+    assert_jacobians(
+        ball(
+            Obstacle::Relu4,
+            BallHomotopy::ControlWeights { height: 7.846e8 },
+        ),
+        0.9,
+    );
+}
+
+/// At zero displacement the disk at rest with zero costates and
+/// multipliers solves the TPBVP exactly.
+#[test]
+fn disk_rest_solution_at_zero_displacement() {
+    let tpbvp = IndirectProblem::new(
+        DiskTracking::section_2_1(DiskHomotopy::Displacement { alpha: 0.1 })
+            .unwrap_or_else(|e| panic!("{e}")),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let rest = |_t: f64, x: &mut [f64]| {
+        x.fill(0.0);
+        x[..4].fill(-std::f64::consts::FRAC_PI_2);
+    };
+    let guess = tpbvp
+        .guess_from_states(&uniform_mesh(0.0, 1.0, 20), &rest)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut residual = vec![0.0; tpbvp.dims().n_bc()];
+    tpbvp.bc(
+        &guess.y[..20],
+        &guess.y[guess.y.len() - 20..],
+        &guess.params,
+        0.0,
+        &mut residual,
+    );
+    assert!(residual.iter().all(|r| r.abs() < 1e-15), "{residual:?}");
+    let sol = bvp_core::solve(
+        &tpbvp,
+        0.0,
+        guess.to_initial_guess(),
+        &SolverOptions::with_tolerance(Scheme::Lobatto3, 1e-8),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let max_costate = sol
+        .y
+        .chunks_exact(20)
+        .flat_map(|y| y[10..].iter())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(max_costate < 1e-12, "{max_costate}");
+    let extremal = tpbvp.extremal_of(&sol).unwrap_or_else(|e| panic!("{e}"));
+    assert!(extremal.cost().abs() < 1e-20);
+}
+
+/// At zero displacement the ball at rest on the balanced θ_a* with zero
+/// costates and multipliers solves the TPBVP exactly; θ_a* differs from
+/// Table 3.4's four-digit θ_a by less than 1e-4.
+#[test]
+fn ball_rest_solution_at_zero_displacement() {
+    let problem = BallObstacles::section_3_1(
+        Obstacle::Sigmoid,
+        BallHomotopy::Displacement {
+            gamma: 10.0,
+            height: 0.0,
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let balanced = problem.balanced_theta_a();
+    let paper = rolling_mechanics::ball::SECTION_3_1_THETA_A;
+    assert!(
+        balanced
+            .iter()
+            .zip(&paper)
+            .all(|(b, p)| (b - p).abs() < 1e-4),
+        "{balanced:?}"
+    );
+    let cm = problem.ball().system_cm(&balanced);
+    assert!(cm[0].abs() < 1e-16 && cm[1].abs() < 1e-16, "{cm:?}");
+    let tpbvp = IndirectProblem::new(problem).unwrap_or_else(|e| panic!("{e}"));
+    let rest = |_t: f64, x: &mut [f64]| {
+        x.fill(0.0);
+        x[..3].copy_from_slice(&balanced);
+        x[6] = 1.0;
+    };
+    let guess = tpbvp
+        .guess_from_states(&uniform_mesh(0.0, 1.0, 20), &rest)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let sol = bvp_core::solve(
+        &tpbvp,
+        0.0,
+        guess.to_initial_guess(),
+        &SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-8),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let max_costate = sol
+        .y
+        .chunks_exact(30)
+        .flat_map(|y| y[15..].iter())
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(max_costate < 1e-10, "{max_costate}");
+    let extremal = tpbvp.extremal_of(&sol).unwrap_or_else(|e| panic!("{e}"));
+    assert!(extremal.cost().abs() < 1e-20, "J = {}", extremal.cost());
+}
