@@ -260,18 +260,35 @@ pub fn pseudo_arclength_tangent<P: BvpProblem + ?Sized>(
     .map(|r| r.0)
 }
 
-/// Unit tangent (D.2) at `point` by Newton's method from (0, 1) (line 4 of
-/// Algorithm 2). Newton's matrix at (0, 1) is the linearized BVP with τ
-/// fixed, singular at a fold; if that start fails and `fallback` is given,
-/// the solve is retried from it (the previous unit tangent). The sign is
-/// whatever Newton converged to: orient it with (D.10)-(D.11).
+/// Unit tangent (D.2) at `point` (line 4 of Algorithm 2).
+///
+/// Newton's method on (D.2) from (0, 1) takes its first step to the tangent
+/// with τ = 1, whose norm is huge when λ is badly scaled against y (a weight
+/// homotopy moving λ by 1e-4 per unit change of y): the quadratic norm
+/// constraint is then far off and the damped iteration crawls or fails.
+/// The linear (C.12) with (v₀, τ₀) = (0, 1) gives that same direction in
+/// one factorization; normalized by (C.20) it is a start from which Newton
+/// on (D.2) converges at once. At a fold that linear problem is singular,
+/// and the start is (0, 1) as in the paper; if Newton fails from there and
+/// `fallback` is given, it is retried from the previous unit tangent. The
+/// sign is whatever Newton converged to: orient it with (D.10)-(D.11).
 pub fn unit_tangent<P: BvpProblem + ?Sized>(
     problem: &P,
     point: &Solution,
     fallback: Option<&Tangent>,
     solver: &mut Solver,
 ) -> Result<Tangent, SolveError> {
-    let start = Tangent::initial(point);
+    let initial = Tangent::initial(point);
+    let start = match pseudo_arclength_tangent(problem, point, &initial, solver) {
+        Ok(mut t) => match t.norm() {
+            Ok(kappa) if kappa.is_finite() && kappa > 0.0 => {
+                t.scale(1.0 / kappa);
+                t
+            }
+            _ => initial,
+        },
+        Err(_) => initial,
+    };
     match solve_tangent(problem, point, Normalization::Arclength, &start, solver) {
         Ok((t, _)) => Ok(t),
         Err(e) => match fallback {

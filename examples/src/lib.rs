@@ -1,0 +1,1 @@
+//! Shared pipeline of the example binaries.
