@@ -1,0 +1,138 @@
+//! Side-by-side comparison with scipy's `solve_bvp`.
+//!
+//! Solves every case of the standard set at rtol 1e-6 and 1e-8 with both
+//! schemes (best-of-k wall time, true error against the exact or published
+//! reference), writes `benches/results/rust_standard_set.json`, reads the
+//! scipy JSON written by `benches/scipy/run.sh` and prints the table.
+//!
+//! ```text
+//! cargo run --release -p contbvp-benches --bin compare [-- SCIPY_JSON [OUT_JSON]]
+//! ```
+//!
+//! Without a scipy file only our side is printed.
+
+use std::error::Error;
+use std::path::PathBuf;
+
+use bvp_core::Scheme;
+use contbvp_benches::{best_of, scheme_name, Case, Message, RustRow, ScipyReport, TOLERANCES};
+
+fn main() -> Result<(), Box<dyn Error>> {
+    let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let mut args = std::env::args().skip(1);
+    let scipy_path = args
+        .next()
+        .map(PathBuf::from)
+        .unwrap_or_else(|| manifest.join("results/scipy_standard_set.json"));
+    let out_path = args
+        .next()
+        .map(PathBuf::from)
+        .unwrap_or_else(|| manifest.join("results/rust_standard_set.json"));
+
+    let mut rows = Vec::new();
+    for case in Case::ALL {
+        for tol in TOLERANCES {
+            for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+                let (time, reps, sol) =
+                    best_of(0.5, 3, 50, || case.solve(scheme, tol)).map_err(|e| {
+                        Message(format!(
+                            "{} {} rtol {tol:e}: {e}",
+                            case.name(),
+                            scheme_name(scheme)
+                        ))
+                    })?;
+                rows.push(RustRow {
+                    problem: case.name().to_string(),
+                    scheme: scheme_name(scheme).to_string(),
+                    tol,
+                    nodes: sol.mesh.len(),
+                    error: case.error(&sol),
+                    time,
+                    reps,
+                    newton_iterations: sol.stats.newton_iterations,
+                    jacobians: sol.stats.jacobian_evaluations,
+                    meshes: sol.stats.mesh_history.len(),
+                    mesh_history: sol.stats.mesh_history.iter().map(|m| m.intervals).collect(),
+                });
+            }
+        }
+    }
+    if let Some(dir) = out_path.parent() {
+        std::fs::create_dir_all(dir)?;
+    }
+    std::fs::write(&out_path, serde_json::to_string_pretty(&rows)?)?;
+    eprintln!("our rows written to {}", out_path.display());
+
+    let scipy: Option<ScipyReport> = match std::fs::read_to_string(&scipy_path) {
+        Ok(text) => Some(
+            serde_json::from_str(&text)
+                .map_err(|e| Message(format!("{}: {e}", scipy_path.display())))?,
+        ),
+        Err(e) => {
+            eprintln!(
+                "no scipy results at {} ({e}); run benches/scipy/run.sh first. Printing our side only.",
+                scipy_path.display()
+            );
+            None
+        }
+    };
+    if let Some(report) = &scipy {
+        println!("scipy environment: {}", report.environment);
+    }
+    println!(
+        "{:<11} {:>5} {:>3} | {:>6} {:>6} | {:>9} {:>9} | {:>10} {:>10} | {:>7} | {:>6} {:>4} {:<}",
+        "problem",
+        "tol",
+        "sch",
+        "nodes",
+        "scipy",
+        "err",
+        "scipy err",
+        "time [ms]",
+        "scipy [ms]",
+        "ratio",
+        "newton",
+        "jac",
+        "meshes (intervals)"
+    );
+    for r in &rows {
+        let other = scipy.as_ref().and_then(|rep| {
+            rep.rows
+                .iter()
+                .find(|s| s.problem == r.problem && (s.tol - r.tol).abs() <= 1e-3 * r.tol)
+        });
+        let (nodes, err, time, ratio) = match other {
+            Some(s) if s.status == 0 => (
+                s.nodes.to_string(),
+                format!("{:.2e}", s.error),
+                format!("{:.3}", 1e3 * s.time),
+                format!("{:.2}", s.time / r.time),
+            ),
+            Some(s) => (
+                s.nodes.to_string(),
+                format!("{:.2e}", s.error),
+                format!("fail {}", s.status),
+                "-".into(),
+            ),
+            None => ("-".into(), "-".into(), "-".into(), "-".into()),
+        };
+        println!(
+            "{:<11} {:>5.0e} {:>3} | {:>6} {:>6} | {:>9.2e} {:>9} | {:>10.3} {:>10} | {:>7} | {:>6} {:>4} {:?}",
+            r.problem,
+            r.tol,
+            r.scheme,
+            r.nodes,
+            nodes,
+            r.error,
+            err,
+            1e3 * r.time,
+            time,
+            ratio,
+            r.newton_iterations,
+            r.jacobians,
+            r.mesh_history
+        );
+    }
+    println!("ratio = scipy time / our time (> 1: we are faster)");
+    Ok(())
+}
