@@ -307,6 +307,11 @@ pub struct RustRow {
     pub meshes: usize,
     /// Mesh sizes (intervals) tried, in order.
     pub mesh_history: Vec<usize>,
+    /// Per mesh: (intervals, Newton iterations, scaled global error
+    /// estimate, scaled max local error estimate, accepted).
+    pub mesh_records: Vec<(usize, usize, f64, f64, bool)>,
+    /// The solver's own scaled global error estimate of the result.
+    pub estimate: f64,
 }
 
 /// One row of the scipy JSON written by `benches/scipy/standard_set.py`.

@@ -53,6 +53,21 @@ fn main() -> Result<(), Box<dyn Error>> {
                     jacobians: sol.stats.jacobian_evaluations,
                     meshes: sol.stats.mesh_history.len(),
                     mesh_history: sol.stats.mesh_history.iter().map(|m| m.intervals).collect(),
+                    mesh_records: sol
+                        .stats
+                        .mesh_history
+                        .iter()
+                        .map(|m| {
+                            (
+                                m.intervals,
+                                m.newton_iterations,
+                                m.max_error,
+                                m.max_local_error,
+                                m.accepted,
+                            )
+                        })
+                        .collect(),
+                    estimate: sol.max_error,
                 });
             }
         }
@@ -80,7 +95,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         println!("scipy environment: {}", report.environment);
     }
     println!(
-        "{:<11} {:>5} {:>3} | {:>6} {:>6} | {:>9} {:>9} | {:>10} {:>10} | {:>7} | {:>6} {:>4} {:<}",
+        "{:<11} {:>5} {:>3} | {:>6} {:>6} | {:>10} {:>10} | {:>10} {:>10} | {:>7} | {:>6} {:>4} {:<}",
         "problem",
         "tol",
         "sch",
@@ -104,9 +119,13 @@ fn main() -> Result<(), Box<dyn Error>> {
         let (nodes, err, time, ratio) = match other {
             Some(s) if s.status == 0 => (
                 s.nodes.to_string(),
-                format!("{:.2e}", s.error),
+                format!("{:.2e}{}", s.error, flag(s.error, s.tol)),
                 format!("{:.3}", 1e3 * s.time),
-                format!("{:.2}", s.time / r.time),
+                if flag(r.error, r.tol) == "!" {
+                    format!("({:.2})", s.time / r.time)
+                } else {
+                    format!("{:.2}", s.time / r.time)
+                },
             ),
             Some(s) => (
                 s.nodes.to_string(),
@@ -117,13 +136,13 @@ fn main() -> Result<(), Box<dyn Error>> {
             None => ("-".into(), "-".into(), "-".into(), "-".into()),
         };
         println!(
-            "{:<11} {:>5.0e} {:>3} | {:>6} {:>6} | {:>9.2e} {:>9} | {:>10.3} {:>10} | {:>7} | {:>6} {:>4} {:?}",
+            "{:<11} {:>5.0e} {:>3} | {:>6} {:>6} | {:>10} {:>10} | {:>10.3} {:>10} | {:>7} | {:>6} {:>4} {:?}",
             r.problem,
             r.tol,
             r.scheme,
             r.nodes,
             nodes,
-            r.error,
+            format!("{:.2e}{}", r.error, flag(r.error, r.tol)),
             err,
             1e3 * r.time,
             time,
@@ -133,6 +152,16 @@ fn main() -> Result<(), Box<dyn Error>> {
             r.mesh_history
         );
     }
-    println!("ratio = scipy time / our time (> 1: we are faster)");
+    println!("ratio = scipy time / our time (> 1: we are faster); ! = true error above 10·tol;\n(ratio) = our result is inaccurate, the time ratio is meaningless");
     Ok(())
+}
+
+/// "!" when the true error exceeds ten times the tolerance (all references
+/// are of order one, so tol is the target absolute error too).
+fn flag(error: f64, tol: f64) -> &'static str {
+    if error.is_finite() && error <= 10.0 * tol {
+        " "
+    } else {
+        "!"
+    }
 }
