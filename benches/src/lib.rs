@@ -6,6 +6,8 @@
 //! to a case (interval, λ, initial mesh, guess, error measure) must be made
 //! in both places.
 
+pub mod scaling;
+
 use std::error::Error;
 use std::fmt;
 use std::time::Instant;
