@@ -17,7 +17,7 @@
 //! previous one took longer than `--max-seconds` (default 60) per solve.
 //!
 //! ```text
-//! cargo run --release -p contbvp-benches --bin scaling [-- --max-n 100000 --max-seconds 60 --scheme L3]
+//! cargo run --release -p contbvp-benches --bin scaling [-- --min-n 1000 --max-n 100000 --only hand|ad --max-seconds 60 --scheme L3|L4]
 //! ```
 
 use std::error::Error;
@@ -34,14 +34,18 @@ const SIZES: [usize; 5] = [1_000, 3_000, 10_000, 30_000, 100_000];
 const DIM: usize = 20;
 
 struct Args {
+    min_n: usize,
     max_n: usize,
+    only: Option<String>,
     max_seconds: f64,
     scheme: Scheme,
 }
 
 fn parse_args() -> Result<Args, Message> {
     let mut args = Args {
+        min_n: 0,
         max_n: 100_000,
+        only: None,
         max_seconds: 60.0,
         scheme: Scheme::Lobatto3,
     };
@@ -52,7 +56,12 @@ fn parse_args() -> Result<Args, Message> {
             .ok_or_else(|| Message(format!("{flag} needs a value")))?;
         let bad = |e: &dyn std::fmt::Display| Message(format!("{flag} {value}: {e}"));
         match flag.as_str() {
+            "--min-n" => args.min_n = value.parse().map_err(|e| bad(&e))?,
             "--max-n" => args.max_n = value.parse().map_err(|e| bad(&e))?,
+            "--only" => match value.as_str() {
+                "hand" | "ad" => args.only = Some(value),
+                _ => return Err(bad(&"expected hand or ad")),
+            },
             "--max-seconds" => args.max_seconds = value.parse().map_err(|e| bad(&e))?,
             "--scheme" => {
                 args.scheme = match value.as_str() {
@@ -63,7 +72,7 @@ fn parse_args() -> Result<Args, Message> {
             }
             _ => {
                 return Err(Message(format!(
-                    "unknown flag {flag}; use --max-n, --max-seconds, --scheme"
+                    "unknown flag {flag}; use --min-n, --max-n, --only, --max-seconds, --scheme"
                 )))
             }
         }
@@ -168,7 +177,10 @@ fn measure<P: BvpProblem>(
     );
     let mut points = Vec::new();
     let mut last_time = 0.0;
-    for &n in SIZES.iter().filter(|n| **n <= args.max_n) {
+    for &n in SIZES
+        .iter()
+        .filter(|n| (args.min_n..=args.max_n).contains(*n))
+    {
         if last_time > args.max_seconds {
             println!("N = {n} skipped: the previous solve took {last_time:.1} s");
             break;
@@ -249,7 +261,11 @@ fn main() -> Result<(), Box<dyn Error>> {
     let sys = linear_system(DIM, LINEAR_SEED);
     let exact = |i: usize, s: f64| sys.exact(i, s);
     let hand = HandLinear::new(sys.clone()).ok_or_else(|| Message("n too large".into()))?;
-    measure("hand", &hand, &args, &exact)?;
-    measure("ad", &ad_linear(&sys), &args, &exact)?;
+    if args.only.as_deref() != Some("ad") {
+        measure("hand", &hand, &args, &exact)?;
+    }
+    if args.only.as_deref() != Some("hand") {
+        measure("ad", &ad_linear(&sys), &args, &exact)?;
+    }
     Ok(())
 }
