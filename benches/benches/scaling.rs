@@ -34,6 +34,7 @@ fn newton_step(c: &mut Criterion) {
         opts.coarsen = false;
         opts.max_intervals = n;
         opts.max_mesh_passes = 1;
+        opts.adapt_mesh = false;
         let mut solver = Solver::new(opts);
         let run = |solver: &mut Solver| {
             solver.solve(

@@ -310,8 +310,9 @@ pub struct RustRow {
     /// Mesh sizes (intervals) tried, in order.
     pub mesh_history: Vec<usize>,
     /// Per mesh: (intervals, Newton iterations, scaled global error
-    /// estimate, scaled max local error estimate, accepted).
-    pub mesh_records: Vec<(usize, usize, f64, f64, bool)>,
+    /// estimate (None: not verified), scaled max local residual indicator,
+    /// accepted).
+    pub mesh_records: Vec<(usize, usize, Option<f64>, Option<f64>, bool)>,
     /// The solver's own scaled global error estimate of the result.
     pub estimate: f64,
 }

@@ -85,6 +85,7 @@ fn options(scheme: Scheme, intervals: usize) -> SolverOptions {
     opts.coarsen = false;
     opts.max_intervals = intervals;
     opts.max_mesh_passes = 1;
+    opts.adapt_mesh = false;
     opts
 }
 
