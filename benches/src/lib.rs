@@ -284,6 +284,11 @@ pub fn best_of<T, E>(
     Ok((best, reps, last))
 }
 
+/// One mesh of a solve: (intervals, Newton iterations, scaled global error
+/// estimate (None: not verified), scaled max local residual indicator,
+/// accepted).
+pub type MeshRow = (usize, usize, Option<f64>, Option<f64>, bool);
+
 /// One row of our side of the comparison.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct RustRow {
@@ -312,7 +317,7 @@ pub struct RustRow {
     /// Per mesh: (intervals, Newton iterations, scaled global error
     /// estimate (None: not verified), scaled max local residual indicator,
     /// accepted).
-    pub mesh_records: Vec<(usize, usize, Option<f64>, Option<f64>, bool)>,
+    pub mesh_records: Vec<MeshRow>,
     /// The solver's own scaled global error estimate of the result.
     pub estimate: f64,
 }
