@@ -10,7 +10,7 @@
 //! λ(σ) − λ_u. Both are found by the Illinois variant of regula falsi on a
 //! bracket from the step's samples, each evaluation a solve of (D.14).
 
-use bvp_core::{BvpProblem, Solution, SolveError, Solver};
+use bvp_core::{BvpProblem, InitialGuess, Solution, SolveError, Solver};
 
 use crate::augment::strip;
 use crate::inner_product::Tangent;
@@ -162,20 +162,34 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         break;
     }
     let evaluations = ctx.samples.len() - samples.len();
-    let iterations = ctx.iterations;
-    Ok(found.map(|(sigma, sol, g, lambda)| {
-        let (point, _) = strip(&sol, problem.dims(), None);
-        Located {
-            sigma,
-            point,
-            lambda,
-            tau: match target {
-                Target::Fold => g,
-                Target::Lambda(_) => f64::NAN,
-            },
-            newton_iterations: iterations,
-            evaluations,
+    let mut iterations = ctx.iterations;
+    let Some((sigma, sol, g, lambda)) = found else {
+        return Ok(None);
+    };
+    let (mut point, _) = strip(&sol, problem.dims(), None);
+    let mut lambda = lambda;
+    if let Target::Lambda(l) = target {
+        // The bracketed point lies on the branch to the accuracy of the
+        // solves along σ, whose meshes differ from one evaluation to the
+        // next; the user asked for λ = λ_u exactly, so finish with a solve
+        // of the problem itself at λ_u from it (τ ≠ 0 here, so λ is a
+        // valid local parameter).
+        if let Ok(exact) = ctx.solver.solve(problem, l, InitialGuess::Solution(&point)) {
+            iterations += exact.stats.newton_iterations;
+            point = exact;
+            lambda = l;
         }
+    }
+    Ok(Some(Located {
+        sigma,
+        point,
+        lambda,
+        tau: match target {
+            Target::Fold => g,
+            Target::Lambda(_) => f64::NAN,
+        },
+        newton_iterations: iterations,
+        evaluations,
     }))
 }
 
