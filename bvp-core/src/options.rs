@@ -48,7 +48,9 @@ impl Default for NewtonOptions {
 pub struct SolverOptions {
     /// Collocation scheme. Default [`Scheme::Lobatto3`] (order 4).
     pub scheme: Scheme,
-    /// Relative tolerance on the solution error. Default 1e-6.
+    /// Relative tolerance on the solution error. Each component's error
+    /// (nodes and interpolant) is held below atol + rtol · (the component's
+    /// largest magnitude on the mesh interval). Default 1e-6.
     pub rtol: f64,
     /// Absolute tolerance on the solution error. Default 1e-9.
     pub atol: f64,

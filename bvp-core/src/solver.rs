@@ -8,7 +8,9 @@ use crate::collocation::{Collocation, Iterate, Residual};
 use crate::error::{Evaluation, SolveError};
 use crate::error_estimate::{estimate, second_derivatives};
 use crate::guess::{build_iterate, InitialGuess};
-use crate::mesh_selection::{equidistribute, required_intervals};
+use crate::mesh_selection::{
+    equidistribute, required_intervals, ACCEPTED_COARSENING, REFINE_COARSENING,
+};
 use crate::newton::{newton, NOISE_ULPS};
 use crate::options::SolverOptions;
 use crate::problem::{BvpProblem, Dims};
@@ -110,9 +112,11 @@ impl Solver {
         let mut best: Option<Solution> = None;
         let mut fallback: Option<Solution> = None;
         let mut coarsened = false;
-        // Measured ratio of the global error (mesh halving) to the largest
-        // residual indicator; 1 until the first verification.
-        let mut amplification = 1.0f64;
+        // Ratio of the global error of the halved-mesh solution to the
+        // largest residual indicator of the mesh it halves; measured by every
+        // verification. Before the first, assume the halving divides the
+        // error by 2^p and the indicator is sharp.
+        let mut amplification = 0.5f64.powi(order as i32);
         for _pass in 0..opts.max_mesh_passes {
             let intervals = mesh.len() - 1;
             let pass = match self.pass(problem, &mesh, &mut x, lambda, &opts, &mut stats) {
@@ -134,8 +138,12 @@ impl Solver {
                             .clamp(MIN_AMPLIFICATION, MAX_AMPLIFICATION);
                         if global <= 1.0 {
                             let target = opts.safety / amplification;
-                            let need =
-                                required_intervals(&pass.solution.interval_errors, order, target);
+                            let need = required_intervals(
+                                &pass.solution.interval_errors,
+                                order,
+                                target,
+                                ACCEPTED_COARSENING,
+                            );
                             if opts.coarsen
                                 && !coarsened
                                 && fallback.is_none()
@@ -148,6 +156,7 @@ impl Solver {
                                     &pass.solution.interval_errors,
                                     order,
                                     target,
+                                    ACCEPTED_COARSENING,
                                     coarse,
                                 );
                                 x = resample(&fine, &mesh, opts.scheme);
@@ -161,9 +170,6 @@ impl Solver {
                 }
             }
             let target = opts.safety / amplification;
-            if let Some(accepted) = fallback.take() {
-                return Ok(finish(accepted, stats, start));
-            }
             if intervals >= opts.max_intervals {
                 let max_error = pass.max_local;
                 return Err(SolveError::MeshLimit {
@@ -172,11 +178,32 @@ impl Solver {
                     best: Box::new(finish(pass.solution, stats, start)),
                 });
             }
-            let need =
-                required_intervals(&pass.solution.interval_errors, order, target).ceil() as usize;
+            let need = required_intervals(
+                &pass.solution.interval_errors,
+                order,
+                target,
+                REFINE_COARSENING,
+            )
+            .ceil() as usize;
             let grow = ((intervals as f64) * 1.1).ceil() as usize;
             let next = need.max(grow).min(opts.max_intervals);
-            mesh = equidistribute(&mesh, &pass.solution.interval_errors, order, target, next);
+            // After a coarsening attempt that fell short, refine on from it
+            // only while its verified successor would still be smaller than
+            // the accepted fallback.
+            if let Some(accepted) = fallback.take() {
+                if 2 * next >= accepted.n_intervals() {
+                    return Ok(finish(accepted, stats, start));
+                }
+                fallback = Some(accepted);
+            }
+            mesh = equidistribute(
+                &mesh,
+                &pass.solution.interval_errors,
+                order,
+                target,
+                REFINE_COARSENING,
+                next,
+            );
             x = resample(&pass.solution, &mesh, opts.scheme);
             best = Some(pass.solution);
         }
@@ -200,8 +227,9 @@ impl Solver {
 
     /// Global error by mesh halving: the solution on the halved mesh, with
     /// the Richardson estimate |y_h − y_{h/2}| / (2^p − 1) of its error at
-    /// every fine node (the coarse interpolant at the midpoints) and in the
-    /// parameters (scaled, 1 = tolerance).
+    /// every fine node and between them (the two interpolants at the quarter
+    /// points of each coarse interval) and in the parameters (scaled,
+    /// 1 = tolerance).
     fn verify<P: BvpProblem + ?Sized>(
         &mut self,
         problem: &P,
@@ -235,20 +263,27 @@ impl Solver {
             (d.abs() - noise).max(0.0) * factor / (opts.atol + opts.rtol * v.abs())
         };
         let mut global = 0.0f64;
-        let mut interpolated = vec![0.0; n];
-        for (k, (s, fine_y)) in fine_mesh
-            .iter()
-            .zip(fine.solution.y.chunks_exact(n))
-            .enumerate()
-        {
-            let approx = if k % 2 == 0 {
-                &coarse.y[(k / 2) * n..(k / 2 + 1) * n]
-            } else {
-                coarse.eval_into(*s, &mut interpolated);
-                &interpolated[..]
-            };
-            for (c, v) in approx.iter().zip(fine_y) {
-                global = global.max(scaled(c - v, *v));
+        // Both solutions at the fine nodes and, for the interpolants, at the
+        // quarter points of every coarse interval; each component is scaled
+        // by its largest magnitude over the interval's points, so that a
+        // zero crossing inside the interval does not demand an error below
+        // atol there.
+        let points = [0.0, 0.25, 0.5, 0.75, 1.0];
+        let mut from_coarse = vec![0.0; points.len() * n];
+        let mut from_fine = vec![0.0; points.len() * n];
+        for w in coarse.mesh.windows(2) {
+            for (j, theta) in points.iter().enumerate() {
+                let s = w[0] + theta * (w[1] - w[0]);
+                coarse.eval_into(s, &mut from_coarse[j * n..(j + 1) * n]);
+                fine.solution
+                    .eval_into(s, &mut from_fine[j * n..(j + 1) * n]);
+            }
+            for i in 0..n {
+                let size = (0..points.len()).fold(0.0f64, |m, j| m.max(from_fine[j * n + i].abs()));
+                for j in 0..points.len() {
+                    global =
+                        global.max(scaled(from_coarse[j * n + i] - from_fine[j * n + i], size));
+                }
             }
         }
         for (c, f) in coarse.params.iter().zip(&fine.solution.params) {

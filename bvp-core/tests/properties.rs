@@ -46,12 +46,18 @@ proptest! {
         // A random BVP may be singular; that must be reported, not solved.
         prop_assume!(sol.is_ok());
         let sol = sol.map_err(|e| TestCaseError::fail(e.to_string()))?;
+        // Errors are measured as the solver defines them: per component,
+        // against atol + rtol times the component's largest magnitude on the
+        // mesh interval containing the point.
         for k in 0..=40 {
             let s = k as f64 / 40.0;
             let y = sol.eval(s);
+            let j = sol.mesh.partition_point(|m| *m <= s).clamp(1, sol.mesh.len() - 1);
+            let (a, b) = (sol.mesh[j - 1], sol.mesh[j]);
             for (i, yi) in y.iter().enumerate() {
                 let exact = sys.exact(i, s);
-                let err = (yi - exact).abs() / (opts.atol + opts.rtol * exact.abs());
+                let size = (0..=8).map(|q| sys.exact(i, a + (b - a) * q as f64 / 8.0).abs()).fold(0.0, f64::max);
+                let err = (yi - exact).abs() / (opts.atol + opts.rtol * size);
                 prop_assert!(err <= 10.0, "n {} seed {} comp {} at {}: {} vs {}", n, seed, i, s, yi, exact);
             }
         }

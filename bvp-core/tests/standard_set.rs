@@ -78,12 +78,18 @@ fn boundary_layer_concentrates_mesh_in_layer() {
             };
             let err = max_error(&sol, |s| BoundaryLayer::exact(eps, s), 20_000);
             assert!(err < 1e-5, "{scheme:?} eps {eps}: max error {err:.2e}");
-            // Node density in the layer [0, 10ε] against the rest.
+            // Node density in the layer [0, 10ε] against the smooth half
+            // [0.5, 1], where y is constant to within e^{-500}.
             let layer = 10.0 * eps;
             let in_layer = sol.mesh.iter().filter(|s| **s <= layer).count() as f64;
-            let outside = sol.mesh.len() as f64 - in_layer;
-            let ratio = (in_layer / layer) / (outside / (1.0 - layer));
-            assert!(ratio > 20.0, "{scheme:?} eps {eps}: density ratio {ratio:.1} ({in_layer} of {} nodes in the layer)", sol.mesh.len());
+            let far = sol.mesh.iter().filter(|s| **s >= 0.5).count() as f64;
+            let ratio = (in_layer / layer) / (far / 0.5);
+            eprintln!("{scheme:?} eps {eps}: {in_layer} nodes in [0, 10ε], {far} in [0.5, 1], density ratio {ratio:.0}");
+            assert!(
+                ratio > 20.0,
+                "{scheme:?} eps {eps}: density ratio {ratio:.1} ({in_layer} in the layer, {far} in [0.5, 1], of {})",
+                sol.mesh.len()
+            );
         }
     }
 }
