@@ -69,6 +69,13 @@ pub struct SolverOptions {
     /// whether or not they meet the tolerances (for convergence studies and
     /// fixed-mesh use). Default true.
     pub adapt_mesh: bool,
+    /// Verify an accepted mesh by solving on the halved mesh (the global
+    /// error estimate, and the halved-mesh solution is returned). When
+    /// false, acceptance rests on the residual indicators alone (every
+    /// interval's indicator ≤ 1) and `max_error` reports the largest
+    /// indicator: cheaper, for intermediate solves whose accuracy is not
+    /// reported (continuation sub-steps). Default true.
+    pub verify: bool,
     /// Fraction of the tolerance the mesh selection aims at. Default 0.5.
     pub safety: f64,
     /// Newton options.
@@ -86,6 +93,7 @@ impl Default for SolverOptions {
             max_mesh_passes: 30,
             coarsen: true,
             adapt_mesh: true,
+            verify: true,
             safety: 0.5,
             newton: NewtonOptions::default(),
         }

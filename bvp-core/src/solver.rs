@@ -131,7 +131,10 @@ impl Solver {
             if !opts.adapt_mesh {
                 return Ok(finish(pass.solution, stats, start));
             }
-            if pass.bc_ok && amplification * pass.max_local <= 1.0 {
+            if !opts.verify && pass.bc_ok && pass.max_local <= 1.0 {
+                return Ok(finish(pass.solution, stats, start));
+            }
+            if opts.verify && pass.bc_ok && amplification * pass.max_local <= 1.0 {
                 match self.verify(problem, &pass.solution, lambda, &opts, &mut stats) {
                     Ok((fine, global)) => {
                         amplification = (global / pass.max_local.max(f64::MIN_POSITIVE))

@@ -345,6 +345,11 @@ pub fn sweep<P: BvpProblem + ?Sized>(
     let mut substeps = 0;
     let mut newton_iterations = 0;
     let mut last_error = None;
+    // Sub-steps only carry the sweep along; their accuracy is never
+    // reported, so they skip the mesh-halving verification, and the point
+    // the sweep ends on is verified once at the end.
+    let verify = solver.options().verify;
+    solver.options_mut().verify = false;
     let stop = loop {
         let sigma = samples[samples.len() - 1].sigma;
         if sigma >= sigma_max {
@@ -385,6 +390,18 @@ pub fn sweep<P: BvpProblem + ?Sized>(
             }
         }
     };
+    solver.options_mut().verify = verify;
+    if verify && samples.len() > 1 {
+        let k = samples.len();
+        let sigma = samples[k - 1].sigma;
+        match solve_at(problem, base, tangent, &samples[k - 1..], sigma, solver) {
+            Ok(sol) => {
+                newton_iterations += sol.stats.newton_iterations;
+                samples[k - 1].solution = sol;
+            }
+            Err(e) => last_error = Some(format!("verification of the end point: {e}")),
+        }
+    }
     SweepResult {
         samples,
         stop,
