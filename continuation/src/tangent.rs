@@ -226,6 +226,11 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
     };
     let mut params = start.v.params.clone();
     params.push(start.tau);
+    // A tangent only orients the next step: it is solved on the point's own
+    // mesh, which resolves the point and so the linearization, without
+    // adapting or verifying a mesh of its own.
+    let adapt = solver.options().adapt_mesh;
+    solver.options_mut().adapt_mesh = false;
     let sol = solver.solve(
         &tp,
         point.lambda,
@@ -234,7 +239,9 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
             y: &guess,
             params,
         },
-    )?;
+    );
+    solver.options_mut().adapt_mesh = adapt;
+    let sol = sol?;
     let iterations = sol.stats.newton_iterations;
     let (v, tau) = strip(&sol, problem.dims(), Some(point.lambda));
     Ok((Tangent { v, tau }, iterations))

@@ -1,0 +1,152 @@
+//! Command-line flags shared by the example binaries.
+
+use std::path::PathBuf;
+
+use bvp_core::Scheme;
+
+/// Flags of `rolling-disk` and `rolling-ball`.
+#[derive(Clone, Debug)]
+pub struct Args {
+    /// Scenario name (binary-specific; the first is the default).
+    pub scenario: String,
+    /// Output directory; default `out/<scenario>/`.
+    pub out: PathBuf,
+    /// Relative tolerance; default the paper's for the scenario.
+    pub rtol: Option<f64>,
+    /// Collocation scheme: `--order 4` (Lobatto3) or `--order 6` (Lobatto4,
+    /// the default).
+    pub scheme: Scheme,
+    /// No progress lines.
+    pub quiet: bool,
+}
+
+/// Errors in the command line.
+#[derive(Debug, thiserror::Error)]
+pub enum ArgsError {
+    /// Unknown flag or scenario.
+    #[error("{0}\n{1}")]
+    Usage(String, String),
+}
+
+/// Parses `std::env::args()`; `scenarios` lists the valid scenario names,
+/// the first being the default.
+pub fn parse(binary: &str, scenarios: &[&str]) -> Result<Args, ArgsError> {
+    parse_from(binary, scenarios, std::env::args().skip(1))
+}
+
+fn usage(binary: &str, scenarios: &[&str]) -> String {
+    format!(
+        "usage: {binary} [--scenario {}] [--out DIR] [--rtol TOL] [--order 4|6] [--quiet]",
+        scenarios.join("|")
+    )
+}
+
+/// Parses the given arguments (without the program name).
+pub fn parse_from(
+    binary: &str,
+    scenarios: &[&str],
+    args: impl Iterator<Item = String>,
+) -> Result<Args, ArgsError> {
+    let fail = |msg: String| ArgsError::Usage(msg, usage(binary, scenarios));
+    let mut scenario = scenarios.first().map(|s| s.to_string()).unwrap_or_default();
+    let (mut out, mut rtol, mut scheme, mut quiet) = (None, None, Scheme::Lobatto4, false);
+    let mut args = args.peekable();
+    while let Some(flag) = args.next() {
+        let mut value = |name: &str| {
+            args.next()
+                .ok_or_else(|| fail(format!("{name} needs a value")))
+        };
+        match flag.as_str() {
+            "--scenario" => {
+                let v = value("--scenario")?;
+                if !scenarios.contains(&v.as_str()) {
+                    return Err(fail(format!("unknown scenario {v}")));
+                }
+                scenario = v;
+            }
+            "--out" => out = Some(PathBuf::from(value("--out")?)),
+            "--rtol" => {
+                let v = value("--rtol")?;
+                let t: f64 = v
+                    .parse()
+                    .map_err(|_| fail(format!("--rtol {v} is not a number")))?;
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(fail(format!("--rtol {v} must be positive")));
+                }
+                rtol = Some(t);
+            }
+            "--order" => {
+                scheme = match value("--order")?.as_str() {
+                    "4" => Scheme::Lobatto3,
+                    "6" => Scheme::Lobatto4,
+                    other => return Err(fail(format!("--order {other}: 4 or 6"))),
+                }
+            }
+            "--quiet" => quiet = true,
+            "--help" | "-h" => return Err(fail(String::new())),
+            other => return Err(fail(format!("unknown flag {other}"))),
+        }
+    }
+    let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario));
+    Ok(Args {
+        scenario,
+        out,
+        rtol,
+        scheme,
+        quiet,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(v: &[&str]) -> impl Iterator<Item = String> {
+        v.iter()
+            .map(|s| s.to_string())
+            .collect::<Vec<_>>()
+            .into_iter()
+    }
+
+    #[test]
+    fn defaults_and_flags() {
+        let a = parse_from("x", &["a", "b"], args(&[])).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            (a.scenario.as_str(), a.out, a.rtol, a.scheme, a.quiet),
+            ("a", PathBuf::from("out/a"), None, Scheme::Lobatto4, false)
+        );
+        let a = parse_from(
+            "x",
+            &["a", "b"],
+            args(&[
+                "--scenario",
+                "b",
+                "--rtol",
+                "1e-7",
+                "--order",
+                "4",
+                "--quiet",
+            ]),
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            (a.scenario.as_str(), a.rtol, a.scheme, a.quiet),
+            ("b", Some(1e-7), Scheme::Lobatto3, true)
+        );
+        assert_eq!(a.out, PathBuf::from("out/b"));
+    }
+
+    #[test]
+    fn bad_input_is_an_error() {
+        for bad in [
+            &["--scenario", "c"][..],
+            &["--rtol", "x"],
+            &["--rtol", "-1"],
+            &["--order", "5"],
+            &["--what"],
+            &["--out"],
+        ] {
+            assert!(parse_from("x", &["a"], args(bad)).is_err(), "{bad:?}");
+        }
+    }
+}

@@ -1,0 +1,93 @@
+//! The run of a scenario: an exact rest solution, the displacement
+//! homotopy that replaces the paper's direct-method start, and the paper's
+//! sweep continuation (Algorithm 2).
+
+use std::time::Instant;
+
+use bvp_core::{uniform_mesh, Solution, SolveError, SolverOptions};
+use continuation::{Branch, Continuation, ContinuationError, Direction, SweepPacOptions};
+use optimal_control::{IndirectProblem, OcpError, OptimalControlProblem};
+
+/// Failures of a run, each with what was computed so far where there is
+/// any.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// A model could not be built.
+    #[error("model: {0}")]
+    Model(String),
+    /// The optimal-control layer refused an input.
+    #[error(transparent)]
+    Ocp(#[from] OcpError),
+    /// A BVP solve failed.
+    #[error(transparent)]
+    Solve(#[from] SolveError),
+    /// A continuation failed; the branch so far is inside.
+    #[error(transparent)]
+    Continuation(#[from] ContinuationError),
+    /// The displacement homotopy did not reach full displacement.
+    #[error("the displacement homotopy stopped at scale {reached:.6} before reaching 1 ({points} points)")]
+    StartNotReached { reached: f64, points: usize },
+    /// Output could not be written.
+    #[error("writing output: {0}")]
+    Io(#[from] std::io::Error),
+    /// A figure could not be drawn.
+    #[error(transparent)]
+    Plot(#[from] crate::plots::PlotError),
+}
+
+/// The start of a scenario and how it was reached.
+pub struct Start {
+    /// The solution at full displacement and the paper's starting weights.
+    pub solution: Solution,
+    /// The homotopy branch from rest.
+    pub branch: Branch,
+    /// Wall time, s.
+    pub seconds: f64,
+}
+
+/// Solves the rest problem at zero displacement (μ = 0) from the rest state
+/// `rest(t, x)` with zero costates and multipliers, then continues the
+/// displacement scale μ from 0 to 1 with Algorithm 2 and locates μ = 1
+/// exactly: that point replaces the paper's direct-method solution.
+pub fn displacement_start<P: OptimalControlProblem>(
+    problem: &IndirectProblem<P>,
+    rest: &dyn Fn(f64, &mut [f64]),
+    options: &SolverOptions,
+    quiet: bool,
+) -> Result<Start, RunError> {
+    let begin = Instant::now();
+    let guess = problem.guess_from_states(&uniform_mesh(0.0, 1.0, 20), rest)?;
+    let at_rest = bvp_core::solve(problem, 0.0, guess.to_initial_guess(), options)?;
+    let cont = Continuation::new(problem, options.clone()).user_points(vec![1.0]).quiet(quiet);
+    let mut sweep = SweepPacOptions::new(vec![2.0; 40]);
+    sweep.direction = Direction::IncreasingLambda;
+    sweep.lambda_bounds = Some([-0.5, 1.0]);
+    let branch = cont.sweep_pac(&at_rest, &sweep)?;
+    let solution = match branch.user_points().find(|p| (p.lambda - 1.0).abs() < 1e-12) {
+        Some(p) => p.solution.clone(),
+        None => {
+            let reached = branch.points.last().map_or(0.0, |p| p.lambda);
+            return Err(RunError::StartNotReached { reached, points: branch.points.len() });
+        }
+    };
+    Ok(Start { solution, branch, seconds: begin.elapsed().as_secs_f64() })
+}
+
+/// The paper's sweep continuation from `start` (whose λ field must hold the
+/// scenario's μ₁), with user points at `located` values of μ.
+pub fn paper_continuation<P: OptimalControlProblem>(
+    problem: &IndirectProblem<P>,
+    start: &Solution,
+    sigma_max: Vec<f64>,
+    direction: Direction,
+    located: Vec<f64>,
+    options: &SolverOptions,
+    quiet: bool,
+) -> Result<(Branch, f64), RunError> {
+    let begin = Instant::now();
+    let cont = Continuation::new(problem, options.clone()).user_points(located).quiet(quiet);
+    let mut sweep = SweepPacOptions::new(sigma_max);
+    sweep.direction = direction;
+    let branch = cont.sweep_pac(start, &sweep)?;
+    Ok((branch, begin.elapsed().as_secs_f64()))
+}

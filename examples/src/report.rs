@@ -1,0 +1,181 @@
+//! The run summary (`summary.json`, `steps.csv`) and the comparison table
+//! printed to stdout.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
+
+/// The figure of merit a scenario tracks besides J: the disk's GC tracking
+/// error ∫(z − z_d)² dt, or the ball's clearance min_t |z − v_j| − ρ_j per
+/// obstacle.
+#[derive(Clone, Debug, Serialize)]
+#[serde(untagged)]
+pub enum Merit {
+    /// Disk.
+    Tracking {
+        /// ∫ₐᵇ (z − z_d)² dt.
+        tracking_error: f64,
+    },
+    /// Ball.
+    Clearance {
+        /// min over t of |z − v_j| − ρ_j, one entry per obstacle.
+        clearance: Vec<f64>,
+    },
+}
+
+/// One point of the paper's continuation.
+#[derive(Clone, Debug, Serialize)]
+pub struct Step {
+    /// Index on the branch (0 = the start).
+    pub j: usize,
+    /// Continuation parameter μ.
+    pub mu: f64,
+    /// α, h or γ at μ.
+    pub weight: f64,
+    /// J = ∫ L dt.
+    #[serde(rename = "J")]
+    pub cost: f64,
+    /// J + C·T with the paper's C = 50.
+    #[serde(rename = "J_with_C")]
+    pub cost_with_c: f64,
+    /// Tracking error or clearance.
+    #[serde(flatten)]
+    pub merit: Merit,
+    /// Steplength σ that produced the point.
+    pub sigma: f64,
+    /// τ = dμ/dν of the tangent at the point.
+    pub tau: f64,
+    /// Mesh nodes of the point's solution.
+    pub mesh_nodes: usize,
+    /// Newton iterations spent on the point.
+    pub newton_iterations: usize,
+    /// Wall time since the start of the continuation, s.
+    pub seconds: f64,
+}
+
+/// A turning point in μ.
+#[derive(Clone, Debug, Serialize)]
+pub struct TurningPoint {
+    /// Index of the branch point after which the fold lies.
+    pub j: usize,
+    /// μ at the fold.
+    pub mu: f64,
+    /// Weight at the fold.
+    pub weight: f64,
+}
+
+/// A solution characterized for the comparison with the paper.
+#[derive(Clone, Debug, Serialize)]
+pub struct Characterized {
+    /// α, h or γ.
+    pub weight: f64,
+    /// μ.
+    pub mu: f64,
+    /// J.
+    #[serde(rename = "J")]
+    pub cost: f64,
+    /// J + C·T.
+    #[serde(rename = "J_with_C")]
+    pub cost_with_c: f64,
+    /// Minimum friction coefficient for rolling without slipping,
+    /// max over t of f_s/N.
+    pub mu_s_min: f64,
+    /// Minimum normal force over t (detachment if ≤ 0).
+    #[serde(rename = "N_min")]
+    pub normal_min: f64,
+    /// Tracking error or clearance.
+    #[serde(flatten)]
+    pub merit: Merit,
+    /// max Ĥ − min Ĥ over the nodes: zero for an extremal of these
+    /// autonomous fixed-time problems, up to the discretization error.
+    pub hamiltonian_variation: f64,
+}
+
+/// Everything `summary.json` holds.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Branch points of the paper's continuation.
+    pub steps: Vec<Step>,
+    /// Turning points in μ.
+    pub turning_points: Vec<TurningPoint>,
+    /// Points located at the parameter values the paper reports.
+    pub located: Vec<Characterized>,
+    /// The start (our replacement of the direct-method solution).
+    pub start: Characterized,
+    /// The last point.
+    pub end: Characterized,
+    /// Wall time of the start homotopy, s.
+    pub start_seconds: f64,
+    /// Wall time of the paper's continuation, s.
+    pub continuation_seconds: f64,
+}
+
+impl Summary {
+    /// Writes `summary.json` and `steps.csv` into `dir`.
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        std::fs::create_dir_all(dir)?;
+        let json = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
+        std::fs::write(dir.join("summary.json"), json)?;
+        let mut csv = String::from(
+            "j,mu,weight,J,J_with_C,merit,sigma,tau,mesh_nodes,newton_iterations,seconds\n",
+        );
+        for s in &self.steps {
+            let merit = match &s.merit {
+                Merit::Tracking { tracking_error } => format!("{tracking_error:e}"),
+                Merit::Clearance { clearance } => clearance
+                    .iter()
+                    .map(|c| format!("{c:e}"))
+                    .collect::<Vec<_>>()
+                    .join(" "),
+            };
+            let _ = writeln!(
+                csv,
+                "{},{:e},{:e},{:e},{:e},{},{:e},{:e},{},{},{:.3}",
+                s.j,
+                s.mu,
+                s.weight,
+                s.cost,
+                s.cost_with_c,
+                merit,
+                s.sigma,
+                s.tau,
+                s.mesh_nodes,
+                s.newton_iterations,
+                s.seconds
+            );
+        }
+        std::fs::File::create(dir.join("steps.csv"))?.write_all(csv.as_bytes())
+    }
+}
+
+/// One line of the comparison table: a quantity, the paper's value, ours.
+pub struct Comparison {
+    /// What is compared.
+    pub quantity: String,
+    /// The paper's reported value, as printed there.
+    pub paper: String,
+    /// Ours.
+    pub ours: String,
+}
+
+/// Prints the comparison table to stdout.
+pub fn print_comparison(title: &str, rows: &[Comparison]) {
+    let width = rows
+        .iter()
+        .map(|r| r.quantity.chars().count())
+        .max()
+        .unwrap_or(8)
+        .max(8);
+    println!("\n{title}");
+    println!(
+        "{:<width$}  {:>14}  {:>14}",
+        "quantity", "paper", "this run"
+    );
+    for r in rows {
+        println!("{:<width$}  {:>14}  {:>14}", r.quantity, r.paper, r.ours);
+    }
+}
