@@ -58,19 +58,31 @@ pub fn displacement_start<P: OptimalControlProblem>(
     let begin = Instant::now();
     let guess = problem.guess_from_states(&uniform_mesh(0.0, 1.0, 20), rest)?;
     let at_rest = bvp_core::solve(problem, 0.0, guess.to_initial_guess(), options)?;
-    let cont = Continuation::new(problem, options.clone()).user_points(vec![1.0]).quiet(quiet);
+    let cont = Continuation::new(problem, options.clone())
+        .user_points(vec![1.0])
+        .quiet(quiet);
     let mut sweep = SweepPacOptions::new(vec![2.0; 40]);
     sweep.direction = Direction::IncreasingLambda;
     sweep.lambda_bounds = Some([-0.5, 1.0]);
     let branch = cont.sweep_pac(&at_rest, &sweep)?;
-    let solution = match branch.user_points().find(|p| (p.lambda - 1.0).abs() < 1e-12) {
+    let solution = match branch
+        .user_points()
+        .find(|p| (p.lambda - 1.0).abs() < 1e-12)
+    {
         Some(p) => p.solution.clone(),
         None => {
             let reached = branch.points.last().map_or(0.0, |p| p.lambda);
-            return Err(RunError::StartNotReached { reached, points: branch.points.len() });
+            return Err(RunError::StartNotReached {
+                reached,
+                points: branch.points.len(),
+            });
         }
     };
-    Ok(Start { solution, branch, seconds: begin.elapsed().as_secs_f64() })
+    Ok(Start {
+        solution,
+        branch,
+        seconds: begin.elapsed().as_secs_f64(),
+    })
 }
 
 /// The paper's sweep continuation from `start` (whose λ field must hold the
@@ -85,7 +97,9 @@ pub fn paper_continuation<P: OptimalControlProblem>(
     quiet: bool,
 ) -> Result<(Branch, f64), RunError> {
     let begin = Instant::now();
-    let cont = Continuation::new(problem, options.clone()).user_points(located).quiet(quiet);
+    let cont = Continuation::new(problem, options.clone())
+        .user_points(located)
+        .quiet(quiet);
     let mut sweep = SweepPacOptions::new(sigma_max);
     sweep.direction = direction;
     let branch = cont.sweep_pac(start, &sweep)?;

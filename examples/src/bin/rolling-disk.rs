@@ -1,79 +1,193 @@
-use bvp_core::{uniform_mesh, Scheme, SolverOptions};
-use continuation::{Continuation, Direction, SweepPacOptions};
+//! Section 2.2 of Putkaradze and Rogers: the rolling disk tracks a
+//! sinusoidal path while the path weight α is continued from 0.1 upwards
+//! (sweep continuation in μ, σ_max = [40, 40, 40, 5, 1, 1], d = −2,
+//! relative tolerance 1e-8); `--scenario turning-points` runs the 22-step
+//! schedule (2.21) of Section 2.2.1.
+//!
+//! `cargo run --release -p contbvp-examples --bin rolling-disk`
+
+use bvp_core::SolverOptions;
+use contbvp_examples::cli;
+use contbvp_examples::disk::{characterize, plot_solution, trajectory};
+use contbvp_examples::pipeline::{displacement_start, paper_continuation, RunError};
+use contbvp_examples::report::{print_comparison, Comparison, Summary};
+use contbvp_examples::scenario::{
+    branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer,
+};
+use continuation::Direction;
 use optimal_control::IndirectProblem;
-use rolling_control::disk::{mu_of_alpha, DiskHomotopy, DiskTracking};
+use rolling_control::disk::{alpha_of_mu, mu_of_alpha, DiskHomotopy, DiskTracking};
+use rolling_mechanics::disk::SECTION_2_1_THETA_A;
+
+/// σ_max of Section 2.2.
+const SECTION_2_2: [f64; 6] = [40.0, 40.0, 40.0, 5.0, 1.0, 1.0];
+/// σ_max (2.21) of Section 2.2.1.
+const SECTION_2_2_1: [f64; 22] = [
+    40.0, 40.0, 40.0, 5.0, 1.0, 1.0, 60.0, 2.0, 5.0, 2.0, 2.0, 2.0, 5.0, 10.0, 10.0, 5.0, 0.1, 0.1,
+    1.0, 10.0, 10.0, 10.0,
+];
+/// α at which the paper reports its result (μ ≈ 0.8983).
+const ALPHA_REPORTED: f64 = 272.0;
 
 fn main() {
-    let opts = SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-8);
+    if let Err(e) = run() {
+        eprintln!("rolling-disk: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
+    let args = cli::parse("rolling-disk", &["tracking", "turning-points"])?;
+    let rtol = args.rtol.unwrap_or(1e-8);
+    let options = SolverOptions::with_tolerance(args.scheme, rtol);
+    std::fs::create_dir_all(&args.out)?;
+
     let start_problem = IndirectProblem::new(
-        DiskTracking::section_2_1(DiskHomotopy::Displacement { alpha: 0.1 }).unwrap(),
-    )
-    .unwrap();
+        DiskTracking::section_2_1(DiskHomotopy::Displacement { alpha: 0.1 })
+            .map_err(|e| RunError::Model(e.to_string()))?,
+    )?;
     let rest = |_t: f64, x: &mut [f64]| {
         x.fill(0.0);
-        x[..4].fill(-std::f64::consts::FRAC_PI_2);
+        x[..4].copy_from_slice(&SECTION_2_1_THETA_A);
     };
-    let guess = start_problem
-        .guess_from_states(&uniform_mesh(0.0, 1.0, 40), &rest)
-        .unwrap();
-    let rest_sol = bvp_core::solve(&start_problem, 0.0, guess.to_initial_guess(), &opts).unwrap();
-    eprintln!("rest: N = {}", rest_sol.n_intervals());
-    let t0 = std::time::Instant::now();
-    let cont = Continuation::new(&start_problem, opts.clone()).user_points(vec![1.0]);
-    let mut o = SweepPacOptions::new(vec![2.0; 40]);
-    o.direction = Direction::IncreasingLambda;
-    o.lambda_bounds = Some([-0.5, 1.0]);
-    let branch = match cont.sweep_pac(&rest_sol, &o) {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("{e}");
-            e.into_branch().unwrap()
-        }
-    };
+    let start = displacement_start(&start_problem, &rest, &options, args.quiet)?;
     eprintln!(
-        "homotopy took {:.1}s, {} points",
-        t0.elapsed().as_secs_f64(),
-        branch.points.len()
+        "start: displacement homotopy from rest reached z_b = 1 in {:.1} s ({} points)",
+        start.seconds,
+        start.branch.points.len()
     );
-    let Some(start) = branch.user_points().next() else {
-        eprintln!("no κ = 1 point");
-        return;
+
+    let problem = IndirectProblem::new(
+        DiskTracking::section_2_1(DiskHomotopy::PathWeight)
+            .map_err(|e| RunError::Model(e.to_string()))?,
+    )?;
+    // At μ = 0.95 the path-weight problem is the displacement problem at
+    // full displacement with α = 0.1: the same TPBVP, so the same solution.
+    let mut first = start.solution.clone();
+    first.lambda = 0.95;
+    let schedule = if args.scenario == "turning-points" {
+        SECTION_2_2_1.to_vec()
+    } else {
+        SECTION_2_2.to_vec()
     };
-    let e = start_problem.extremal_of(&start.solution).unwrap();
-    eprintln!(
-        "start: J = {} J_C = {} N = {}",
-        e.cost(),
-        e.cost_with_constant(50.0),
-        start.solution.n_intervals()
+    let outcome = paper_continuation(
+        &problem,
+        &first,
+        schedule,
+        Direction::DecreasingLambda,
+        vec![mu_of_alpha(ALPHA_REPORTED)],
+        &options,
+        args.quiet,
     );
-    let problem =
-        IndirectProblem::new(DiskTracking::section_2_1(DiskHomotopy::PathWeight).unwrap()).unwrap();
-    let mut s0 = start.solution.clone();
-    s0.lambda = 0.95;
-    let cont = Continuation::new(&problem, opts.clone()).user_points(vec![mu_of_alpha(272.0)]);
-    let mut o = SweepPacOptions::new(vec![40.0, 40.0, 40.0, 5.0, 1.0, 1.0]);
-    o.direction = Direction::DecreasingLambda;
-    let t0 = std::time::Instant::now();
-    let branch = match cont.sweep_pac(&s0, &o) {
-        Ok(b) => b,
-        Err(e) => {
-            eprintln!("{e}");
-            e.into_branch().unwrap()
-        }
+    let (branch, seconds, failure) = branch_or_partial(outcome)?;
+    let characterize = |sol: &bvp_core::Solution| characterize(&problem, sol);
+    let ch = Characterizer {
+        characterize: &characterize,
+        weight: &alpha_of_mu,
     };
-    eprintln!("paper run took {:.1}s", t0.elapsed().as_secs_f64());
-    for p in branch.all_points() {
-        let e = problem.extremal_of(&p.solution).unwrap();
-        println!(
-            "{:?} j={} mu={:.6} alpha={:.3} J={:.5} sigma={:.3} tau={:.3e} N={}",
-            p.kind,
-            p.index,
-            p.lambda,
-            rolling_control::disk::alpha_of_mu(p.lambda),
-            e.cost(),
-            p.sigma,
-            p.tau,
-            p.mesh_intervals
-        );
+    let summary = summarize(&args.scenario, &ch, &branch, &first, start.seconds, seconds)?;
+    summary.write(&args.out)?;
+    branch.write_json(&args.out.join("branch.json"))?;
+    let mut solutions = vec![("start", &first)];
+    if let Some(last) = branch.points.last() {
+        solutions.push(("end", &last.solution));
     }
+    write_solutions(&args.out, &problem, &solutions)?;
+    plot_branch(&args.out, &summary, "α")?;
+    let start_tr = trajectory(&problem, &first)?;
+    plot_solution(&args.out, "start", "α = 0.1 (start)", &start_tr)?;
+    if let Some(last) = branch.points.last() {
+        let end_tr = trajectory(&problem, &last.solution)?;
+        plot_solution(
+            &args.out,
+            "end",
+            &format!("α = {:.1} (end)", alpha_of_mu(last.lambda)),
+            &end_tr,
+        )?;
+    }
+    for (k, p) in branch.user_points().enumerate() {
+        let tr = trajectory(&problem, &p.solution)?;
+        plot_solution(
+            &args.out,
+            &format!("located{k}"),
+            &format!("α = {ALPHA_REPORTED} (located)"),
+            &tr,
+        )?;
+    }
+    print_table(&summary);
+    if let Some(message) = failure {
+        eprintln!("rolling-disk: the continuation stopped early: {message}");
+    }
+    eprintln!("rolling-disk: output in {}", args.out.display());
+    Ok(())
+}
+
+fn print_table(summary: &Summary) {
+    let mut rows = vec![
+        Comparison {
+            quantity: "start: α".into(),
+            paper: "0.1".into(),
+            ours: fmt(summary.start.weight),
+        },
+        Comparison {
+            quantity: "start: μ_s min (f_s/N max)".into(),
+            paper: "0.07799".into(),
+            ours: fmt(summary.start.mu_s_min),
+        },
+        Comparison {
+            quantity: "start: J + C·T".into(),
+            paper: "—".into(),
+            ours: fmt(summary.start.cost_with_c),
+        },
+        Comparison {
+            quantity: "end: μ".into(),
+            paper: "0.8983".into(),
+            ours: fmt(summary.end.mu),
+        },
+        Comparison {
+            quantity: "end: α".into(),
+            paper: "272".into(),
+            ours: fmt(summary.end.weight),
+        },
+        Comparison {
+            quantity: "end: μ_s min".into(),
+            paper: "0.3502".into(),
+            ours: fmt(summary.end.mu_s_min),
+        },
+    ];
+    for (k, l) in summary.located.iter().enumerate() {
+        rows.push(Comparison {
+            quantity: format!("located {k}: α"),
+            paper: "272".into(),
+            ours: fmt(l.weight),
+        });
+        rows.push(Comparison {
+            quantity: format!("located {k}: μ_s min"),
+            paper: "0.3502".into(),
+            ours: fmt(l.mu_s_min),
+        });
+        rows.push(Comparison {
+            quantity: format!("located {k}: J"),
+            paper: "—".into(),
+            ours: fmt(l.cost),
+        });
+    }
+    let folds: Vec<String> = summary
+        .turning_points
+        .iter()
+        .map(|t| format!("{} (α {:.1})", t.j, t.weight))
+        .collect();
+    rows.push(Comparison {
+        quantity: "turning points (solution index)".into(),
+        paper: "7, 10, 18 (2.2.1)".into(),
+        ours: if folds.is_empty() {
+            "none".into()
+        } else {
+            folds.join(", ")
+        },
+    });
+    print_comparison(
+        &format!("rolling disk, scenario {}", summary.scenario),
+        &rows,
+    );
 }

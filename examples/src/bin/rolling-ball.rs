@@ -1,0 +1,331 @@
+//! Sections 3.2 and 3.3 of Putkaradze and Rogers: the rolling ball moves
+//! from z_a to z_b past two obstacles while the obstacle heights (and, for
+//! the ReLU⁴ obstacles, then the control weights) are continued.
+//!
+//! - `--scenario sigmoid` (default): sigmoid obstacles, 4 steps with
+//!   σ_max = 500, d = −2, relative tolerance 1e-6.
+//! - `--scenario relu`: ReLU⁴ obstacles; σ_max = [20000, 100000] in h, then
+//!   σ_max = [5000, 200, 1, 1] in γ with h fixed at 7.846e8.
+//!
+//! `cargo run --release -p contbvp-examples --bin rolling-ball`
+
+use std::path::Path;
+
+use bvp_core::{Solution, SolverOptions};
+use contbvp_examples::ball::{characterize, plot_solution, trajectory};
+use contbvp_examples::cli;
+use contbvp_examples::pipeline::{displacement_start, paper_continuation, RunError, Start};
+use contbvp_examples::report::{print_comparison, Comparison, Summary};
+use contbvp_examples::scenario::{
+    branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer,
+};
+use continuation::{Branch, Direction};
+use optimal_control::IndirectProblem;
+use rolling_control::ball::{gamma_of_mu, height_of_mu, mu_of_gamma, mu_of_height};
+use rolling_control::{BallHomotopy, BallObstacles, Obstacle};
+
+/// h at which Section 3.2 reports its result.
+const H_SIGMOID: f64 = 9.93;
+/// h at which Section 3.3's first round ends and its second round runs.
+const H_RELU: f64 = 7.846e8;
+/// γ at which Section 3.3 reports its result.
+const GAMMA_RELU: f64 = 3.602e-5;
+/// γ of Table 3.6.
+const GAMMA: f64 = 10.0;
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("rolling-ball: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn model(
+    obstacle: Obstacle,
+    homotopy: BallHomotopy,
+) -> Result<IndirectProblem<BallObstacles>, RunError> {
+    let m = BallObstacles::section_3_1(obstacle, homotopy)
+        .map_err(|e| RunError::Model(e.to_string()))?;
+    Ok(IndirectProblem::new(m)?)
+}
+
+fn start(obstacle: Obstacle, options: &SolverOptions, quiet: bool) -> Result<Start, RunError> {
+    let problem = model(
+        obstacle,
+        BallHomotopy::Displacement {
+            gamma: GAMMA,
+            height: 0.0,
+        },
+    )?;
+    let theta = problem.problem().balanced_theta_a();
+    let rest = move |_t: f64, x: &mut [f64]| {
+        x.fill(0.0);
+        x[..3].copy_from_slice(&theta);
+        x[6] = 1.0;
+    };
+    let start = displacement_start(&problem, &rest, options, quiet)?;
+    eprintln!(
+        "start: displacement homotopy from rest reached z_b in {:.1} s ({} points)",
+        start.seconds,
+        start.branch.points.len()
+    );
+    Ok(start)
+}
+
+/// One round of the paper's continuation with its outputs in `dir`.
+struct Round {
+    summary: Summary,
+    branch: Branch,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn round(
+    dir: &Path,
+    scenario: &str,
+    problem: &IndirectProblem<BallObstacles>,
+    first: &Solution,
+    sigma_max: Vec<f64>,
+    located: Vec<f64>,
+    weight: &dyn Fn(f64) -> f64,
+    weight_name: &str,
+    start_seconds: f64,
+    options: &SolverOptions,
+    quiet: bool,
+) -> Result<Round, RunError> {
+    std::fs::create_dir_all(dir)?;
+    let outcome = paper_continuation(
+        problem,
+        first,
+        sigma_max,
+        Direction::DecreasingLambda,
+        located,
+        options,
+        quiet,
+    );
+    let (branch, seconds, failure) = branch_or_partial(outcome)?;
+    let characterize = |sol: &Solution| characterize(problem, sol);
+    let ch = Characterizer {
+        characterize: &characterize,
+        weight,
+    };
+    let summary = summarize(scenario, &ch, &branch, first, start_seconds, seconds)?;
+    summary.write(dir)?;
+    branch.write_json(&dir.join("branch.json"))?;
+    let mut solutions = vec![("start", first)];
+    if let Some(last) = branch.points.last() {
+        solutions.push(("end", &last.solution));
+    }
+    write_solutions(dir, problem, &solutions)?;
+    plot_branch(dir, &summary, weight_name)?;
+    plot_solution(
+        dir,
+        "start",
+        &format!("{weight_name} = {} (start)", fmt(weight(first.lambda))),
+        &trajectory(problem, first)?,
+    )?;
+    if let Some(last) = branch.points.last() {
+        plot_solution(
+            dir,
+            "end",
+            &format!("{weight_name} = {} (end)", fmt(weight(last.lambda))),
+            &trajectory(problem, &last.solution)?,
+        )?;
+    }
+    for (k, p) in branch.user_points().enumerate() {
+        let label = format!("{weight_name} = {} (located)", fmt(weight(p.lambda)));
+        plot_solution(
+            dir,
+            &format!("located{k}"),
+            &label,
+            &trajectory(problem, &p.solution)?,
+        )?;
+    }
+    if let Some(message) = &failure {
+        eprintln!("rolling-ball: the continuation stopped early: {message}");
+    }
+    Ok(Round { summary, branch })
+}
+
+fn run() -> Result<(), Box<dyn std::error::Error>> {
+    let args = cli::parse("rolling-ball", &["sigmoid", "relu"])?;
+    let options = SolverOptions::with_tolerance(args.scheme, args.rtol.unwrap_or(1e-6));
+    std::fs::create_dir_all(&args.out)?;
+    let height = |mu: f64| height_of_mu(mu);
+    if args.scenario == "sigmoid" {
+        let start = start(Obstacle::Sigmoid, &options, args.quiet)?;
+        let problem = model(Obstacle::Sigmoid, BallHomotopy::Heights { gamma: GAMMA })?;
+        // At μ = 0.95 (h = 0) the heights problem is the displacement
+        // problem at full displacement: the same TPBVP, the same solution.
+        let mut first = start.solution;
+        first.lambda = 0.95;
+        let r = round(
+            &args.out,
+            "sigmoid",
+            &problem,
+            &first,
+            vec![500.0; 4],
+            vec![mu_of_height(H_SIGMOID)],
+            &height,
+            "h",
+            start.seconds,
+            &options,
+            args.quiet,
+        )?;
+        let s = &r.summary;
+        let mut rows = vec![
+            Comparison {
+                quantity: "start: μ_s min".into(),
+                paper: "0.1055".into(),
+                ours: fmt(s.start.mu_s_min),
+            },
+            Comparison {
+                quantity: "start: J + C·T".into(),
+                paper: "—".into(),
+                ours: fmt(s.start.cost_with_c),
+            },
+            Comparison {
+                quantity: "end: h".into(),
+                paper: "9.93".into(),
+                ours: fmt(s.end.weight),
+            },
+            Comparison {
+                quantity: "end: μ_s min".into(),
+                paper: "0.0988".into(),
+                ours: fmt(s.end.mu_s_min),
+            },
+        ];
+        for l in &s.located {
+            rows.push(Comparison {
+                quantity: "located h = 9.93: μ_s min".into(),
+                paper: "0.0988".into(),
+                ours: fmt(l.mu_s_min),
+            });
+            rows.push(Comparison {
+                quantity: "located h = 9.93: J + C·T".into(),
+                paper: "—".into(),
+                ours: fmt(l.cost_with_c),
+            });
+        }
+        let folds: Vec<String> = s.turning_points.iter().map(|t| t.j.to_string()).collect();
+        rows.push(Comparison {
+            quantity: "turning points (after solution)".into(),
+            paper: "3, 4".into(),
+            ours: if folds.is_empty() {
+                "none".into()
+            } else {
+                folds.join(", ")
+            },
+        });
+        print_comparison("rolling ball, sigmoid obstacles (Section 3.2)", &rows);
+    } else {
+        let start = start(Obstacle::Relu4, &options, args.quiet)?;
+        let heights = model(Obstacle::Relu4, BallHomotopy::Heights { gamma: GAMMA })?;
+        let mut first = start.solution;
+        first.lambda = 0.95;
+        let r1 = round(
+            &args.out.join("heights"),
+            "relu-heights",
+            &heights,
+            &first,
+            vec![20000.0, 100000.0],
+            vec![mu_of_height(H_RELU)],
+            &height,
+            "h",
+            start.seconds,
+            &options,
+            args.quiet,
+        )?;
+        // The second round runs at h = 7.846e8 as in the paper when the
+        // first round passed it (located exactly), else at the h it reached.
+        let (mut second_start, h) = match r1.branch.user_points().next() {
+            Some(p) => (p.solution.clone(), H_RELU),
+            None => {
+                let last = r1
+                    .branch
+                    .points
+                    .last()
+                    .map(|p| p.solution.clone())
+                    .unwrap_or(first.clone());
+                let h = height_of_mu(last.lambda);
+                eprintln!(
+                    "rolling-ball: round 1 did not reach h = {H_RELU:e}; round 2 runs at h = {h:e}"
+                );
+                (last, h)
+            }
+        };
+        second_start.lambda = 0.95;
+        let weights = model(Obstacle::Relu4, BallHomotopy::ControlWeights { height: h })?;
+        let gamma = |mu: f64| gamma_of_mu(mu);
+        let r2 = round(
+            &args.out,
+            "relu",
+            &weights,
+            &second_start,
+            vec![5000.0, 200.0, 1.0, 1.0],
+            vec![mu_of_gamma(GAMMA_RELU)],
+            &gamma,
+            "γ",
+            start.seconds,
+            &options,
+            args.quiet,
+        )?;
+        let (s1, s2) = (&r1.summary, &r2.summary);
+        let mut rows = vec![
+            Comparison {
+                quantity: "start: J + C·T".into(),
+                paper: "284.2".into(),
+                ours: fmt(s1.start.cost_with_c),
+            },
+            Comparison {
+                quantity: "start: μ_s min".into(),
+                paper: "0.1055".into(),
+                ours: fmt(s1.start.mu_s_min),
+            },
+            Comparison {
+                quantity: "round 1 end: h".into(),
+                paper: "7.846e8".into(),
+                ours: fmt(s1.end.weight),
+            },
+            Comparison {
+                quantity: "round 1 end: J + C·T".into(),
+                paper: "289.7".into(),
+                ours: fmt(s1.end.cost_with_c),
+            },
+            Comparison {
+                quantity: "round 1 end: μ_s min".into(),
+                paper: "0.09942".into(),
+                ours: fmt(s1.end.mu_s_min),
+            },
+            Comparison {
+                quantity: "round 2 end: γ".into(),
+                paper: "3.602e-5".into(),
+                ours: fmt(s2.end.weight),
+            },
+            Comparison {
+                quantity: "round 2 end: J + C·T".into(),
+                paper: "250".into(),
+                ours: fmt(s2.end.cost_with_c),
+            },
+            Comparison {
+                quantity: "round 2 end: μ_s min".into(),
+                paper: "0.09917".into(),
+                ours: fmt(s2.end.mu_s_min),
+            },
+        ];
+        for l in &s2.located {
+            rows.push(Comparison {
+                quantity: "located γ = 3.602e-5: J + C·T".into(),
+                paper: "250".into(),
+                ours: fmt(l.cost_with_c),
+            });
+            rows.push(Comparison {
+                quantity: "located γ = 3.602e-5: μ_s min".into(),
+                paper: "0.09917".into(),
+                ours: fmt(l.mu_s_min),
+            });
+        }
+        print_comparison("rolling ball, ReLU⁴ obstacles (Section 3.3)", &rows);
+    }
+    eprintln!("rolling-ball: output in {}", args.out.display());
+    Ok(())
+}

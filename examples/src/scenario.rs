@@ -1,0 +1,190 @@
+//! What every scenario writes: the summary of a branch, the start and end
+//! solutions as JSON, and the branch figures (μ, weight, J, σ, merit
+//! against the solution index).
+
+use std::path::Path;
+
+use bvp_core::Solution;
+use continuation::Branch;
+use optimal_control::{IndirectProblem, OptimalControlProblem};
+
+use crate::pipeline::RunError;
+use crate::plots::{line_chart, Series};
+use crate::report::{Characterized, Merit, Step, Summary, TurningPoint};
+
+/// How a scenario characterizes its solutions.
+pub struct Characterizer<'a> {
+    /// The quantities the paper reports for one solution.
+    pub characterize: &'a dyn Fn(&Solution) -> Result<Characterized, RunError>,
+    /// The continued weight (α, h or γ) at μ.
+    pub weight: &'a dyn Fn(f64) -> f64,
+}
+
+/// The summary of `branch`, which continued from `first`.
+pub fn summarize(
+    scenario: &str,
+    ch: &Characterizer<'_>,
+    branch: &Branch,
+    first: &Solution,
+    start_seconds: f64,
+    continuation_seconds: f64,
+) -> Result<Summary, RunError> {
+    let mut steps = Vec::new();
+    for p in &branch.points {
+        let c = (ch.characterize)(&p.solution)?;
+        steps.push(Step {
+            j: p.index,
+            mu: p.lambda,
+            weight: c.weight,
+            cost: c.cost,
+            cost_with_c: c.cost_with_c,
+            merit: c.merit,
+            sigma: p.sigma,
+            tau: p.tau,
+            mesh_nodes: p.solution.mesh.len(),
+            newton_iterations: p.newton_iterations,
+            seconds: p.seconds,
+        });
+    }
+    let turning_points = branch
+        .folds()
+        .map(|p| TurningPoint {
+            j: p.index,
+            mu: p.lambda,
+            weight: (ch.weight)(p.lambda),
+        })
+        .collect();
+    let located = branch
+        .user_points()
+        .map(|p| (ch.characterize)(&p.solution))
+        .collect::<Result<_, _>>()?;
+    let start = (ch.characterize)(first)?;
+    let end = match branch.points.last() {
+        Some(p) => (ch.characterize)(&p.solution)?,
+        None => start.clone(),
+    };
+    Ok(Summary {
+        scenario: scenario.to_string(),
+        steps,
+        turning_points,
+        located,
+        start,
+        end,
+        start_seconds,
+        continuation_seconds,
+    })
+}
+
+/// Writes `<name>_solution.json` (time, state, costate, control at the
+/// nodes, multipliers, J) for each named solution.
+pub fn write_solutions<P: OptimalControlProblem>(
+    dir: &Path,
+    problem: &IndirectProblem<P>,
+    solutions: &[(&str, &Solution)],
+) -> Result<(), RunError> {
+    for (name, sol) in solutions {
+        let extremal = problem.extremal_of(sol)?;
+        let json = serde_json::to_string(&extremal).map_err(std::io::Error::other)?;
+        std::fs::write(dir.join(format!("{name}_solution.json")), json)?;
+    }
+    Ok(())
+}
+
+/// μ, the weight, J, σ and the merit against the solution index
+/// (Figures 2.4, 2.5, 3.4, 3.7); `weight_name` labels the weight axis.
+pub fn plot_branch(dir: &Path, summary: &Summary, weight_name: &str) -> Result<(), RunError> {
+    let by_step = |f: &dyn Fn(&Step) -> f64| -> Vec<(f64, f64)> {
+        summary.steps.iter().map(|s| (s.j as f64, f(s))).collect()
+    };
+    let mut figures = vec![
+        (
+            "branch_mu.png",
+            "Continuation parameter μ".to_string(),
+            "μ".to_string(),
+            by_step(&|s| s.mu),
+        ),
+        (
+            "branch_weight.png",
+            format!("Weight {weight_name}"),
+            weight_name.to_string(),
+            by_step(&|s| s.weight),
+        ),
+        (
+            "branch_cost.png",
+            "Performance index J + C·T".to_string(),
+            "J + 50 T".to_string(),
+            by_step(&|s| s.cost_with_c),
+        ),
+        (
+            "branch_sigma.png",
+            "Tangent steplength σ".to_string(),
+            "σ".to_string(),
+            by_step(&|s| s.sigma),
+        ),
+    ];
+    if let Some(first) = summary.steps.first() {
+        match &first.merit {
+            Merit::Tracking { .. } => figures.push((
+                "branch_tracking_error.png",
+                "GC tracking error ∫(z − z_d)² dt".to_string(),
+                "error".to_string(),
+                by_step(&|s| match &s.merit {
+                    Merit::Tracking { tracking_error } => *tracking_error,
+                    Merit::Clearance { .. } => f64::NAN,
+                }),
+            )),
+            Merit::Clearance { .. } => figures.push((
+                "branch_clearance.png",
+                "Clearance min |z − v_j| − ρ_j (worst obstacle)".to_string(),
+                "clearance".to_string(),
+                by_step(&|s| match &s.merit {
+                    Merit::Clearance { clearance } => {
+                        clearance.iter().copied().fold(f64::INFINITY, f64::min)
+                    }
+                    Merit::Tracking { .. } => f64::NAN,
+                }),
+            )),
+        }
+    }
+    for (file, title, label, values) in figures {
+        line_chart(
+            &dir.join(file),
+            &title,
+            ("solution", &label),
+            &[Series {
+                label: &label,
+                points: &values,
+            }],
+            &[],
+            false,
+        )?;
+    }
+    Ok(())
+}
+
+/// Splits a continuation outcome into the branch traced and the failure
+/// message, if it stopped early; a failure without a branch is an error.
+pub fn branch_or_partial(
+    outcome: Result<(Branch, f64), RunError>,
+) -> Result<(Branch, f64, Option<String>), RunError> {
+    match outcome {
+        Ok((b, s)) => Ok((b, s, None)),
+        Err(RunError::Continuation(e)) => {
+            let message = e.to_string();
+            match e.into_branch() {
+                Some(b) => Ok((b, f64::NAN, Some(message))),
+                None => Err(RunError::Model(message)),
+            }
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// Formats a value for the comparison table.
+pub fn fmt(v: f64) -> String {
+    if v != 0.0 && (v.abs() < 1e-3 || v.abs() >= 1e5) {
+        format!("{v:.4e}")
+    } else {
+        format!("{v:.5}")
+    }
+}
