@@ -209,8 +209,41 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// Solves a tangent problem from `start` (its v, v_p, τ; w = 0) on the mesh
-/// of `start.v` and returns the tangent, not normalized.
+/// The guess of w(s) = ∫ₐˢ (u·v + u_p·v_p) at the mesh nodes of `point`,
+/// u the normalization's weight (the previous tangent for (C.11), `start`
+/// itself for (D.1)): with it the guess satisfies the w equation, as the
+/// paper's cumtrapz initialization does, so that Newton on (D.2) is not
+/// thrown off by a w guess of 0 against a norm constraint of 1.
+fn w_guess(point: &Solution, normalization: &Normalization<'_>, start: &Tangent) -> Vec<f64> {
+    let u = match normalization {
+        Normalization::PseudoArclength(prev) => &prev.v,
+        Normalization::Arclength => &start.v,
+    };
+    let n = point.dims.n;
+    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+    let pp = dot(&u.params, &start.v.params);
+    let mut w = Vec::with_capacity(point.mesh.len());
+    w.push(0.0);
+    for m in point.mesh.windows(2) {
+        let h = m[1] - m[0];
+        // Three-point Gauss on each interval.
+        let r = (0.6f64).sqrt();
+        let mut integral = 0.0;
+        for (x, wt) in [(-r, 5.0 / 9.0), (0.0, 8.0 / 9.0), (r, 5.0 / 9.0)] {
+            let s = m[0] + 0.5 * h * (1.0 + x);
+            u.eval_into(s, &mut a);
+            start.v.eval_into(s, &mut b);
+            integral += 0.5 * h * wt * (dot(&a, &b) + pp);
+        }
+        let last = w[w.len() - 1];
+        w.push(last + integral);
+    }
+    w
+}
+
+/// Solves a tangent problem from `start` (its v, v_p, τ; w from
+/// [`w_guess`]) on the mesh of the point and returns the tangent, not
+/// normalized.
 fn solve_tangent<P: BvpProblem + ?Sized>(
     problem: &P,
     point: &Solution,
@@ -218,19 +251,28 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
     start: &Tangent,
     solver: &mut Solver,
 ) -> Result<(Tangent, usize), SolveError> {
+    let w = w_guess(point, &normalization, start);
     let tp = TangentProblem::new(problem, point, normalization);
     let n = problem.dims().n;
+    let mesh = &point.mesh;
     let guess = |s: f64, out: &mut [f64]| {
         start.v.eval_into(s, &mut out[..n]);
-        out[n] = 0.0;
+        let k = mesh.partition_point(|m| *m <= s).clamp(1, mesh.len() - 1);
+        let theta = (s - mesh[k - 1]) / (mesh[k] - mesh[k - 1]);
+        out[n] = w[k - 1] + theta * (w[k] - w[k - 1]);
     };
     let mut params = start.v.params.clone();
     params.push(start.tau);
     // A tangent only orients the next step: it is solved on the point's own
     // mesh, which resolves the point and so the linearization, without
-    // adapting or verifying a mesh of its own.
-    let adapt = solver.options().adapt_mesh;
-    solver.options_mut().adapt_mesh = false;
+    // adapting or verifying a mesh of its own. It is a unit vector in the
+    // (C.4) norm, so its absolute tolerance is the relative one: a tiny atol
+    // would make Newton chase rounding in components near zero.
+    let saved = solver.options().clone();
+    let opts = solver.options_mut();
+    opts.adapt_mesh = false;
+    opts.atol = opts.atol.max(opts.rtol);
+    opts.bc_tol = opts.bc_tol.max(opts.rtol);
     let sol = solver.solve(
         &tp,
         point.lambda,
@@ -240,7 +282,7 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
             params,
         },
     );
-    solver.options_mut().adapt_mesh = adapt;
+    *solver.options_mut() = saved;
     let sol = sol?;
     let iterations = sol.stats.newton_iterations;
     let (v, tau) = strip(&sol, problem.dims(), Some(point.lambda));
@@ -275,10 +317,11 @@ pub fn pseudo_arclength_tangent<P: BvpProblem + ?Sized>(
 /// constraint is then far off and the damped iteration crawls or fails.
 /// The linear (C.12) with (v₀, τ₀) = (0, 1) gives that same direction in
 /// one factorization; normalized by (C.20) it is a start from which Newton
-/// on (D.2) converges at once. At a fold that linear problem is singular,
-/// and the start is (0, 1) as in the paper; if Newton fails from there and
-/// `fallback` is given, it is retried from the previous unit tangent. The
-/// sign is whatever Newton converged to: orient it with (D.10)-(D.11).
+/// on (D.2) converges at once, and the answer if Newton still fails. At a
+/// fold that linear problem is singular, and the start is (0, 1) as in the
+/// paper; if Newton fails from there and `fallback` is given, it is retried
+/// from the previous unit tangent. The sign is whatever Newton converged
+/// to: orient it with (D.10)-(D.11).
 pub fn unit_tangent<P: BvpProblem + ?Sized>(
     problem: &P,
     point: &Solution,
@@ -286,23 +329,27 @@ pub fn unit_tangent<P: BvpProblem + ?Sized>(
     solver: &mut Solver,
 ) -> Result<Tangent, SolveError> {
     let initial = Tangent::initial(point);
-    let start = match pseudo_arclength_tangent(problem, point, &initial, solver) {
-        Ok(mut t) => match t.norm() {
+    let normalized = pseudo_arclength_tangent(problem, point, &initial, solver)
+        .ok()
+        .and_then(|mut t| match t.norm() {
             Ok(kappa) if kappa.is_finite() && kappa > 0.0 => {
                 t.scale(1.0 / kappa);
-                t
+                Some(t)
             }
-            _ => initial,
-        },
-        Err(_) => initial,
-    };
-    match solve_tangent(problem, point, Normalization::Arclength, &start, solver) {
+            _ => None,
+        });
+    let start = normalized.as_ref().unwrap_or(&initial);
+    match solve_tangent(problem, point, Normalization::Arclength, start, solver) {
         Ok((t, _)) => Ok(t),
-        Err(e) => match fallback {
-            Some(prev) => {
+        // The normalized (C.12) tangent solves (D.2) up to the quadrature of
+        // its norm; it stands in when Newton on (D.2) fails from it (seen
+        // where the linearized BVP is nearly singular at rest states).
+        Err(e) => match (normalized, fallback) {
+            (Some(t), _) => Ok(t),
+            (None, Some(prev)) => {
                 solve_tangent(problem, point, Normalization::Arclength, prev, solver).map(|r| r.0)
             }
-            None => Err(e),
+            (None, None) => Err(e),
         },
     }
 }
