@@ -29,6 +29,20 @@ pub(crate) trait ScalarFunction {
     fn eval<D: Scalar>(&self, z: &[D], work: &mut [D]) -> D;
 }
 
+/// A scalar function h(z) = c(z) + Σᵢ z[k + i] gᵢ(z) that is affine in the
+/// block k.. of coefficient slots of z, c and g not depending on it — as
+/// H = L + λᵀf is in λ. Its derivatives along the coefficients are g and
+/// g's derivatives, so the coefficients need never be seeded: they enter
+/// as plain `f64` constants.
+pub(crate) trait AffineFunction {
+    /// The coefficient slots of z; their number is the length of g.
+    fn coefficients(&self) -> Range<usize>;
+
+    /// h at `z` with the coefficients taken from `lambda` (the coefficient
+    /// slots of `z` are not read), writing g(z) into `g`.
+    fn eval<D: Scalar>(&self, z: &[D], lambda: &[f64], g: &mut [D]) -> D;
+}
+
 /// A vector function of a vector, generic over the scalar type.
 pub(crate) trait VectorFunction {
     /// Number of outputs.
@@ -145,6 +159,116 @@ pub(crate) fn hessian<F: ScalarFunction>(
                     }
                 }
             }
+        }
+        val
+    })
+}
+
+/// Value of the affine `f` at `z` and its gradient (length `z.len()`, in
+/// z's indexing): along `dirs` by dual numbers, along the coefficients as
+/// g. Other entries are left as they are.
+pub(crate) fn affine_gradient<F: AffineFunction>(
+    f: &F,
+    z: &[f64],
+    dirs: &[usize],
+    grad: &mut [f64],
+) -> f64 {
+    let nz = z.len();
+    let coef = f.coefficients();
+    let lambda = &z[coef.clone()];
+    with_buffer(&FIRST, nz + coef.len(), First::from_re(0.0), |buf| {
+        let (zd, gd) = buf.split_at_mut(nz);
+        let mut val = f64::NAN;
+        for chunk in 0..dirs.len().div_ceil(CHUNK).max(1) {
+            let range = chunk_range(chunk, dirs.len());
+            for (zi, &v) in zd.iter_mut().zip(z) {
+                *zi = First::from_re(v);
+            }
+            for (j, &d) in dirs[range.clone()].iter().enumerate() {
+                zd[d] = zd[d].derivative(j);
+            }
+            let r = f.eval(zd, lambda, gd);
+            val = r.re;
+            for (j, &d) in dirs[range].iter().enumerate() {
+                grad[d] = r.eps.0.as_ref().map_or(0.0, |e| e[j]);
+            }
+        }
+        for (g, d) in gd.iter().zip(coef) {
+            grad[d] = g.re;
+        }
+        val
+    })
+}
+
+/// Value, gradient and Hessian of the affine `f` at `z`, both in z's
+/// indexing (`hess` row-major `z.len()²`).
+///
+/// Only the rows `dirs[..rows]` and the coefficient rows are wanted, with
+/// every column of `dirs` and of the coefficients: second derivatives come
+/// from hyper-dual blocks along `dirs` on and above the diagonal (blocks
+/// lying wholly in `dirs[rows..]` are skipped), the coefficient rows and
+/// columns from the first derivatives of g in the same passes, and the
+/// coefficient block is zero. Entries not computed are NaN.
+pub(crate) fn affine_hessian<F: AffineFunction>(
+    f: &F,
+    z: &[f64],
+    dirs: &[usize],
+    rows: usize,
+    grad: &mut [f64],
+    hess: &mut [f64],
+) -> f64 {
+    let nz = z.len();
+    let k = dirs.len();
+    let coef = f.coefficients();
+    let lambda = &z[coef.clone()];
+    hess.fill(f64::NAN);
+    for i in coef.clone() {
+        for j in coef.clone() {
+            hess[i * nz + j] = 0.0;
+        }
+    }
+    with_buffer(&SECOND, nz + coef.len(), Second::from_re(0.0), |buf| {
+        let (zd, gd) = buf.split_at_mut(nz);
+        let mut val = f64::NAN;
+        let chunks = k.div_ceil(CHUNK).max(1);
+        // Chunk 0 holds a wanted row, so the passes (0, cj) reach every
+        // column chunk and give the first derivatives through eps2.
+        for ci in (0..chunks).take_while(|&ci| ci * CHUNK < rows.max(1)) {
+            let ri = chunk_range(ci, k);
+            for cj in ci..chunks {
+                let rj = chunk_range(cj, k);
+                for (zi, &v) in zd.iter_mut().zip(z) {
+                    *zi = Second::from_re(v);
+                }
+                for (a, &d) in dirs[ri.clone()].iter().enumerate() {
+                    zd[d] = zd[d].derivative1(a);
+                }
+                for (b, &d) in dirs[rj.clone()].iter().enumerate() {
+                    zd[d] = zd[d].derivative2(b);
+                }
+                let r = f.eval(zd, lambda, gd);
+                val = r.re;
+                if ci == 0 {
+                    for (b, &d) in dirs[rj.clone()].iter().enumerate() {
+                        grad[d] = r.eps2.0.as_ref().map_or(0.0, |e| e[b]);
+                        for (g, c) in gd.iter().zip(coef.clone()) {
+                            let v = g.eps2.0.as_ref().map_or(0.0, |e| e[b]);
+                            hess[c * nz + d] = v;
+                            hess[d * nz + c] = v;
+                        }
+                    }
+                }
+                for (a, &di) in dirs[ri.clone()].iter().enumerate() {
+                    for (b, &dj) in dirs[rj.clone()].iter().enumerate() {
+                        let h = r.eps1eps2.0.as_ref().map_or(0.0, |e| e[(a, b)]);
+                        hess[di * nz + dj] = h;
+                        hess[dj * nz + di] = h;
+                    }
+                }
+            }
+        }
+        for (g, c) in gd.iter().zip(coef) {
+            grad[c] = g.re;
         }
         val
     })

@@ -63,8 +63,12 @@ pub(crate) struct Directions {
     pub(crate) z: Vec<usize>,
     /// The w = [t, x, λ, μ] slots of z.
     pub(crate) w: Vec<usize>,
-    /// The x and λ slots of z.
-    pub(crate) x_lambda: Vec<usize>,
+    /// The x slots of z.
+    pub(crate) x: Vec<usize>,
+    /// The [x, u, t, μ] slots of z, the ones H is not affine in, ordered so
+    /// that the rows of H's Hessian the TPBVP needs (x, and u for Newton's
+    /// method) come first.
+    pub(crate) nonlinear: Vec<usize>,
     /// Every slot of e = [a, x(a), ξ, b, x(b), ν, μ].
     pub(crate) e: Vec<usize>,
 }
@@ -75,7 +79,11 @@ impl Directions {
             u: (l.z_u()..l.z_u() + l.n_control).collect(),
             z: (0..l.z_len()).collect(),
             w: (0..l.w_len()).map(|j| l.w_to_z(j)).collect(),
-            x_lambda: (l.z_x()..l.z_x() + l.n_ode()).collect(),
+            x: (l.z_x()..l.z_x() + l.n_state).collect(),
+            nonlinear: (l.z_x()..l.z_x() + l.n_state)
+                .chain(l.z_u()..l.z_u() + l.n_control)
+                .chain([0, l.z_mu()])
+                .collect(),
             e: (0..l.e_len()).collect(),
         }
     }
@@ -182,8 +190,8 @@ impl<P: OptimalControlProblem> ControlLaw<'_, P> {
     }
 
     /// Writes π_w = [π_t, π_x, π_λ, π_μ] (row-major m × (2n+2)) at the point `z`
-    /// (with u = π already in it). `hess` is the full Hessian of H along z,
-    /// used by Newton's method through (B.15)-(B.18):
+    /// (with u = π already in it). `hess` is the Hessian of H along z, whose
+    /// u rows Newton's method uses through (B.15)-(B.18):
     /// π_w = −H_uu⁻¹ H_uw, with H_uλ = f_uᵀ read from the same Hessian.
     pub(crate) fn jacobian(
         &self,

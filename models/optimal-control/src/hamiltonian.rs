@@ -1,15 +1,17 @@
 //! The Hamiltonian H = L + λᵀf and the endpoint function
 //! G = p + ξᵀσ + νᵀψ of (A.6), as differentiable functions of flat vectors.
 
-use crate::ad::ScalarFunction;
+use std::ops::Range;
+
+use crate::ad::{AffineFunction, ScalarFunction};
 use crate::layout::Layout;
 use crate::problem::{OptimalControlProblem, Scalar};
 
 /// H(t, x, λ, u, μ) (A.6) as a function of z = [t, x, λ, u, μ].
 ///
-/// Its gradient along λ is f and its mixed second derivatives along λ are
-/// f's first derivatives, so one Hessian of H carries every derivative of f
-/// and H that (B.5)-(B.24) need.
+/// Its gradient along λ is f, its mixed second derivatives along λ are
+/// f's first derivatives and H_λλ = 0, so as an [`AffineFunction`] in λ its
+/// Hessian needs dual numbers along [t, x, u, μ] only.
 pub(crate) struct Hamiltonian<'a, P> {
     pub(crate) problem: &'a P,
     pub(crate) layout: &'a Layout,
@@ -33,6 +35,28 @@ impl<P: OptimalControlProblem> ScalarFunction for Hamiltonian<'_, P> {
         let mut h = self.problem.running_cost(t, x, u, mu);
         for (li, fi) in lambda.iter().zip(f.iter()) {
             h += *li * *fi;
+        }
+        h
+    }
+}
+
+impl<P: OptimalControlProblem> AffineFunction for Hamiltonian<'_, P> {
+    fn coefficients(&self) -> Range<usize> {
+        let l = self.layout;
+        l.z_lambda()..l.z_lambda() + l.n_state
+    }
+
+    fn eval<D: Scalar>(&self, z: &[D], lambda: &[f64], f: &mut [D]) -> D {
+        let l = self.layout;
+        let n = l.n_state;
+        let t = z[0];
+        let x = &z[l.z_x()..l.z_x() + n];
+        let u = &z[l.z_u()..l.z_u() + l.n_control];
+        let mu = z[l.z_mu()];
+        self.problem.dynamics(t, x, u, mu, f);
+        let mut h = self.problem.running_cost(t, x, u, mu);
+        for (fi, &li) in f.iter().zip(lambda) {
+            h += *fi * li;
         }
         h
     }

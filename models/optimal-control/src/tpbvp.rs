@@ -364,15 +364,27 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
         self.control_law().solve(w.z, &mut w.control)
     }
 
-    /// At the point in `w.z`: u = π, the gradient and Hessian of H along z,
-    /// π_w, and the Jacobian Φ_w of Φ = [f̂, −Ĥ_x] along w = [t, x, λ, μ]
+    /// At the point in `w.z`: u = π, the gradient of H along z and the rows
+    /// of its Hessian that π_w and Φ_w read, π_w, and the Jacobian Φ_w of Φ = [f̂, −Ĥ_x] along w = [t, x, λ, μ]
     /// into `w.dphi` (row-major 2n × (2n+2)), by (B.7)-(B.10) and
     /// (B.22)-(B.24) in their first forms.
     fn expand(&self, w: &mut Work<'_>) -> Result<(), OcpError> {
         self.solve_u(w)?;
         let l = &self.layout;
         let (n, m, nz, nw) = (l.n_state, l.n_control, l.z_len(), l.w_len());
-        ad::hessian(&self.hamiltonian_fn(), w.z, &self.dirs.z, w.grad, w.hess);
+        // Closed-form π needs the x rows of H's Hessian, Newton's the u rows too.
+        let rows = match self.method {
+            ControlMethod::Analytic => n,
+            ControlMethod::Newton(_) => n + m,
+        };
+        ad::affine_hessian(
+            &self.hamiltonian_fn(),
+            w.z,
+            &self.dirs.nonlinear,
+            rows,
+            w.grad,
+            w.hess,
+        );
         self.control_law()
             .jacobian(w.z, w.hess, w.pi_w, &mut w.control)?;
         let hess = &*w.hess;
@@ -481,11 +493,11 @@ impl<P: OptimalControlProblem> BvpFunctions for IndirectProblem<P> {
         let result = self.with_work(|w| {
             self.set_point(w.z, a + span * s, x, costate, lambda);
             self.solve_u(w)?;
-            let g = &mut w.grad[..2 * n];
-            ad::gradient(&self.hamiltonian_fn(), w.z, &self.dirs.x_lambda, g);
+            let l = &self.layout;
+            ad::affine_gradient(&self.hamiltonian_fn(), w.z, &self.dirs.x, w.grad);
             for i in 0..n {
-                f[i] = span * g[n + i];
-                f[n + i] = -span * g[i];
+                f[i] = span * w.grad[l.z_lambda() + i];
+                f[n + i] = -span * w.grad[l.z_x() + i];
             }
             Ok(())
         });
