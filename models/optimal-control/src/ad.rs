@@ -164,21 +164,20 @@ pub(crate) fn hessian<F: ScalarFunction>(
     })
 }
 
-/// Value of the affine `f` at `z` and its gradient (length `z.len()`, in
-/// z's indexing): along `dirs` by dual numbers, along the coefficients as
-/// g. Other entries are left as they are.
+/// Gradient of the affine `f` at `z` (length `z.len()`, in z's indexing):
+/// along `dirs` by dual numbers, along the coefficients as g. Other entries
+/// are left as they are.
 pub(crate) fn affine_gradient<F: AffineFunction>(
     f: &F,
     z: &[f64],
     dirs: &[usize],
     grad: &mut [f64],
-) -> f64 {
+) {
     let nz = z.len();
     let coef = f.coefficients();
     let lambda = &z[coef.clone()];
     with_buffer(&FIRST, nz + coef.len(), First::from_re(0.0), |buf| {
         let (zd, gd) = buf.split_at_mut(nz);
-        let mut val = f64::NAN;
         for chunk in 0..dirs.len().div_ceil(CHUNK).max(1) {
             let range = chunk_range(chunk, dirs.len());
             for (zi, &v) in zd.iter_mut().zip(z) {
@@ -188,7 +187,6 @@ pub(crate) fn affine_gradient<F: AffineFunction>(
                 zd[d] = zd[d].derivative(j);
             }
             let r = f.eval(zd, lambda, gd);
-            val = r.re;
             for (j, &d) in dirs[range].iter().enumerate() {
                 grad[d] = r.eps.0.as_ref().map_or(0.0, |e| e[j]);
             }
@@ -196,12 +194,11 @@ pub(crate) fn affine_gradient<F: AffineFunction>(
         for (g, d) in gd.iter().zip(coef) {
             grad[d] = g.re;
         }
-        val
     })
 }
 
-/// Value, gradient and Hessian of the affine `f` at `z`, both in z's
-/// indexing (`hess` row-major `z.len()²`).
+/// Gradient and Hessian of the affine `f` at `z`, both in z's indexing
+/// (`hess` row-major `z.len()²`).
 ///
 /// Only the rows `dirs[..rows]` and the coefficient rows are wanted, with
 /// every column of `dirs` and of the coefficients: second derivatives come
@@ -216,7 +213,7 @@ pub(crate) fn affine_hessian<F: AffineFunction>(
     rows: usize,
     grad: &mut [f64],
     hess: &mut [f64],
-) -> f64 {
+) {
     let nz = z.len();
     let k = dirs.len();
     let coef = f.coefficients();
@@ -229,7 +226,6 @@ pub(crate) fn affine_hessian<F: AffineFunction>(
     }
     with_buffer(&SECOND, nz + coef.len(), Second::from_re(0.0), |buf| {
         let (zd, gd) = buf.split_at_mut(nz);
-        let mut val = f64::NAN;
         let chunks = k.div_ceil(CHUNK).max(1);
         // Chunk 0 holds a wanted row, so the passes (0, cj) reach every
         // column chunk and give the first derivatives through eps2.
@@ -247,7 +243,6 @@ pub(crate) fn affine_hessian<F: AffineFunction>(
                     zd[d] = zd[d].derivative2(b);
                 }
                 let r = f.eval(zd, lambda, gd);
-                val = r.re;
                 if ci == 0 {
                     for (b, &d) in dirs[rj.clone()].iter().enumerate() {
                         grad[d] = r.eps2.0.as_ref().map_or(0.0, |e| e[b]);
@@ -270,7 +265,6 @@ pub(crate) fn affine_hessian<F: AffineFunction>(
         for (g, c) in gd.iter().zip(coef) {
             grad[c] = g.re;
         }
-        val
     })
 }
 
