@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use bvp_core::{uniform_mesh, Solution, SolveError, SolverOptions};
+use bvp_core::{uniform_mesh, Solution, SolveError, Solver, SolverOptions};
 use continuation::{Branch, Continuation, ContinuationError, Direction, SweepPacOptions};
 use optimal_control::{IndirectProblem, OcpError, OptimalControlProblem};
 
@@ -58,10 +58,17 @@ pub fn displacement_start<P: OptimalControlProblem>(
     let begin = Instant::now();
     let guess = problem.guess_from_states(&uniform_mesh(0.0, 1.0, 20), rest)?;
     let at_rest = bvp_core::solve(problem, 0.0, guess.to_initial_guess(), options)?;
+    // The arclength from rest to full displacement is about 1/τ₁ in the
+    // (C.4) norm (the costates and multipliers grow with the displacement,
+    // by orders of magnitude for the ball): each of the 40 sweeps may go
+    // twice that far.
+    let mut solver = Solver::new(options.clone());
+    let tangent = continuation::unit_tangent(problem, &at_rest, None, &mut solver)?;
+    let reach = 2.0 / tangent.tau.abs().max(1e-12);
     let cont = Continuation::new(problem, options.clone())
         .user_points(vec![1.0])
         .quiet(quiet);
-    let mut sweep = SweepPacOptions::new(vec![2.0; 40]);
+    let mut sweep = SweepPacOptions::new(vec![reach; 40]);
     sweep.direction = Direction::IncreasingLambda;
     sweep.lambda_bounds = Some([-0.5, 1.0]);
     let branch = cont.sweep_pac(&at_rest, &sweep)?;
