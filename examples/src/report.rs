@@ -88,8 +88,9 @@ pub struct Characterized {
     /// Tracking error or clearance.
     #[serde(flatten)]
     pub merit: Merit,
-    /// max Ĥ − min Ĥ over the nodes: zero for an extremal of these
-    /// autonomous fixed-time problems, up to the discretization error.
+    /// max Ĥ − min Ĥ over the nodes: zero for an extremal of the ball's
+    /// autonomous fixed-time problems, up to the discretization error (the
+    /// disk's L depends on t through z_d, so its Ĥ varies).
     pub hamiltonian_variation: f64,
 }
 
