@@ -3,6 +3,7 @@
 mod common;
 
 use bvp_core::Scheme;
+use bvp_testset::Bratu;
 use common::*;
 use continuation::*;
 
@@ -39,7 +40,10 @@ fn check_branch(branch: &Branch, label: &str) -> (f64, f64) {
             u.lambda
         );
     }
-    let (lo, hi) = (bratu_slope(2.0, true), bratu_slope(2.0, false));
+    let (lo, hi) = (
+        Bratu::slope_at_zero(2.0, true),
+        Bratu::slope_at_zero(2.0, false),
+    );
     eprintln!(
         "{label}: u'(0) at λ = 2: {:.12} (exact {:.12}), {:.12} (exact {:.12})",
         slopes[0], lo, slopes[1], hi
@@ -52,7 +56,7 @@ fn check_branch(branch: &Branch, label: &str) -> (f64, f64) {
         if (p.lambda - LAMBDA_C).abs() < 1e-3 {
             continue;
         }
-        let exact = bratu_slope(p.lambda, p.tau > 0.0);
+        let exact = Bratu::slope_at_zero(p.lambda, p.tau > 0.0);
         assert!(
             (p.monitors[0] - exact).abs() < 1e-6 * exact.max(1.0),
             "{label}: point at λ = {} has u'(0) = {}, exact {exact}",

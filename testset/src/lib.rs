@@ -42,17 +42,45 @@ impl AdFunctions for Bratu {
 }
 
 impl Bratu {
-    /// The closed form u(x) = −2 ln[cosh((x − ½)θ/2) / cosh(θ/4)] with
-    /// θ = √(2λ) cosh(θ/4); `lower` picks the smaller root. Returns θ.
-    pub fn theta(lambda: f64, lower: bool) -> f64 {
-        let c = (2.0 * lambda).sqrt();
-        let mut theta = if lower { 1.0 } else { 10.0 };
-        for _ in 0..100 {
-            let g = theta - c * (theta / 4.0).cosh();
-            let dg = 1.0 - c * (theta / 4.0).sinh() / 4.0;
-            theta -= g / dg;
+    /// λ(θ) = θ² / (2 cosh²(θ/4)): the closed form u(x) = −2 ln[cosh((x − ½)θ/2)
+    /// / cosh(θ/4)] solves the problem at this λ.
+    pub fn lambda_of_theta(theta: f64) -> f64 {
+        let c = (theta / 4.0).cosh();
+        theta * theta / (2.0 * c * c)
+    }
+
+    /// θ_c at the fold, where dλ/dθ = 0 ⇔ (θ/4) tanh(θ/4) = 1 (bisection).
+    pub fn theta_fold() -> f64 {
+        let (mut lo, mut hi) = (0.0f64, 10.0f64);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if (mid / 4.0) * (mid / 4.0).tanh() < 1.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
         }
-        theta
+        0.5 * (lo + hi)
+    }
+
+    /// θ on the lower (θ < θ_c) or upper branch at λ, by bisection on the
+    /// monotone pieces of λ(θ) (robust up to the fold, unlike Newton).
+    pub fn theta(lambda: f64, lower: bool) -> f64 {
+        let theta_c = Self::theta_fold();
+        let (mut lo, mut hi) = if lower {
+            (0.0, theta_c)
+        } else {
+            (theta_c, 40.0)
+        };
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if (Self::lambda_of_theta(mid) > lambda) == lower {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        0.5 * (lo + hi)
     }
 
     /// Exact u'(0) = θ tanh(θ/4) on the chosen branch.
