@@ -24,8 +24,8 @@ pub enum RunError {
     /// A continuation failed; the branch so far is inside.
     #[error(transparent)]
     Continuation(#[from] ContinuationError),
-    /// The displacement homotopy did not reach full displacement.
-    #[error("the displacement homotopy stopped at scale {reached:.6} before reaching 1 ({points} points)")]
+    /// A start homotopy did not reach 1.
+    #[error("the start homotopy stopped at {reached:.6} before reaching 1 ({points} points)")]
     StartNotReached { reached: f64, points: usize },
     /// Output could not be written.
     #[error("writing output: {0}")]
@@ -47,8 +47,9 @@ pub struct Start {
 
 /// Solves the rest problem at zero displacement (μ = 0) from the rest state
 /// `rest(t, x)` with zero costates and multipliers, then continues the
-/// displacement scale μ from 0 to 1 with Algorithm 2 and locates μ = 1
-/// exactly: that point replaces the paper's direct-method solution.
+/// displacement scale μ from 0 to 1 ([`continue_to_one`]): that point
+/// replaces the paper's direct-method solution (or is the first stage of
+/// it).
 pub fn displacement_start<P: OptimalControlProblem>(
     problem: &IndirectProblem<P>,
     rest: &dyn Fn(f64, &mut [f64]),
@@ -58,12 +59,25 @@ pub fn displacement_start<P: OptimalControlProblem>(
     let begin = Instant::now();
     let guess = problem.guess_from_states(&uniform_mesh(0.0, 1.0, 20), rest)?;
     let at_rest = bvp_core::solve(problem, 0.0, guess.to_initial_guess(), options)?;
-    // The arclength from rest to full displacement is about 1/τ₁ in the
-    // (C.4) norm (the costates and multipliers grow with the displacement,
-    // by orders of magnitude for the ball): each of the 40 sweeps may go
-    // twice that far.
+    let mut start = continue_to_one(problem, &at_rest, options, quiet)?;
+    start.seconds = begin.elapsed().as_secs_f64();
+    Ok(start)
+}
+
+/// Continues a homotopy parameter μ from `from.lambda` (0) to 1 with
+/// Algorithm 2 and locates μ = 1 exactly.
+pub fn continue_to_one<P: OptimalControlProblem>(
+    problem: &IndirectProblem<P>,
+    from: &Solution,
+    options: &SolverOptions,
+    quiet: bool,
+) -> Result<Start, RunError> {
+    let begin = Instant::now();
+    // The arclength to μ = 1 is about 1/τ₁ in the (C.4) norm (costates and
+    // multipliers can grow by orders of magnitude): each of the 40 sweeps
+    // may go twice that far.
     let mut solver = Solver::new(options.clone());
-    let tangent = continuation::unit_tangent(problem, &at_rest, None, &mut solver)?;
+    let tangent = continuation::unit_tangent(problem, from, None, &mut solver)?;
     let reach = 2.0 / tangent.tau.abs().max(1e-12);
     let cont = Continuation::new(problem, options.clone())
         .user_points(vec![1.0])
@@ -71,7 +85,7 @@ pub fn displacement_start<P: OptimalControlProblem>(
     let mut sweep = SweepPacOptions::new(vec![reach; 40]);
     sweep.direction = Direction::IncreasingLambda;
     sweep.lambda_bounds = Some([-0.5, 1.0]);
-    let branch = cont.sweep_pac(&at_rest, &sweep)?;
+    let branch = cont.sweep_pac(from, &sweep)?;
     let solution = match branch
         .user_points()
         .find(|p| (p.lambda - 1.0).abs() < 1e-12)

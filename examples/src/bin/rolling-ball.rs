@@ -14,7 +14,9 @@ use std::path::Path;
 use bvp_core::{Solution, SolverOptions};
 use contbvp_examples::ball::{characterize, plot_solution, trajectory};
 use contbvp_examples::cli;
-use contbvp_examples::pipeline::{displacement_start, paper_continuation, RunError, Start};
+use contbvp_examples::pipeline::{
+    continue_to_one, displacement_start, paper_continuation, RunError, Start,
+};
 use contbvp_examples::report::{print_comparison, Comparison, Summary};
 use contbvp_examples::scenario::{
     branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer,
@@ -32,6 +34,8 @@ const H_RELU: f64 = 7.846e8;
 const GAMMA_RELU: f64 = 3.602e-5;
 /// γ of Table 3.6.
 const GAMMA: f64 = 10.0;
+/// Gravity fraction of the start's first stage.
+const LOW_GRAVITY: f64 = 0.01;
 
 fn main() {
     if let Err(e) = run() {
@@ -49,26 +53,50 @@ fn model(
     Ok(IndirectProblem::new(m)?)
 }
 
+/// The start: the balanced ball at rest under a hundredth of g (zero
+/// costates and multipliers exact; its inverted-pendulum instability, which
+/// defeats the same homotopy under full gravity, grows with √g), the
+/// displacement continued to z_b, then gravity continued to g. At g = 0 the
+/// rest solution is a singular point of the TPBVP.
 fn start(obstacle: Obstacle, options: &SolverOptions, quiet: bool) -> Result<Start, RunError> {
-    let problem = model(
+    let weightless = model(
         obstacle,
         BallHomotopy::Displacement {
             gamma: GAMMA,
             height: 0.0,
+            gravity: LOW_GRAVITY,
         },
     )?;
-    let theta = problem.problem().balanced_theta_a();
+    let theta = weightless.problem().balanced_theta_a();
     let rest = move |_t: f64, x: &mut [f64]| {
         x.fill(0.0);
         x[..3].copy_from_slice(&theta);
         x[6] = 1.0;
     };
-    let start = displacement_start(&problem, &rest, options, quiet)?;
+    let moved = displacement_start(&weightless, &rest, options, quiet)?;
     eprintln!(
-        "start: displacement homotopy from rest reached z_b in {:.1} s ({} points)",
+        "start: displacement under g/100 reached z_b in {:.1} s ({} points)",
+        moved.seconds,
+        moved.branch.points.len()
+    );
+    let gravity = model(
+        obstacle,
+        BallHomotopy::Gravity {
+            gamma: GAMMA,
+            height: 0.0,
+        },
+    )?;
+    // At μ = LOW_GRAVITY the gravity problem is the first stage's at full
+    // displacement with Table 3.4's θ_a: the same TPBVP.
+    let mut from = moved.solution;
+    from.lambda = LOW_GRAVITY;
+    let mut start = continue_to_one(&gravity, &from, options, quiet)?;
+    eprintln!(
+        "start: gravity reached g in {:.1} s ({} points)",
         start.seconds,
         start.branch.points.len()
     );
+    start.seconds += moved.seconds;
     Ok(start)
 }
 

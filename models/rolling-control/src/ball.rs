@@ -45,6 +45,20 @@ pub enum BallHomotopy {
         gamma: f64,
         /// h_1 = h_2.
         height: f64,
+        /// Gravity as a fraction of g: 1 for the paper's ball, 0 for the
+        /// neutral ball of the gravity homotopy's first stage.
+        gravity: f64,
+    },
+    /// μ ∈ [0, 1] scales gravity from 0 to g at full displacement, fixed γ
+    /// and h, with Table 3.4's θ_a: the second stage of a start from a ball
+    /// at rest without gravity, where every rest state is an equilibrium
+    /// (the paper's rest state under gravity is an inverted pendulum, its
+    /// CM 0.105 above the GC).
+    Gravity {
+        /// γ_1 = γ_2 = γ_3.
+        gamma: f64,
+        /// h_1 = h_2.
+        height: f64,
     },
     /// h_1 = h_2 = h(μ) of Table 3.6 at fixed γ.
     Heights {
@@ -150,9 +164,22 @@ impl BallObstacles {
     pub fn weights<D: Scalar>(&self, mu: D) -> (D, D, D) {
         let one = D::from(1.0);
         match self.homotopy {
-            BallHomotopy::Displacement { gamma, height } => (D::from(gamma), D::from(height), mu),
+            BallHomotopy::Displacement { gamma, height, .. } => {
+                (D::from(gamma), D::from(height), mu)
+            }
+            BallHomotopy::Gravity { gamma, height } => (D::from(gamma), D::from(height), one),
             BallHomotopy::Heights { gamma } => (D::from(gamma), height_of_mu(mu), one),
             BallHomotopy::ControlWeights { height } => (gamma_of_mu(mu), D::from(height), one),
+        }
+    }
+
+    /// Gravity at continuation parameter μ.
+    pub fn gravity<D: Scalar>(&self, mu: D) -> D {
+        let g = self.ball.g();
+        match self.homotopy {
+            BallHomotopy::Displacement { gravity, .. } => D::from(gravity * g),
+            BallHomotopy::Gravity { .. } => mu * g,
+            _ => D::from(g),
         }
     }
 
@@ -198,9 +225,11 @@ impl OptimalControlProblem for BallObstacles {
     }
 
     /// f (3.9).
-    fn dynamics<D: Scalar>(&self, _t: D, x: &[D], u: &[D], _mu: D, f: &mut [D]) {
+    fn dynamics<D: Scalar>(&self, _t: D, x: &[D], u: &[D], mu: D, f: &mut [D]) {
         let us: [D; MASSES] = std::array::from_fn(|i| u[i]);
-        let d = self.ball.dynamics(&state(x), &us);
+        let d = self
+            .ball
+            .dynamics_in_gravity(&state(x), &us, self.gravity(mu));
         let o = 2 * MASSES;
         f[..MASSES].copy_from_slice(&d.theta);
         f[MASSES..o].copy_from_slice(&d.theta_dot);

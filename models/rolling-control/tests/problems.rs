@@ -51,9 +51,20 @@ fn ball_jacobians_are_exact() {
             BallHomotopy::Displacement {
                 gamma: 10.0,
                 height: 0.0,
+                gravity: 1.0,
             },
         ),
         0.4,
+    );
+    assert_jacobians(
+        ball(
+            Obstacle::Sigmoid,
+            BallHomotopy::Gravity {
+                gamma: 10.0,
+                height: 0.0,
+            },
+        ),
+        0.6,
     );
     assert_jacobians(
         ball(Obstacle::Sigmoid, BallHomotopy::Heights { gamma: 10.0 }),
@@ -120,6 +131,7 @@ fn ball_rest_solution_at_zero_displacement() {
         BallHomotopy::Displacement {
             gamma: 10.0,
             height: 0.0,
+            gravity: 1.0,
         },
     )
     .unwrap_or_else(|e| panic!("{e}"));

@@ -217,6 +217,19 @@ impl<const N: usize, R: Rail> Ball<N, R> {
 
     /// Body angular acceleration `Ω̇` (1.3) with external force `fe` (spatial frame) at the GC.
     pub fn omega_dot<D: Scalar>(&self, x: &BallState<D, N>, u: &[D; N], fe: Vec3<D>) -> Vec3<D> {
+        self.omega_dot_in_gravity(x, u, fe, D::from(self.g))
+    }
+
+    /// `Ω̇` (1.3) under gravity `g` instead of the ball's own (a homotopy in
+    /// g starts from the neutral g = 0, where every rest state is an
+    /// equilibrium).
+    pub fn omega_dot_in_gravity<D: Scalar>(
+        &self,
+        x: &BallState<D, N>,
+        u: &[D; N],
+        fe: Vec3<D>,
+        g: D,
+    ) -> Vec3<D> {
         let gamma = gamma(x.q);
         let r = D::from(self.radius);
         let omega = x.omega;
@@ -227,7 +240,7 @@ impl<const N: usize, R: Rail> Ball<N, R> {
             omega[2] * inertia[2],
         ];
         let fe_body = quaternion::rotate_inverse(x.q, fe);
-        let g_gamma = vec3::scale(gamma, D::from(self.g));
+        let g_gamma = vec3::scale(gamma, g);
         let rhs0 = vec3::add(
             vec3::cross(omega, i_omega),
             vec3::scale(vec3::cross(fe_body, gamma), r),
@@ -293,6 +306,22 @@ impl<const N: usize, R: Rail> Ball<N, R> {
             theta_dot: *u,
             q: quaternion::kinematics(x.q, x.omega),
             omega: self.omega_dot(x, u, fe),
+            z: self.gc_velocity(x.q, x.omega),
+        }
+    }
+
+    /// The dynamics (3.9) with `F_e = 0` under gravity `g`.
+    pub fn dynamics_in_gravity<D: Scalar>(
+        &self,
+        x: &BallState<D, N>,
+        u: &[D; N],
+        g: D,
+    ) -> BallState<D, N> {
+        BallState {
+            theta: x.theta_dot,
+            theta_dot: *u,
+            q: quaternion::kinematics(x.q, x.omega),
+            omega: self.omega_dot_in_gravity(x, u, vec3::zero(), g),
             z: self.gc_velocity(x.q, x.omega),
         }
     }
