@@ -3,7 +3,7 @@
 use crate::quaternion::{self, Quaternion};
 use crate::rail::{spherical_to_cartesian, CircularRail, Rail};
 use crate::vec3::{self, Mat3, Vec3};
-use crate::{check_length, finite, mass_points, positive, positive_masses, MassPoint};
+use crate::{check_length, finite, mass_points, positive, positive_masses, MassPoint, MassPoints};
 use crate::{MechanicsError, Scalar};
 
 /// Table 3.4's initial rail coordinates `θ_a`, which put the system CM on the vertical through
@@ -167,11 +167,7 @@ impl<const N: usize, R: Rail> Ball<N, R> {
         self.m0 + self.masses.iter().sum::<f64>()
     }
 
-    fn points<'a, D: Scalar>(
-        &'a self,
-        x: &'a BallState<D, N>,
-        u: &'a [D; N],
-    ) -> impl Iterator<Item = MassPoint<D>> + 'a {
+    fn points<D: Scalar>(&self, x: &BallState<D, N>, u: &[D; N]) -> MassPoints<D, N> {
         mass_points(
             self.m0,
             self.zeta0,
@@ -184,18 +180,17 @@ impl<const N: usize, R: Rail> Ball<N, R> {
     }
 
     /// The mass matrix `Σ_{i=0}^N m_i ŝ_i² - 𝕀` of (1.3) (and (3.26)), `s_i = rΓ + ζ_i`.
-    fn mass_matrix<D: Scalar>(&self, x: &BallState<D, N>, gamma: Vec3<D>) -> Mat3<D> {
-        let r_gamma = vec3::scale(gamma, D::from(self.radius));
+    fn mass_matrix<D: Scalar>(&self, points: &MassPoints<D, N>, gamma: Vec3<D>) -> Mat3<D> {
+        let r_gamma = vec3::scale(gamma, self.radius);
         let minus_inertia = [
             [D::from(-self.inertia[0]), D::zero(), D::zero()],
             [D::zero(), D::from(-self.inertia[1]), D::zero()],
             [D::zero(), D::zero(), D::from(-self.inertia[2])],
         ];
-        self.points(x, &[D::zero(); N])
-            .fold(minus_inertia, |acc, p| {
-                let s = vec3::add(r_gamma, p.rail.zeta);
-                vec3::mat_add(acc, vec3::mat_scale(vec3::hat_squared(s), D::from(p.mass)))
-            })
+        points.iter().fold(minus_inertia, |acc, p| {
+            let s = vec3::add(r_gamma, p.rail.zeta);
+            vec3::mat_add(acc, vec3::mat_scale(vec3::hat_squared(s), p.mass))
+        })
     }
 
     /// `Ω × (Ω × ζ_i + 2θ̇_i ζ'_i) + θ̇_i² ζ''_i + θ̈_i ζ'_i`, the part of mass `i`'s acceleration
@@ -230,41 +225,49 @@ impl<const N: usize, R: Rail> Ball<N, R> {
         fe: Vec3<D>,
         g: D,
     ) -> Vec3<D> {
+        self.omega_dot_at(x, &self.points(x, u), fe, g)
+    }
+
+    /// [`Self::omega_dot_in_gravity`] from the mass points of the state.
+    fn omega_dot_at<D: Scalar>(
+        &self,
+        x: &BallState<D, N>,
+        points: &MassPoints<D, N>,
+        fe: Vec3<D>,
+        g: D,
+    ) -> Vec3<D> {
         let gamma = gamma(x.q);
-        let r = D::from(self.radius);
+        let r = self.radius;
         let omega = x.omega;
-        let inertia = vec3::lift::<D>(self.inertia);
-        let i_omega = [
-            omega[0] * inertia[0],
-            omega[1] * inertia[1],
-            omega[2] * inertia[2],
-        ];
+        let i_omega: Vec3<D> = std::array::from_fn(|k| omega[k] * self.inertia[k]);
         let fe_body = quaternion::rotate_inverse(x.q, fe);
         let g_gamma = vec3::scale(gamma, g);
         let rhs0 = vec3::add(
             vec3::cross(omega, i_omega),
             vec3::scale(vec3::cross(fe_body, gamma), r),
         );
-        let rhs = self.points(x, u).fold(rhs0, |acc, p| {
-            let s = vec3::add(vec3::scale(gamma, r), p.rail.zeta);
-            let a = vec3::add(g_gamma, Self::rail_acceleration(omega, &p));
-            vec3::add(acc, vec3::scale(vec3::cross(s, a), D::from(p.mass)))
+        let r_gamma = vec3::scale(gamma, r);
+        let rhs = points.iter().fold(rhs0, |acc, p| {
+            let s = vec3::add(r_gamma, p.rail.zeta);
+            let a = vec3::add(g_gamma, Self::rail_acceleration(omega, p));
+            vec3::add(acc, vec3::scale(vec3::cross(s, a), p.mass))
         });
-        vec3::solve(self.mass_matrix(x, gamma), rhs)
+        vec3::solve(self.mass_matrix(points, gamma), rhs)
     }
 
     /// `Σ m_i [Ω̇ × s_i + Ω × (Ω × ζ_i + 2θ̇_i ζ'_i) + θ̇_i² ζ''_i + θ̈_i ζ'_i]`, the body-frame
     /// rate of change of the system's spatial momentum, in (1.6) and (1.7).
     fn momentum_rate<D: Scalar>(&self, x: &BallState<D, N>, u: &[D; N], fe: Vec3<D>) -> Vec3<D> {
-        let omega_dot = self.omega_dot(x, u, fe);
-        let r_gamma = vec3::scale(gamma(x.q), D::from(self.radius));
-        self.points(x, u).fold(vec3::zero(), |acc, p| {
+        let points = self.points(x, u);
+        let omega_dot = self.omega_dot_at(x, &points, fe, D::from(self.g));
+        let r_gamma = vec3::scale(gamma(x.q), self.radius);
+        points.iter().fold(vec3::zero(), |acc, p| {
             let s = vec3::add(r_gamma, p.rail.zeta);
             let a = vec3::add(
                 vec3::cross(omega_dot, s),
-                Self::rail_acceleration(x.omega, &p),
+                Self::rail_acceleration(x.omega, p),
             );
-            vec3::add(acc, vec3::scale(a, D::from(p.mass)))
+            vec3::add(acc, vec3::scale(a, p.mass))
         })
     }
 
@@ -341,12 +344,13 @@ impl<const N: usize, R: Rail> Ball<N, R> {
     ) -> [D; N] {
         let gam = self::gamma(x.q);
         // The mass matrix is symmetric, so λ_Ωᵀ A⁻¹ v = (A⁻¹ λ_Ω) · v with one solve for all i.
-        let w = vec3::solve(self.mass_matrix(x, gam), lambda.omega);
-        let r_gamma = vec3::scale(gam, D::from(self.radius));
+        let points = self.points(x, &[D::zero(); N]);
+        let w = vec3::solve(self.mass_matrix(&points, gam), lambda.omega);
+        let r_gamma = vec3::scale(gam, self.radius);
         std::array::from_fn(|i| {
-            let p = self.rails[i].point(x.theta[i]);
+            let p = &points.on_rails[i].rail;
             let s = vec3::add(r_gamma, p.zeta);
-            let b = vec3::scale(vec3::cross(s, p.dzeta), D::from(self.masses[i]));
+            let b = vec3::scale(vec3::cross(s, p.dzeta), self.masses[i]);
             -(lambda.theta_dot[i] + vec3::dot(w, b)) / gamma[i]
         })
     }
@@ -354,14 +358,11 @@ impl<const N: usize, R: Rail> Ball<N, R> {
     /// Total system centre of mass `(1/M) Σ_{i=0}^N m_i ζ_i(θ_i)` in the body frame translated
     /// to the GC (3.12).
     pub fn system_cm<D: Scalar>(&self, theta: &[D; N]) -> Vec3<D> {
-        let sum = (0..N).fold(
-            vec3::scale(vec3::lift(self.zeta0), D::from(self.m0)),
-            |acc, i| {
-                let zeta = self.rails[i].point(theta[i]).zeta;
-                vec3::add(acc, vec3::scale(zeta, D::from(self.masses[i])))
-            },
-        );
-        vec3::scale(sum, D::from(self.total_mass().recip()))
+        let sum = (0..N).fold(vec3::scale(vec3::lift(self.zeta0), self.m0), |acc, i| {
+            let zeta = self.rails[i].point(theta[i]).zeta;
+            vec3::add(acc, vec3::scale(zeta, self.masses[i]))
+        });
+        vec3::scale(sum, self.total_mass().recip())
     }
 
     /// First two rows of the final conditions (3.11): the `e_1`-`e_2` components of the system

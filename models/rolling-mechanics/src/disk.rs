@@ -2,7 +2,7 @@
 
 use crate::rail::{CircularRail, Rail};
 use crate::vec3::{self, Vec3};
-use crate::{check_length, finite, mass_points, positive, positive_masses, MassPoint};
+use crate::{check_length, finite, mass_points, positive, positive_masses, MassPoints};
 use crate::{MechanicsError, Scalar};
 
 /// Table 2.1's initial rail coordinates `θ_a`: all four masses directly below the GC.
@@ -154,11 +154,7 @@ impl<const N: usize, R: Rail> Disk<N, R> {
         self.m0 + self.masses.iter().sum::<f64>()
     }
 
-    fn points<'a, D: Scalar>(
-        &'a self,
-        x: &'a DiskState<D, N>,
-        u: &'a [D; N],
-    ) -> impl Iterator<Item = MassPoint<D>> + 'a {
+    fn points<D: Scalar>(&self, x: &DiskState<D, N>, u: &[D; N]) -> MassPoints<D, N> {
         mass_points(
             self.m0,
             self.zeta0,
@@ -172,10 +168,10 @@ impl<const N: usize, R: Rail> Disk<N, R> {
 
     /// The denominator of (1.8), `d_2 + Σ m_i [(r sin φ + ζ_{i,1})² + (r cos φ + ζ_{i,3})²]`,
     /// the moment of inertia about the contact point.
-    fn contact_inertia<D: Scalar>(&self, x: &DiskState<D, N>, u: &[D; N]) -> D {
+    fn contact_inertia<D: Scalar>(&self, x: &DiskState<D, N>, points: &MassPoints<D, N>) -> D {
         let (s, c) = x.phi.sin_cos();
         let r = self.radius;
-        self.points(x, u).fold(D::from(self.d2), |acc, p| {
+        points.iter().fold(D::from(self.d2), |acc, p| {
             let a = s * r + p.rail.zeta[0];
             let b = c * r + p.rail.zeta[2];
             acc + (a * a + b * b) * p.mass
@@ -184,10 +180,15 @@ impl<const N: usize, R: Rail> Disk<N, R> {
 
     /// Angular acceleration `φ̈ = κ` (1.8)-(1.9), with external force `F_{e,1}` at the GC.
     pub fn phi_ddot<D: Scalar>(&self, x: &DiskState<D, N>, u: &[D; N], fe1: D) -> D {
+        self.phi_ddot_at(x, &self.points(x, u), fe1)
+    }
+
+    /// [`Self::phi_ddot`] from the mass points of the state.
+    fn phi_ddot_at<D: Scalar>(&self, x: &DiskState<D, N>, points: &MassPoints<D, N>, fe1: D) -> D {
         let (s, c) = x.phi.sin_cos();
         let r = self.radius;
         let w = x.phi_dot;
-        let numerator = self.points(x, u).fold(-fe1 * r, |acc, p| {
+        let numerator = points.iter().fold(-fe1 * r, |acc, p| {
             let [z1, _, z3] = p.rail.zeta;
             let [d1, _, d3] = p.rail.dzeta;
             let [dd1, _, dd3] = p.rail.ddzeta;
@@ -197,7 +198,7 @@ impl<const N: usize, R: Rail> Disk<N, R> {
                 - (s * r + z1) * (w * td * d1 * 2.0 + td * td * dd3 + tdd * d3);
             acc + k * p.mass
         });
-        numerator / self.contact_inertia(x, u)
+        numerator / self.contact_inertia(x, points)
     }
 
     /// GC position `z = z_a - r (φ - φ_a)` along `e_1` (1.10).
@@ -208,33 +209,39 @@ impl<const N: usize, R: Rail> Disk<N, R> {
     /// The per-mass brackets of (1.11)/(1.12): `(A_i, B_i)` with
     /// `A_i = -φ̈ζ_3 - φ̇²ζ_1 - 2φ̇θ̇ζ'_3 + θ̇²ζ''_1 + θ̈ζ'_1` and
     /// `B_i = φ̈ζ_1 - φ̇²ζ_3 + 2φ̇θ̇ζ'_1 + θ̇²ζ''_3 + θ̈ζ'_3`, summed with weights `m_i`.
-    fn acceleration_sums<D: Scalar>(&self, x: &DiskState<D, N>, u: &[D; N], phi_ddot: D) -> (D, D) {
+    fn acceleration_sums<D: Scalar>(
+        &self,
+        x: &DiskState<D, N>,
+        points: &MassPoints<D, N>,
+        phi_ddot: D,
+    ) -> (D, D) {
         let w = x.phi_dot;
-        self.points(x, u)
-            .fold((D::zero(), D::zero()), |(sa, sb), p| {
-                let [z1, _, z3] = p.rail.zeta;
-                let [d1, _, d3] = p.rail.dzeta;
-                let [dd1, _, dd3] = p.rail.ddzeta;
-                let (td, tdd) = (p.theta_dot, p.theta_ddot);
-                let a = -phi_ddot * z3 - w * w * z1 - w * td * d3 * 2.0 + td * td * dd1 + tdd * d1;
-                let b = phi_ddot * z1 - w * w * z3 + w * td * d1 * 2.0 + td * td * dd3 + tdd * d3;
-                (sa + a * p.mass, sb + b * p.mass)
-            })
+        points.iter().fold((D::zero(), D::zero()), |(sa, sb), p| {
+            let [z1, _, z3] = p.rail.zeta;
+            let [d1, _, d3] = p.rail.dzeta;
+            let [dd1, _, dd3] = p.rail.ddzeta;
+            let (td, tdd) = (p.theta_dot, p.theta_ddot);
+            let a = -phi_ddot * z3 - w * w * z1 - w * td * d3 * 2.0 + td * td * dd1 + tdd * d1;
+            let b = phi_ddot * z1 - w * w * z3 + w * td * d1 * 2.0 + td * td * dd3 + tdd * d3;
+            (sa + a * p.mass, sb + b * p.mass)
+        })
     }
 
     /// Normal force magnitude `N` (1.11), external force `fe = [F_{e,1}, F_{e,3}]`.
     pub fn normal_force<D: Scalar>(&self, x: &DiskState<D, N>, u: &[D; N], fe: [D; 2]) -> D {
-        let phi_ddot = self.phi_ddot(x, u, fe[0]);
+        let points = self.points(x, u);
+        let phi_ddot = self.phi_ddot_at(x, &points, fe[0]);
         let (s, c) = x.phi.sin_cos();
-        let (sa, sb) = self.acceleration_sums(x, u, phi_ddot);
+        let (sa, sb) = self.acceleration_sums(x, &points, phi_ddot);
         sa * s + sb * c + self.total_mass() * self.g - fe[1]
     }
 
     /// Static friction `-f_s σ` (1.12) as its signed `e_1` component.
     pub fn friction<D: Scalar>(&self, x: &DiskState<D, N>, u: &[D; N], fe: [D; 2]) -> D {
-        let phi_ddot = self.phi_ddot(x, u, fe[0]);
+        let points = self.points(x, u);
+        let phi_ddot = self.phi_ddot_at(x, &points, fe[0]);
         let (s, c) = x.phi.sin_cos();
-        let (sa, sb) = self.acceleration_sums(x, u, phi_ddot);
+        let (sa, sb) = self.acceleration_sums(x, &points, phi_ddot);
         -(phi_ddot * (self.total_mass() * self.radius) - sa * c + sb * s + fe[0])
     }
 
@@ -274,7 +281,7 @@ impl<const N: usize, R: Rail> Disk<N, R> {
         let (s, c) = x.phi.sin_cos();
         let r = self.radius;
         // The denominator does not depend on θ̈, so any control serves to evaluate it.
-        let inertia = self.contact_inertia(x, &[D::zero(); N]);
+        let inertia = self.contact_inertia(x, &self.points(x, &[D::zero(); N]));
         let weight = lambda.phi_dot / inertia;
         std::array::from_fn(|i| {
             let p = self.rails[i].point(x.theta[i]);
@@ -288,14 +295,11 @@ impl<const N: usize, R: Rail> Disk<N, R> {
     /// Total system centre of mass `(1/M) Σ_{i=0}^N m_i ζ_i(θ_i)` in the body frame translated
     /// to the GC (2.12).
     pub fn system_cm<D: Scalar>(&self, theta: &[D; N]) -> Vec3<D> {
-        let sum = (0..N).fold(
-            vec3::scale(vec3::lift(self.zeta0), D::from(self.m0)),
-            |acc, i| {
-                let zeta = self.rails[i].point(theta[i]).zeta;
-                vec3::add(acc, vec3::scale(zeta, D::from(self.masses[i])))
-            },
-        );
-        vec3::scale(sum, D::from(self.total_mass().recip()))
+        let sum = (0..N).fold(vec3::scale(vec3::lift(self.zeta0), self.m0), |acc, i| {
+            let zeta = self.rails[i].point(theta[i]).zeta;
+            vec3::add(acc, vec3::scale(zeta, self.masses[i]))
+        });
+        vec3::scale(sum, self.total_mass().recip())
     }
 
     /// First row of the final conditions (2.11): the `e_1` component of the system CM relative

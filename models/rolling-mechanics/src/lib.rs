@@ -167,26 +167,41 @@ struct MassPoint<D> {
     theta_ddot: D,
 }
 
-/// The body (`i = 0`, fixed at `ζ_0`) followed by the `n` point masses on their rails.
-fn mass_points<'a, D: Scalar, R: Rail, const N: usize>(
+/// The body (`i = 0`, fixed at `ζ_0`) and the `n` point masses on their rails, evaluated once
+/// per state: the sums over `i` reuse them rather than re-evaluate the rails in dual arithmetic.
+struct MassPoints<D, const N: usize> {
+    body: MassPoint<D>,
+    on_rails: [MassPoint<D>; N],
+}
+
+impl<D, const N: usize> MassPoints<D, N> {
+    /// The terms `i = 0..=n`, body first.
+    fn iter(&self) -> impl Iterator<Item = &MassPoint<D>> {
+        std::iter::once(&self.body).chain(self.on_rails.iter())
+    }
+}
+
+fn mass_points<D: Scalar, R: Rail, const N: usize>(
     m0: f64,
     zeta0: [f64; 3],
-    masses: &'a [f64; N],
-    rails: &'a [R; N],
-    theta: &'a [D; N],
-    theta_dot: &'a [D; N],
-    theta_ddot: &'a [D; N],
-) -> impl Iterator<Item = MassPoint<D>> + 'a {
-    let body = MassPoint {
-        mass: m0,
-        rail: RailPoint::fixed(vec3::lift(zeta0)),
-        theta_dot: D::zero(),
-        theta_ddot: D::zero(),
-    };
-    std::iter::once(body).chain((0..N).map(move |i| MassPoint {
-        mass: masses[i],
-        rail: rails[i].point(theta[i]),
-        theta_dot: theta_dot[i],
-        theta_ddot: theta_ddot[i],
-    }))
+    masses: &[f64; N],
+    rails: &[R; N],
+    theta: &[D; N],
+    theta_dot: &[D; N],
+    theta_ddot: &[D; N],
+) -> MassPoints<D, N> {
+    MassPoints {
+        body: MassPoint {
+            mass: m0,
+            rail: RailPoint::fixed(vec3::lift(zeta0)),
+            theta_dot: D::zero(),
+            theta_ddot: D::zero(),
+        },
+        on_rails: std::array::from_fn(|i| MassPoint {
+            mass: masses[i],
+            rail: rails[i].point(theta[i]),
+            theta_dot: theta_dot[i],
+            theta_ddot: theta_ddot[i],
+        }),
+    }
 }

@@ -66,7 +66,7 @@ pub fn rotate_inverse<D: Scalar>(q: Quaternion<D>, y: Vec3<D>) -> Vec3<D> {
 
 /// Versor kinematics `q̇ = ½ q Ω^#` (3.9), `Ω` the body angular velocity.
 pub fn kinematics<D: Scalar>(q: Quaternion<D>, omega: Vec3<D>) -> Quaternion<D> {
-    mul(q, pure(vec3::scale(omega, D::from(0.5))))
+    mul(q, pure(vec3::scale(omega, 0.5)))
 }
 
 /// The versor of a rotation by `angle` about the unit `axis`.

@@ -101,16 +101,17 @@ impl CircularRail {
 impl Rail for CircularRail {
     fn point<D: Scalar>(&self, theta: D) -> RailPoint<D> {
         let (s, c) = theta.sin_cos();
-        // Only the first and third columns of B enter, since the middle coordinate is 0.
-        let a = vec3::lift::<D>([self.frame[0][0], self.frame[1][0], self.frame[2][0]]);
-        let b = vec3::lift::<D>([self.frame[0][2], self.frame[1][2], self.frame[2][2]]);
-        let r = D::from(self.radius);
-        let along =
-            |ca: D, cb: D| vec3::scale(vec3::add(vec3::scale(a, ca), vec3::scale(b, cb)), r);
+        // Only the first and third columns of B enter, since the middle coordinate is 0. They
+        // stay f64: a dual times an f64 costs a fraction of a dual times a lifted constant.
+        let r = self.radius;
+        let a = [0, 1, 2].map(|k| self.frame[k][0] * r);
+        let b = [0, 1, 2].map(|k| self.frame[k][2] * r);
+        let along = |ca: D, cb: D| [0, 1, 2].map(|k| ca * a[k] + cb * b[k]);
+        let zeta = along(c, s);
         RailPoint {
-            zeta: along(c, s),
+            zeta,
             dzeta: along(-s, c),
-            ddzeta: along(-c, -s),
+            ddzeta: zeta.map(|z| -z),
         }
     }
 }

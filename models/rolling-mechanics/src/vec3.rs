@@ -2,6 +2,8 @@
 //!
 //! Matrices are row-major: `m[row][col]`.
 
+use std::ops::Mul;
+
 use crate::Scalar;
 
 /// A 3-vector.
@@ -30,8 +32,8 @@ pub fn sub<D: Scalar>(a: Vec3<D>, b: Vec3<D>) -> Vec3<D> {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-/// `s a`.
-pub fn scale<D: Scalar>(a: Vec3<D>, s: D) -> Vec3<D> {
+/// `s a`, with `s` a scalar of the same type or a plain `f64` (far cheaper for duals).
+pub fn scale<D: Scalar + Mul<S, Output = D>, S: Copy>(a: Vec3<D>, s: S) -> Vec3<D> {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
@@ -69,8 +71,8 @@ pub fn mat_add<D: Scalar>(a: Mat3<D>, b: Mat3<D>) -> Mat3<D> {
     [add(a[0], b[0]), add(a[1], b[1]), add(a[2], b[2])]
 }
 
-/// `s a` for matrices.
-pub fn mat_scale<D: Scalar>(a: Mat3<D>, s: D) -> Mat3<D> {
+/// `s a` for matrices, `s` as in [`scale`].
+pub fn mat_scale<D: Scalar + Mul<S, Output = D>, S: Copy>(a: Mat3<D>, s: S) -> Mat3<D> {
     [scale(a[0], s), scale(a[1], s), scale(a[2], s)]
 }
 
