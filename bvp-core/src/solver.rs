@@ -339,10 +339,12 @@ impl Solver {
         let colloc = self.workspace(dims, opts, mesh)?;
         let intervals = mesh.len() - 1;
         let mut res = Residual::new(dims, intervals, opts.scheme);
+        let jacobians_before = stats.jacobian_evaluations;
         let report = newton(problem, colloc, x, lambda, opts, &mut res, stats)?;
         let mut record = MeshRecord {
             intervals,
             newton_iterations: report.iterations,
+            jacobian_evaluations: stats.jacobian_evaluations - jacobians_before,
             max_error: None,
             max_local_error: None,
             accepted: false,

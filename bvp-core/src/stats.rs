@@ -9,6 +9,9 @@ pub struct MeshRecord {
     pub intervals: usize,
     /// Newton iterations spent on it.
     pub newton_iterations: usize,
+    /// Jacobian evaluations spent on it (1 when the chord iteration converged
+    /// on the first Jacobian).
+    pub jacobian_evaluations: usize,
     /// Scaled global error estimate by mesh halving (1 = at tolerance);
     /// `None` when this mesh was not verified.
     pub max_error: Option<f64>,

@@ -156,14 +156,16 @@ pub struct SubSolverOptions {
     /// Δσ floor as a fraction of σ_max(j): below it the sweep stops with its
     /// last converged point (a turning point in σ). Default 1e-6.
     pub min_fraction: f64,
-    /// Δσ growth after a sub-step that took at most `fast_iterations` Newton
-    /// iterations. Default 2.
+    /// Δσ growth after an easy sub-step (see `fast_jacobians`). Default 2.
     pub grow: f64,
     /// Δσ reduction after a failed sub-step. Default 0.5.
     pub shrink: f64,
-    /// Newton iterations (over all meshes of a sub-solve) that count as easy
-    /// convergence. Default 4.
-    pub fast_iterations: usize,
+    /// A sub-step is easy when Newton on its first mesh needed at most this
+    /// many Jacobian evaluations: the secant predictor was close enough for
+    /// the chord iteration. Iteration counts would mislead here, since
+    /// Jacobian reuse trades cheap extra iterations for factorizations, and
+    /// mesh refinement adds iterations that say nothing about Δσ. Default 1.
+    pub fast_jacobians: usize,
     /// Largest number of sub-steps (accepted or not) in one sweep; reaching
     /// it ends the sweep at its last converged point. Default 400.
     pub max_substeps: usize,
@@ -176,7 +178,7 @@ impl Default for SubSolverOptions {
             min_fraction: 1e-6,
             grow: 2.0,
             shrink: 0.5,
-            fast_iterations: 4,
+            fast_jacobians: 1,
             max_substeps: 400,
         }
     }
@@ -368,7 +370,11 @@ pub fn sweep<P: BvpProblem + ?Sized>(
             Ok(sol) => {
                 newton_iterations += sol.stats.newton_iterations;
                 last_step = target - sigma;
-                let fast = sol.stats.newton_iterations <= options.fast_iterations;
+                let fast = sol
+                    .stats
+                    .mesh_history
+                    .first()
+                    .is_some_and(|m| m.jacobian_evaluations <= options.fast_jacobians);
                 samples.push(Sample {
                     sigma: target,
                     solution: sol,
