@@ -60,6 +60,26 @@ pub enum BallHomotopy {
         /// h_1 = h_2.
         height: f64,
     },
+    /// μ ∈ [0, 1] scales z_b − z_a at fixed γ and h under full gravity,
+    /// with the masses held at the hanging rest configuration
+    /// [`BallObstacles::hanging_theta_a`] (system CM exactly below the GC):
+    /// μ = 0 is the ball at rest, a stable pendulum, with zero costates and
+    /// multipliers.
+    HangingDisplacement {
+        /// γ_1 = γ_2 = γ_3.
+        gamma: f64,
+        /// h_1 = h_2.
+        height: f64,
+    },
+    /// μ ∈ [0, 1] moves the initial rail angles from the hanging rest
+    /// configuration to Table 3.4's θ_a at full displacement, fixed γ and h
+    /// and full gravity: the second stage of the hanging start.
+    InitialRails {
+        /// γ_1 = γ_2 = γ_3.
+        gamma: f64,
+        /// h_1 = h_2.
+        height: f64,
+    },
     /// h_1 = h_2 = h(μ) of Table 3.6 at fixed γ.
     Heights {
         /// γ_1 = γ_2 = γ_3 (10 in the paper).
@@ -100,6 +120,7 @@ pub struct BallObstacles {
     obstacle: Obstacle,
     homotopy: BallHomotopy,
     balanced_theta_a: [f64; MASSES],
+    hanging_theta_a: [f64; MASSES],
 }
 
 fn state<D: Scalar>(x: &[D]) -> BallState<D, MASSES> {
@@ -121,11 +142,13 @@ impl BallObstacles {
     ) -> Result<Self, rolling_mechanics::MechanicsError> {
         let ball = Ball::section_3_1()?;
         let balanced_theta_a = balance(&ball, SECTION_3_1_THETA_A);
+        let hanging_theta_a = hanging(&ball);
         Ok(Self {
             ball,
             obstacle,
             homotopy,
             balanced_theta_a,
+            hanging_theta_a,
         })
     }
 
@@ -135,11 +158,21 @@ impl BallObstacles {
         self.balanced_theta_a
     }
 
+    /// Rail angles near the rails' lowest points with θ_1 at its lowest
+    /// point and the system CM exactly below the GC: the ball hangs.
+    pub fn hanging_theta_a(&self) -> [f64; MASSES] {
+        self.hanging_theta_a
+    }
+
     /// The initial rail angles at continuation parameter μ.
     pub fn theta_a<D: Scalar>(&self, mu: D) -> [D; MASSES] {
         match self.homotopy {
             BallHomotopy::Displacement { .. } => std::array::from_fn(|i| {
                 mu * (SECTION_3_1_THETA_A[i] - self.balanced_theta_a[i]) + self.balanced_theta_a[i]
+            }),
+            BallHomotopy::HangingDisplacement { .. } => self.hanging_theta_a.map(D::from),
+            BallHomotopy::InitialRails { .. } => std::array::from_fn(|i| {
+                mu * (SECTION_3_1_THETA_A[i] - self.hanging_theta_a[i]) + self.hanging_theta_a[i]
             }),
             _ => std::array::from_fn(|i| D::from(SECTION_3_1_THETA_A[i])),
         }
@@ -164,9 +197,11 @@ impl BallObstacles {
     pub fn weights<D: Scalar>(&self, mu: D) -> (D, D, D) {
         let one = D::from(1.0);
         match self.homotopy {
-            BallHomotopy::Displacement { gamma, height, .. } => {
+            BallHomotopy::Displacement { gamma, height, .. }
+            | BallHomotopy::HangingDisplacement { gamma, height } => {
                 (D::from(gamma), D::from(height), mu)
             }
+            BallHomotopy::InitialRails { gamma, height } => (D::from(gamma), D::from(height), one),
             BallHomotopy::Gravity { gamma, height } => (D::from(gamma), D::from(height), one),
             BallHomotopy::Heights { gamma } => (D::from(gamma), height_of_mu(mu), one),
             BallHomotopy::ControlWeights { height } => (gamma_of_mu(mu), D::from(height), one),
@@ -280,6 +315,35 @@ impl OptimalControlProblem for BallObstacles {
         }
         true
     }
+}
+
+/// The hanging rest configuration: the balanced rail angles (system CM on
+/// the vertical through the GC) with the lowest CM, searched over θ_1 on a
+/// grid of 5° with θ_2, θ_3 balanced from their rails' lowest points (the
+/// first rail is horizontal, so θ_1 has no lowest point of its own). Should
+/// no candidate balance, the unbalanced lowest points are returned, which
+/// the rest-solution test would reject.
+fn hanging(ball: &Ball<MASSES>) -> [f64; MASSES] {
+    use rolling_mechanics::Rail;
+    // ζ_3(θ) = A cos θ + B sin θ is least at θ = atan2(−B, −A).
+    let lowest = |i: usize| {
+        let rail = &ball.rails()[i];
+        let a = rail.point(0.0).zeta[2];
+        let b = rail.point(std::f64::consts::FRAC_PI_2).zeta[2];
+        (-b).atan2(-a)
+    };
+    let mut best = [0.0, lowest(1), lowest(2)];
+    let mut best_height = f64::INFINITY;
+    for k in 0..72 {
+        let theta1 = f64::from(k) * std::f64::consts::TAU / 72.0;
+        let theta = balance(ball, [theta1, lowest(1), lowest(2)]);
+        let cm = ball.system_cm(&theta);
+        if cm[0].abs().max(cm[1].abs()) < 1e-14 && cm[2] < best_height {
+            best = theta;
+            best_height = cm[2];
+        }
+    }
+    best
 }
 
 /// Newton on the horizontal components of the system CM in (θ_2, θ_3); the

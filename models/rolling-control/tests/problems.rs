@@ -67,6 +67,26 @@ fn ball_jacobians_are_exact() {
         0.6,
     );
     assert_jacobians(
+        ball(
+            Obstacle::Sigmoid,
+            BallHomotopy::HangingDisplacement {
+                gamma: 10.0,
+                height: 0.0,
+            },
+        ),
+        0.5,
+    );
+    assert_jacobians(
+        ball(
+            Obstacle::Sigmoid,
+            BallHomotopy::InitialRails {
+                gamma: 10.0,
+                height: 0.0,
+            },
+        ),
+        0.3,
+    );
+    assert_jacobians(
         ball(Obstacle::Sigmoid, BallHomotopy::Heights { gamma: 10.0 }),
         0.94,
     );
@@ -170,4 +190,62 @@ fn ball_rest_solution_at_zero_displacement() {
     assert!(max_costate < 1e-10, "{max_costate}");
     let extremal = tpbvp.extremal_of(&sol).unwrap_or_else(|e| panic!("{e}"));
     assert!(extremal.cost().abs() < 1e-20, "J = {}", extremal.cost());
+}
+
+/// The hanging configuration puts the system CM exactly below the GC, and
+/// the ball at rest there with zero costates and multipliers solves the
+/// hanging displacement TPBVP at zero displacement; at μ = 1 of the
+/// initial-rails homotopy θ_a is Table 3.4's.
+#[test]
+fn ball_hanging_rest_solution() {
+    let problem = BallObstacles::section_3_1(
+        Obstacle::Sigmoid,
+        BallHomotopy::HangingDisplacement {
+            gamma: 10.0,
+            height: 0.0,
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let hanging = problem.hanging_theta_a();
+    let cm = problem.ball().system_cm(&hanging);
+    assert!(cm[0].abs() < 1e-15 && cm[1].abs() < 1e-15, "{cm:?}");
+    assert!(cm[2] < -0.05, "the CM must hang below the GC: {cm:?}");
+    let rails = BallObstacles::section_3_1(
+        Obstacle::Sigmoid,
+        BallHomotopy::InitialRails {
+            gamma: 10.0,
+            height: 0.0,
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(rails.theta_a(0.0), hanging);
+    let paper = rolling_mechanics::ball::SECTION_3_1_THETA_A;
+    let end = rails.theta_a(1.0);
+    assert!(
+        end.iter().zip(&paper).all(|(e, p)| (e - p).abs() < 1e-15),
+        "{end:?}"
+    );
+    let tpbvp = IndirectProblem::new(problem).unwrap_or_else(|e| panic!("{e}"));
+    let rest = |_t: f64, x: &mut [f64]| {
+        x.fill(0.0);
+        x[..3].copy_from_slice(&hanging);
+        x[6] = 1.0;
+    };
+    let guess = tpbvp
+        .guess_from_states(&uniform_mesh(0.0, 1.0, 20), &rest)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut residual = vec![0.0; tpbvp.dims().n_bc()];
+    tpbvp.bc(
+        &guess.y[..30],
+        &guess.y[guess.y.len() - 30..],
+        &guess.params,
+        0.0,
+        &mut residual,
+    );
+    assert!(residual.iter().all(|r| r.abs() < 1e-15), "{residual:?}");
+    let mut f = vec![0.0; 30];
+    for s in [0.0, 0.3, 1.0] {
+        tpbvp.ode(s, &guess.y[..30], &guess.params, 0.0, &mut f);
+        assert!(f.iter().all(|v| v.abs() < 1e-14), "{f:?}");
+    }
 }
