@@ -9,6 +9,9 @@ use bvp_core::Scheme;
 pub struct Args {
     /// Scenario name (binary-specific; the first is the default).
     pub scenario: String,
+    /// How the start solution is reached (binary-specific; the first is
+    /// the default).
+    pub start: String,
     /// Output directory; default `out/<scenario>/`.
     pub out: PathBuf,
     /// Relative tolerance; default the paper's for the scenario.
@@ -28,16 +31,17 @@ pub enum ArgsError {
     Usage(String, String),
 }
 
-/// Parses `std::env::args()`; `scenarios` lists the valid scenario names,
-/// the first being the default.
-pub fn parse(binary: &str, scenarios: &[&str]) -> Result<Args, ArgsError> {
-    parse_from(binary, scenarios, std::env::args().skip(1))
+/// Parses `std::env::args()`; `scenarios` and `starts` list the valid
+/// scenario and start names, the first of each being the default.
+pub fn parse(binary: &str, scenarios: &[&str], starts: &[&str]) -> Result<Args, ArgsError> {
+    parse_from(binary, scenarios, starts, std::env::args().skip(1))
 }
 
-fn usage(binary: &str, scenarios: &[&str]) -> String {
+fn usage(binary: &str, scenarios: &[&str], starts: &[&str]) -> String {
     format!(
-        "usage: {binary} [--scenario {}] [--out DIR] [--rtol TOL] [--order 4|6] [--quiet]",
-        scenarios.join("|")
+        "usage: {binary} [--scenario {}] [--start {}] [--out DIR] [--rtol TOL] [--order 4|6] [--quiet]",
+        scenarios.join("|"),
+        starts.join("|")
     )
 }
 
@@ -45,10 +49,12 @@ fn usage(binary: &str, scenarios: &[&str]) -> String {
 pub fn parse_from(
     binary: &str,
     scenarios: &[&str],
+    starts: &[&str],
     args: impl Iterator<Item = String>,
 ) -> Result<Args, ArgsError> {
-    let fail = |msg: String| ArgsError::Usage(msg, usage(binary, scenarios));
+    let fail = |msg: String| ArgsError::Usage(msg, usage(binary, scenarios, starts));
     let mut scenario = scenarios.first().map(|s| s.to_string()).unwrap_or_default();
+    let mut start = starts.first().map(|s| s.to_string()).unwrap_or_default();
     let (mut out, mut rtol, mut scheme, mut quiet) = (None, None, Scheme::Lobatto4, false);
     let mut args = args.peekable();
     while let Some(flag) = args.next() {
@@ -63,6 +69,13 @@ pub fn parse_from(
                     return Err(fail(format!("unknown scenario {v}")));
                 }
                 scenario = v;
+            }
+            "--start" => {
+                let v = value("--start")?;
+                if !starts.contains(&v.as_str()) {
+                    return Err(fail(format!("unknown start {v}")));
+                }
+                start = v;
             }
             "--out" => out = Some(PathBuf::from(value("--out")?)),
             "--rtol" => {
@@ -90,6 +103,7 @@ pub fn parse_from(
     let out = out.unwrap_or_else(|| PathBuf::from("out").join(&scenario));
     Ok(Args {
         scenario,
+        start,
         out,
         rtol,
         scheme,
@@ -110,17 +124,35 @@ mod tests {
 
     #[test]
     fn defaults_and_flags() {
-        let a = parse_from("x", &["a", "b"], args(&[])).unwrap_or_else(|e| panic!("{e}"));
+        let a =
+            parse_from("x", &["a", "b"], &["p", "q"], args(&[])).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(
-            (a.scenario.as_str(), a.out, a.rtol, a.scheme, a.quiet),
-            ("a", PathBuf::from("out/a"), None, Scheme::Lobatto4, false)
+            (
+                a.scenario.as_str(),
+                a.start.as_str(),
+                a.out,
+                a.rtol,
+                a.scheme,
+                a.quiet
+            ),
+            (
+                "a",
+                "p",
+                PathBuf::from("out/a"),
+                None,
+                Scheme::Lobatto4,
+                false
+            )
         );
         let a = parse_from(
             "x",
             &["a", "b"],
+            &["p", "q"],
             args(&[
                 "--scenario",
                 "b",
+                "--start",
+                "q",
                 "--rtol",
                 "1e-7",
                 "--order",
@@ -130,8 +162,14 @@ mod tests {
         )
         .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(
-            (a.scenario.as_str(), a.rtol, a.scheme, a.quiet),
-            ("b", Some(1e-7), Scheme::Lobatto3, true)
+            (
+                a.scenario.as_str(),
+                a.start.as_str(),
+                a.rtol,
+                a.scheme,
+                a.quiet
+            ),
+            ("b", "q", Some(1e-7), Scheme::Lobatto3, true)
         );
         assert_eq!(a.out, PathBuf::from("out/b"));
     }
@@ -140,13 +178,17 @@ mod tests {
     fn bad_input_is_an_error() {
         for bad in [
             &["--scenario", "c"][..],
+            &["--start", "r"],
             &["--rtol", "x"],
             &["--rtol", "-1"],
             &["--order", "5"],
             &["--what"],
             &["--out"],
         ] {
-            assert!(parse_from("x", &["a"], args(bad)).is_err(), "{bad:?}");
+            assert!(
+                parse_from("x", &["a"], &["p"], args(bad)).is_err(),
+                "{bad:?}"
+            );
         }
     }
 }

@@ -6,6 +6,9 @@
 //!   σ_max = 500, d = −2, relative tolerance 1e-6.
 //! - `--scenario relu`: ReLU⁴ obstacles; σ_max = [20000, 100000] in h, then
 //!   σ_max = [5000, 200, 1, 1] in γ with h fixed at 7.846e8.
+//! - `--start light-gravity` (default) or `--start hanging`: how the
+//!   paper's starting point is reached from an exact rest solution (see
+//!   [`StartPath`]); neither reaches it yet.
 //!
 //! `cargo run --release -p contbvp-examples --bin rolling-ball`
 
@@ -34,7 +37,7 @@ const H_RELU: f64 = 7.846e8;
 const GAMMA_RELU: f64 = 3.602e-5;
 /// γ of Table 3.6.
 const GAMMA: f64 = 10.0;
-/// Gravity fraction of the start's first stage.
+/// Gravity fraction of the light-gravity start's first stage.
 const LOW_GRAVITY: f64 = 0.01;
 
 fn main() {
@@ -53,46 +56,89 @@ fn model(
     Ok(IndirectProblem::new(m)?)
 }
 
-/// The start: the balanced ball at rest under a hundredth of g (zero
-/// costates and multipliers exact; its inverted-pendulum instability, which
-/// defeats the same homotopy under full gravity, grows with √g), the
-/// displacement continued to z_b, then gravity continued to g. At g = 0 the
-/// rest solution is a singular point of the TPBVP.
-fn start(obstacle: Obstacle, options: &SolverOptions, quiet: bool) -> Result<Start, RunError> {
-    let weightless = model(
-        obstacle,
-        BallHomotopy::Displacement {
-            gamma: GAMMA,
-            height: 0.0,
-            gravity: LOW_GRAVITY,
-        },
-    )?;
-    let theta = weightless.problem().balanced_theta_a();
+/// How the start (γ = 10, h = 0, full displacement, full gravity, Table
+/// 3.4's θ_a) is reached from an exact rest solution in two homotopy
+/// stages. From Table 3.4's rest state itself, an inverted pendulum (CM
+/// 0.105 above the GC), the displacement homotopy starts next to a fold:
+/// Newton fails already at a displacement of 1e-6.
+#[derive(Clone, Copy)]
+enum StartPath {
+    /// At rest balanced under g/100 (the inverted-pendulum instability
+    /// grows with √g), the displacement continued to z_b, then gravity to
+    /// g. At g = 0 the rest solution is a singular point of the TPBVP.
+    LightGravity,
+    /// Hanging at rest (CM below the GC, a stable pendulum), the
+    /// displacement continued to z_b, then the initial rail angles moved to
+    /// Table 3.4's.
+    Hanging,
+}
+
+impl StartPath {
+    fn parse(name: &str) -> Self {
+        if name == "hanging" {
+            Self::Hanging
+        } else {
+            Self::LightGravity
+        }
+    }
+}
+
+fn start(
+    path: StartPath,
+    obstacle: Obstacle,
+    options: &SolverOptions,
+    quiet: bool,
+) -> Result<Start, RunError> {
+    let (first, second, handover, what) = match path {
+        StartPath::LightGravity => (
+            BallHomotopy::Displacement {
+                gamma: GAMMA,
+                height: 0.0,
+                gravity: LOW_GRAVITY,
+            },
+            BallHomotopy::Gravity {
+                gamma: GAMMA,
+                height: 0.0,
+            },
+            LOW_GRAVITY,
+            ("under g/100", "gravity reached g"),
+        ),
+        StartPath::Hanging => (
+            BallHomotopy::HangingDisplacement {
+                gamma: GAMMA,
+                height: 0.0,
+            },
+            BallHomotopy::InitialRails {
+                gamma: GAMMA,
+                height: 0.0,
+            },
+            0.0,
+            ("of the hanging ball", "θ_a reached Table 3.4's"),
+        ),
+    };
+    let first = model(obstacle, first)?;
+    let theta = first.problem().theta_a(0.0);
     let rest = move |_t: f64, x: &mut [f64]| {
         x.fill(0.0);
         x[..3].copy_from_slice(&theta);
         x[6] = 1.0;
     };
-    let moved = displacement_start(&weightless, &rest, options, quiet)?;
+    let moved = displacement_start(&first, &rest, options, quiet)?;
     eprintln!(
-        "start: displacement under g/100 reached z_b in {:.1} s ({} points)",
+        "start: displacement {} reached z_b in {:.1} s ({} points)",
+        what.0,
         moved.seconds,
         moved.branch.points.len()
     );
-    let gravity = model(
-        obstacle,
-        BallHomotopy::Gravity {
-            gamma: GAMMA,
-            height: 0.0,
-        },
-    )?;
-    // At μ = LOW_GRAVITY the gravity problem is the first stage's at full
-    // displacement with Table 3.4's θ_a: the same TPBVP.
+    // At μ = `handover` the second stage's problem is the first stage's at
+    // full displacement: the same TPBVP.
+    let second = model(obstacle, second)?;
     let mut from = moved.solution;
-    from.lambda = LOW_GRAVITY;
-    let mut start = continue_to_one(&gravity, &from, options, quiet)?;
+    from.lambda = handover;
+    let mut start = continue_to_one(&second, &from, options, quiet)?;
     eprintln!(
-        "start: gravity reached g in {:.1} s ({} points)",
+        "start: {} in {:.1} s ({} points)",
+        what.1,
         start.seconds,
         start.branch.points.len()
     );
@@ -175,12 +221,17 @@ fn round(
 }
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
-    let args = cli::parse("rolling-ball", &["sigmoid", "relu"])?;
+    let args = cli::parse(
+        "rolling-ball",
+        &["sigmoid", "relu"],
+        &["light-gravity", "hanging"],
+    )?;
+    let path = StartPath::parse(&args.start);
     let options = SolverOptions::with_tolerance(args.scheme, args.rtol.unwrap_or(1e-6));
     std::fs::create_dir_all(&args.out)?;
     let height = |mu: f64| height_of_mu(mu);
     if args.scenario == "sigmoid" {
-        let start = start(Obstacle::Sigmoid, &options, args.quiet)?;
+        let start = start(path, Obstacle::Sigmoid, &options, args.quiet)?;
         let problem = model(Obstacle::Sigmoid, BallHomotopy::Heights { gamma: GAMMA })?;
         // At μ = 0.95 (h = 0) the heights problem is the displacement
         // problem at full displacement: the same TPBVP, the same solution.
@@ -246,7 +297,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         });
         print_comparison("rolling ball, sigmoid obstacles (Section 3.2)", &rows);
     } else {
-        let start = start(Obstacle::Relu4, &options, args.quiet)?;
+        let start = start(path, Obstacle::Relu4, &options, args.quiet)?;
         let heights = model(Obstacle::Relu4, BallHomotopy::Heights { gamma: GAMMA })?;
         let mut first = start.solution;
         first.lambda = 0.95;

@@ -37,7 +37,7 @@ fn main() {
 }
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
-    let args = cli::parse("rolling-disk", &["tracking", "turning-points"])?;
+    let args = cli::parse("rolling-disk", &["tracking", "turning-points"], &["rest"])?;
     let rtol = args.rtol.unwrap_or(1e-8);
     let options = SolverOptions::with_tolerance(args.scheme, rtol);
     std::fs::create_dir_all(&args.out)?;
