@@ -158,8 +158,8 @@ impl BallObstacles {
         self.balanced_theta_a
     }
 
-    /// Rail angles near the rails' lowest points with θ_1 at its lowest
-    /// point and the system CM exactly below the GC: the ball hangs.
+    /// The balanced rail angles with the lowest system CM (exactly below
+    /// the GC): the ball hangs, a stable pendulum.
     pub fn hanging_theta_a(&self) -> [f64; MASSES] {
         self.hanging_theta_a
     }
@@ -332,11 +332,12 @@ fn hanging(ball: &Ball<MASSES>) -> [f64; MASSES] {
         let b = rail.point(std::f64::consts::FRAC_PI_2).zeta[2];
         (-b).atan2(-a)
     };
-    let mut best = [0.0, lowest(1), lowest(2)];
+    let (low2, low3) = (lowest(1), lowest(2));
+    let mut best = [0.0, low2, low3];
     let mut best_height = f64::INFINITY;
     for k in 0..72 {
         let theta1 = f64::from(k) * std::f64::consts::TAU / 72.0;
-        let theta = balance(ball, [theta1, lowest(1), lowest(2)]);
+        let theta = balance(ball, [theta1, low2, low3]);
         let cm = ball.system_cm(&theta);
         if cm[0].abs().max(cm[1].abs()) < 1e-14 && cm[2] < best_height {
             best = theta;

@@ -42,6 +42,20 @@ fn disk_jacobians_are_exact() {
     assert_jacobians(disk(DiskHomotopy::PathWeight), 0.93);
 }
 
+/// G at λ = 0 of the guess with node values `y` vanishes to rounding.
+fn assert_boundary_residual_vanishes<P: BvpFunctions>(tpbvp: &P, y: &[f64], params: &[f64]) {
+    let dims = tpbvp.dims();
+    let mut residual = vec![0.0; dims.n_bc()];
+    tpbvp.bc(
+        &y[..dims.n],
+        &y[y.len() - dims.n..],
+        params,
+        0.0,
+        &mut residual,
+    );
+    assert!(residual.iter().all(|r| r.abs() < 1e-15), "{residual:?}");
+}
+
 #[test]
 fn ball_jacobians_are_exact() {
     let ball = |o, h| BallObstacles::section_3_1(o, h).unwrap_or_else(|e| panic!("{e}"));
@@ -115,15 +129,7 @@ fn disk_rest_solution_at_zero_displacement() {
     let guess = tpbvp
         .guess_from_states(&uniform_mesh(0.0, 1.0, 20), &rest)
         .unwrap_or_else(|e| panic!("{e}"));
-    let mut residual = vec![0.0; tpbvp.dims().n_bc()];
-    tpbvp.bc(
-        &guess.y[..20],
-        &guess.y[guess.y.len() - 20..],
-        &guess.params,
-        0.0,
-        &mut residual,
-    );
-    assert!(residual.iter().all(|r| r.abs() < 1e-15), "{residual:?}");
+    assert_boundary_residual_vanishes(&tpbvp, &guess.y, &guess.params);
     let sol = bvp_core::solve(
         &tpbvp,
         0.0,
@@ -234,15 +240,7 @@ fn ball_hanging_rest_solution() {
     let guess = tpbvp
         .guess_from_states(&uniform_mesh(0.0, 1.0, 20), &rest)
         .unwrap_or_else(|e| panic!("{e}"));
-    let mut residual = vec![0.0; tpbvp.dims().n_bc()];
-    tpbvp.bc(
-        &guess.y[..30],
-        &guess.y[guess.y.len() - 30..],
-        &guess.params,
-        0.0,
-        &mut residual,
-    );
-    assert!(residual.iter().all(|r| r.abs() < 1e-15), "{residual:?}");
+    assert_boundary_residual_vanishes(&tpbvp, &guess.y, &guess.params);
     let mut f = vec![0.0; 30];
     for s in [0.0, 0.3, 1.0] {
         tpbvp.ode(s, &guess.y[..30], &guess.params, 0.0, &mut f);

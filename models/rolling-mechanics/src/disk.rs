@@ -281,10 +281,11 @@ impl<const N: usize, R: Rail> Disk<N, R> {
         let (s, c) = x.phi.sin_cos();
         let r = self.radius;
         // The denominator does not depend on θ̈, so any control serves to evaluate it.
-        let inertia = self.contact_inertia(x, &self.points(x, &[D::zero(); N]));
+        let points = self.points(x, &[D::zero(); N]);
+        let inertia = self.contact_inertia(x, &points);
         let weight = lambda.phi_dot / inertia;
         std::array::from_fn(|i| {
-            let p = self.rails[i].point(x.theta[i]);
+            let p = &points.on_rails[i].rail;
             let [z1, _, z3] = p.zeta;
             let [d1, _, d3] = p.dzeta;
             let dkappa = ((c * r + z3) * d1 - (s * r + z1) * d3) * self.masses[i];
