@@ -225,16 +225,18 @@ impl<const N: usize, R: Rail> Ball<N, R> {
         fe: Vec3<D>,
         g: D,
     ) -> Vec3<D> {
-        self.omega_dot_at(x, &self.points(x, u), fe, g)
+        self.omega_dot_at(x, &self.points(x, u), fe, g, vec3::zero())
     }
 
-    /// [`Self::omega_dot_in_gravity`] from the mass points of the state.
+    /// [`Self::omega_dot_in_gravity`] from the mass points of the state, with an external
+    /// torque `torque` (spatial frame) on the body as well.
     fn omega_dot_at<D: Scalar>(
         &self,
         x: &BallState<D, N>,
         points: &MassPoints<D, N>,
         fe: Vec3<D>,
         g: D,
+        torque: Vec3<D>,
     ) -> Vec3<D> {
         let gamma = gamma(x.q);
         let r = self.radius;
@@ -242,9 +244,14 @@ impl<const N: usize, R: Rail> Ball<N, R> {
         let i_omega: Vec3<D> = std::array::from_fn(|k| omega[k] * self.inertia[k]);
         let fe_body = quaternion::rotate_inverse(x.q, fe);
         let g_gamma = vec3::scale(gamma, g);
-        let rhs0 = vec3::add(
-            vec3::cross(omega, i_omega),
-            vec3::scale(vec3::cross(fe_body, gamma), r),
+        // The balance is written for minus the angular momentum about the contact point (the
+        // mass matrix is minus the inertia there), so a torque enters with a minus sign.
+        let rhs0 = vec3::sub(
+            vec3::add(
+                vec3::cross(omega, i_omega),
+                vec3::scale(vec3::cross(fe_body, gamma), r),
+            ),
+            quaternion::rotate_inverse(x.q, torque),
         );
         let r_gamma = vec3::scale(gamma, r);
         let rhs = points.iter().fold(rhs0, |acc, p| {
@@ -259,7 +266,7 @@ impl<const N: usize, R: Rail> Ball<N, R> {
     /// rate of change of the system's spatial momentum, in (1.6) and (1.7).
     fn momentum_rate<D: Scalar>(&self, x: &BallState<D, N>, u: &[D; N], fe: Vec3<D>) -> Vec3<D> {
         let points = self.points(x, u);
-        let omega_dot = self.omega_dot_at(x, &points, fe, D::from(self.g));
+        let omega_dot = self.omega_dot_at(x, &points, fe, D::from(self.g), vec3::zero());
         let r_gamma = vec3::scale(gamma(x.q), self.radius);
         points.iter().fold(vec3::zero(), |acc, p| {
             let s = vec3::add(r_gamma, p.rail.zeta);
@@ -320,13 +327,45 @@ impl<const N: usize, R: Rail> Ball<N, R> {
         u: &[D; N],
         g: D,
     ) -> BallState<D, N> {
+        self.dynamics_with_torque(x, u, g, vec3::zero())
+    }
+
+    /// The dynamics (3.9) with `F_e = 0` under gravity `g` and an external torque `torque`
+    /// (spatial frame) on the body, which the paper's ball does not have.
+    ///
+    /// Internal forces cannot change the system's angular momentum about the contact point,
+    /// and at rest neither gravity (its moment is horizontal) nor the moving contact point
+    /// (the transport term is quadratic in the velocities) changes its vertical component: the
+    /// linearization about a rest state cannot spin the ball about the vertical. A vertical
+    /// torque can, which is what the spin-assisted start homotopy uses it for.
+    pub fn dynamics_with_torque<D: Scalar>(
+        &self,
+        x: &BallState<D, N>,
+        u: &[D; N],
+        g: D,
+        torque: Vec3<D>,
+    ) -> BallState<D, N> {
         BallState {
             theta: x.theta_dot,
             theta_dot: *u,
             q: quaternion::kinematics(x.q, x.omega),
-            omega: self.omega_dot_in_gravity(x, u, vec3::zero(), g),
+            omega: self.omega_dot_at(x, &self.points(x, u), vec3::zero(), g, torque),
             z: self.gc_velocity(x.q, x.omega),
         }
+    }
+
+    /// `∂(λ_Ω · Ω̇)/∂T`, the gradient of the costate-weighted angular acceleration with
+    /// respect to an external torque `T` in the spatial frame (see
+    /// [`Self::dynamics_with_torque`]): `-Λ A⁻¹ λ_Ω` with `A` the symmetric mass matrix of (1.3).
+    /// The optimal torque for a cost `γ_T/2 |T|²` is minus this over `γ_T`.
+    pub fn torque_sensitivity<D: Scalar>(
+        &self,
+        x: &BallState<D, N>,
+        lambda_omega: Vec3<D>,
+    ) -> Vec3<D> {
+        let points = self.points(x, &[D::zero(); N]);
+        let w = vec3::solve(self.mass_matrix(&points, gamma(x.q)), lambda_omega);
+        vec3::scale(quaternion::rotate(x.q, w), -1.0)
     }
 
     /// The dynamics `ẋ = f(x, u)` (3.9) with `u = θ̈` and `F_e = 0`, as in the paper.

@@ -406,6 +406,84 @@ fn ball_angular_momentum_balance_about_contact_point() {
     }
 }
 
+/// The balance about the contact point with an external torque `T` on the body:
+/// `dL/dt = τ_gravity + T - v_CP × P`.
+#[test]
+fn ball_external_torque_enters_angular_momentum_balance() {
+    let b = asymmetric_ball();
+    let x = BallState {
+        theta: [0.5, 1.0, -1.5],
+        theta_dot: [0.9, -0.6, 1.3],
+        q: unit([0.9, 0.2, -0.3, 0.1]),
+        omega: [0.7, -0.4, 1.1],
+        z: [0.2, -0.3],
+    };
+    let u = [0.7, -1.2, 0.4];
+    let torque = [0.3, -0.8, 2.5];
+    let f = |_t: f64, y: &[f64]| {
+        let x = BallState::<f64, 3>::from_slice(y).unwrap();
+        b.dynamics_with_torque(&x, &u, b.g(), torque).to_vec()
+    };
+    let l = |y: &[f64]| {
+        ball_angular_momentum(&b, &BallState::<f64, 3>::from_slice(y).unwrap()).to_vec()
+    };
+    let dl = momentum_rate(f, l, &x.to_vec());
+    let gamma = ball::gamma(x.q);
+    let mut expected = torque;
+    for (m, z, _) in ball_velocities(&b, &x) {
+        let arm = quaternion::rotate(x.q, vec3::add(vec3::scale(gamma, b.radius()), z));
+        expected = vec3::add(
+            expected,
+            vec3::scale(vec3::cross(arm, [0.0, 0.0, -b.g()]), m),
+        );
+    }
+    let zdot = b.gc_velocity(x.q, x.omega);
+    let transport = vec3::cross([zdot[0], zdot[1], 0.0], ball_momentum(&b, &x));
+    let expected = vec3::sub(expected, transport);
+    println!("ball with torque: dL/dt {dl:?} vs expected {expected:?}");
+    for k in 0..3 {
+        assert!((dl[k] - expected[k]).abs() < 1e-6);
+    }
+}
+
+/// `∂(λ_Ω·Ω̇)/∂T` against dual numbers along each spatial axis of the torque.
+#[test]
+fn ball_torque_sensitivity_matches_dual_numbers() {
+    use num_dual::Dual64;
+    let b = asymmetric_ball();
+    let x = BallState {
+        theta: [0.5, 1.0, -1.5],
+        theta_dot: [0.9, -0.6, 1.3],
+        q: unit([0.9, 0.2, -0.3, 0.1]),
+        omega: [0.7, -0.4, 1.1],
+        z: [0.2, -0.3],
+    };
+    let lambda_omega = [0.4, -1.3, 0.8];
+    let sens = b.torque_sensitivity(&x, lambda_omega);
+    let lift = |v: f64| Dual64::from_re(v);
+    let xd = BallState {
+        theta: x.theta.map(lift),
+        theta_dot: x.theta_dot.map(lift),
+        q: x.q.map(lift),
+        omega: x.omega.map(lift),
+        z: x.z.map(lift),
+    };
+    for k in 0..3 {
+        let torque: [Dual64; 3] = std::array::from_fn(|j| {
+            if j == k {
+                lift(0.0).derivative()
+            } else {
+                lift(0.0)
+            }
+        });
+        let od = b
+            .dynamics_with_torque(&xd, &[lift(0.2); 3], lift(b.g()), torque)
+            .omega;
+        let d: f64 = (0..3).map(|j| lambda_omega[j] * od[j].eps).sum();
+        assert!((d - sens[k]).abs() < 1e-13, "axis {k}: {d} vs {}", sens[k]);
+    }
+}
+
 #[test]
 fn disk_at_rest_with_cm_on_vertical() {
     let disk = Disk::section_2_1().unwrap();
@@ -501,6 +579,31 @@ proptest! {
         for k in 0..3 {
             prop_assert!((spatial[k] - via_q[k]).abs() < 1e-12);
         }
+    }
+
+    /// At rest, whatever the masses' accelerations and the attitude, the vertical angular
+    /// momentum about the contact point does not change: gravity's moment is horizontal and
+    /// the transport term is quadratic in the velocities. So the linearized ball cannot be
+    /// spun about the vertical, and a rest solution of the TPBVP is a singular point (its
+    /// costates may be shifted along the gradient of this momentum).
+    #[test]
+    fn ball_at_rest_cannot_change_its_vertical_angular_momentum(
+        theta in prop::array::uniform3(-3.2..3.2f64),
+        q in prop::array::uniform4(-1.0..1.0f64),
+        u in prop::array::uniform3(-3.0..3.0f64),
+    ) {
+        prop_assume!(quaternion::norm_squared(q) > 0.1);
+        let b = Ball::section_3_1().unwrap();
+        let x = BallState { theta, theta_dot: [0.0; 3], q: unit(q), omega: [0.0; 3], z: [0.0; 2] };
+        let f = |_t: f64, y: &[f64]| {
+            let x = BallState::<f64, 3>::from_slice(y).unwrap();
+            b.dynamics(&x, &u).to_vec()
+        };
+        let l = |y: &[f64]| {
+            ball_angular_momentum(&b, &BallState::<f64, 3>::from_slice(y).unwrap()).to_vec()
+        };
+        let dl = momentum_rate(f, l, &x.to_vec());
+        prop_assert!(dl[2].abs() < 1e-7, "vertical rate {}", dl[2]);
     }
 
     /// `d|q|²/dt = 2 q · q̇ = 0` under (3.9), for any `q`, not only unit ones.
