@@ -468,7 +468,7 @@ fn ball_torque_sensitivity_matches_dual_numbers() {
         omega: x.omega.map(lift),
         z: x.z.map(lift),
     };
-    for k in 0..3 {
+    for (k, &expected) in sens.iter().enumerate() {
         let torque: [Dual64; 3] = std::array::from_fn(|j| {
             if j == k {
                 lift(0.0).derivative()
@@ -480,7 +480,7 @@ fn ball_torque_sensitivity_matches_dual_numbers() {
             .dynamics_with_torque(&xd, &[lift(0.2); 3], lift(b.g()), torque)
             .omega;
         let d: f64 = (0..3).map(|j| lambda_omega[j] * od[j].eps).sum();
-        assert!((d - sens[k]).abs() < 1e-13, "axis {k}: {d} vs {}", sens[k]);
+        assert!((d - expected).abs() < 1e-13, "axis {k}: {d} vs {expected}");
     }
 }
 
