@@ -63,6 +63,11 @@ fn model(
 /// Newton fails already at a displacement of 1e-6.
 #[derive(Clone, Copy)]
 enum StartPath {
+    /// At rest on θ_a* under full gravity with a vertical torque as a
+    /// fourth control, the displacement continued to z_b, then the torque's
+    /// effect to zero. Without the torque every rest solution is a singular
+    /// point: the linearized ball cannot be spun about the vertical.
+    SpinAssisted,
     /// At rest balanced under g/100 (the inverted-pendulum instability
     /// grows with √g), the displacement continued to z_b, then gravity to
     /// g. At g = 0 the rest solution is a singular point of the TPBVP.
@@ -75,10 +80,10 @@ enum StartPath {
 
 impl StartPath {
     fn parse(name: &str) -> Self {
-        if name == "hanging" {
-            Self::Hanging
-        } else {
-            Self::LightGravity
+        match name {
+            "hanging" => Self::Hanging,
+            "light-gravity" => Self::LightGravity,
+            _ => Self::SpinAssisted,
         }
     }
 }
@@ -90,6 +95,18 @@ fn start(
     quiet: bool,
 ) -> Result<Start, RunError> {
     let (first, second, handover, what) = match path {
+        StartPath::SpinAssisted => (
+            BallHomotopy::SpinAssistedDisplacement {
+                gamma: GAMMA,
+                height: 0.0,
+            },
+            BallHomotopy::SpinRemoval {
+                gamma: GAMMA,
+                height: 0.0,
+            },
+            0.0,
+            ("with a vertical torque", "the torque removed"),
+        ),
         StartPath::LightGravity => (
             BallHomotopy::Displacement {
                 gamma: GAMMA,
@@ -224,7 +241,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let args = cli::parse(
         "rolling-ball",
         &["sigmoid", "relu"],
-        &["light-gravity", "hanging"],
+        &["spin", "light-gravity", "hanging"],
     )?;
     let path = StartPath::parse(&args.start);
     let options = SolverOptions::with_tolerance(args.scheme, args.rtol.unwrap_or(1e-6));

@@ -80,6 +80,32 @@ pub enum BallHomotopy {
         /// h_1 = h_2.
         height: f64,
     },
+    /// μ ∈ [0, 1] scales z_b − z_a at fixed γ and h under full gravity, and
+    /// moves the initial rail angles from θ_a* to Table 3.4's θ_a, as
+    /// [`Self::Displacement`] does, with a fourth control: a torque T about
+    /// the spatial vertical on the ball, costing γ/2 T² (see
+    /// [`BallObstacles::spin`]). At rest the paper's
+    /// ball cannot be spun about the vertical to first order (see
+    /// [`rolling_mechanics::Ball::dynamics_with_torque`]), so its rest
+    /// solution is a singular point of the TPBVP, with a line of solutions
+    /// through it (the costates shifted along the gradient of the vertical
+    /// angular momentum); the torque removes that singularity.
+    SpinAssistedDisplacement {
+        /// γ_1 = γ_2 = γ_3, and the torque's weight.
+        gamma: f64,
+        /// h_1 = h_2.
+        height: f64,
+    },
+    /// μ ∈ [0, 1] scales the vertical torque's effect by 1 − μ at full
+    /// displacement, fixed γ and h, full gravity and Table 3.4's θ_a: the
+    /// second stage of the spin-assisted start, whose μ = 1 is the paper's
+    /// problem (see [`BallObstacles::spin`]).
+    SpinRemoval {
+        /// γ_1 = γ_2 = γ_3, and the torque's weight.
+        gamma: f64,
+        /// h_1 = h_2.
+        height: f64,
+    },
     /// h_1 = h_2 = h(μ) of Table 3.6 at fixed γ.
     Heights {
         /// γ_1 = γ_2 = γ_3 (10 in the paper).
@@ -167,9 +193,12 @@ impl BallObstacles {
     /// The initial rail angles at continuation parameter μ.
     pub fn theta_a<D: Scalar>(&self, mu: D) -> [D; MASSES] {
         match self.homotopy {
-            BallHomotopy::Displacement { .. } => std::array::from_fn(|i| {
-                mu * (SECTION_3_1_THETA_A[i] - self.balanced_theta_a[i]) + self.balanced_theta_a[i]
-            }),
+            BallHomotopy::Displacement { .. } | BallHomotopy::SpinAssistedDisplacement { .. } => {
+                std::array::from_fn(|i| {
+                    mu * (SECTION_3_1_THETA_A[i] - self.balanced_theta_a[i])
+                        + self.balanced_theta_a[i]
+                })
+            }
             BallHomotopy::HangingDisplacement { .. } => self.hanging_theta_a.map(D::from),
             BallHomotopy::InitialRails { .. } => std::array::from_fn(|i| {
                 mu * (SECTION_3_1_THETA_A[i] - self.hanging_theta_a[i]) + self.hanging_theta_a[i]
@@ -198,9 +227,11 @@ impl BallObstacles {
         let one = D::from(1.0);
         match self.homotopy {
             BallHomotopy::Displacement { gamma, height, .. }
-            | BallHomotopy::HangingDisplacement { gamma, height } => {
+            | BallHomotopy::HangingDisplacement { gamma, height }
+            | BallHomotopy::SpinAssistedDisplacement { gamma, height } => {
                 (D::from(gamma), D::from(height), mu)
             }
+            BallHomotopy::SpinRemoval { gamma, height } => (D::from(gamma), D::from(height), one),
             BallHomotopy::InitialRails { gamma, height } => (D::from(gamma), D::from(height), one),
             BallHomotopy::Gravity { gamma, height } => (D::from(gamma), D::from(height), one),
             BallHomotopy::Heights { gamma } => (D::from(gamma), height_of_mu(mu), one),
@@ -215,6 +246,24 @@ impl BallObstacles {
             BallHomotopy::Displacement { gravity, .. } => D::from(gravity * g),
             BallHomotopy::Gravity { .. } => mu * g,
             _ => D::from(g),
+        }
+    }
+
+    /// The share w of the vertical torque at continuation parameter μ: 1 in
+    /// the spin-assisted displacement, 1 − μ while it is removed, and no
+    /// fourth control otherwise.
+    ///
+    /// The fourth control v gives the torque T = w v about the spatial
+    /// vertical at the cost γ/2 w v² = γ/2 T²/w, so that v's optimum does not
+    /// depend on w and the TPBVP is affine in w: the torque becomes
+    /// infinitely dear as w → 0 without a singular limit. (Scaling the
+    /// torque's effect instead makes the problem depend on its square, and a
+    /// step across the end value jumps between mirror-image solutions.)
+    pub fn spin<D: Scalar>(&self, mu: D) -> Option<D> {
+        match self.homotopy {
+            BallHomotopy::SpinAssistedDisplacement { .. } => Some(D::from(1.0)),
+            BallHomotopy::SpinRemoval { .. } => Some(-mu + 1.0),
+            _ => None,
         }
     }
 
@@ -236,7 +285,7 @@ impl OptimalControlProblem for BallObstacles {
         STATE
     }
     fn n_control(&self) -> usize {
-        MASSES
+        MASSES + usize::from(self.spin::<f64>(0.0).is_some())
     }
     fn n_initial_conditions(&self) -> usize {
         STATE
@@ -251,10 +300,15 @@ impl OptimalControlProblem for BallObstacles {
         Time::Fixed(TIMES.1)
     }
 
-    /// L (3.15) with h_1 = h_2 and γ_1 = γ_2 = γ_3.
+    /// L (3.15) with h_1 = h_2 and γ_1 = γ_2 = γ_3 (and γ/2 T² for the
+    /// vertical torque of the spin-assisted start).
     fn running_cost<D: Scalar>(&self, _t: D, x: &[D], u: &[D], mu: D) -> D {
         let (gamma, height, _) = self.weights(mu);
-        let effort = (0..MASSES).fold(D::from(0.0), |acc, i| acc + u[i] * u[i]) * gamma * 0.5;
+        let mut effort = (0..MASSES).fold(D::from(0.0), |acc, i| acc + u[i] * u[i]);
+        if let Some(w) = self.spin(mu) {
+            effort += w * u[MASSES] * u[MASSES];
+        }
+        let effort = effort * gamma * 0.5;
         let o = 2 * MASSES;
         effort + height * self.obstacle_penalty([x[o + 7], x[o + 8]])
     }
@@ -262,9 +316,13 @@ impl OptimalControlProblem for BallObstacles {
     /// f (3.9).
     fn dynamics<D: Scalar>(&self, _t: D, x: &[D], u: &[D], mu: D, f: &mut [D]) {
         let us: [D; MASSES] = std::array::from_fn(|i| u[i]);
+        let torque = match self.spin(mu) {
+            Some(w) => [D::from(0.0), D::from(0.0), w * u[MASSES]],
+            None => [D::from(0.0); 3],
+        };
         let d = self
             .ball
-            .dynamics_in_gravity(&state(x), &us, self.gravity(mu));
+            .dynamics_with_torque(&state(x), &us, self.gravity(mu), torque);
         let o = 2 * MASSES;
         f[..MASSES].copy_from_slice(&d.theta);
         f[MASSES..o].copy_from_slice(&d.theta_dot);
@@ -312,6 +370,12 @@ impl OptimalControlProblem for BallObstacles {
             .control_law(&state(x), &state(lambda), &[1.0; MASSES]);
         for i in 0..MASSES {
             u[i] = pi[i] / gamma;
+        }
+        if self.spin(mu).is_some() {
+            let o = 2 * MASSES + 4;
+            let lambda_omega = [lambda[o], lambda[o + 1], lambda[o + 2]];
+            let sensitivity = self.ball.torque_sensitivity(&state(x), lambda_omega);
+            u[MASSES] = -sensitivity[2] / gamma;
         }
         true
     }

@@ -101,6 +101,26 @@ fn ball_jacobians_are_exact() {
         0.3,
     );
     assert_jacobians(
+        ball(
+            Obstacle::Sigmoid,
+            BallHomotopy::SpinAssistedDisplacement {
+                gamma: 10.0,
+                height: 0.0,
+            },
+        ),
+        0.7,
+    );
+    assert_jacobians(
+        ball(
+            Obstacle::Sigmoid,
+            BallHomotopy::SpinRemoval {
+                gamma: 10.0,
+                height: 0.0,
+            },
+        ),
+        0.8,
+    );
+    assert_jacobians(
         ball(Obstacle::Sigmoid, BallHomotopy::Heights { gamma: 10.0 }),
         0.94,
     );
@@ -245,5 +265,101 @@ fn ball_hanging_rest_solution() {
     for s in [0.0, 0.3, 1.0] {
         tpbvp.ode(s, &guess.y[..30], &guess.params, 0.0, &mut f);
         assert!(f.iter().all(|v| v.abs() < 1e-14), "{f:?}");
+    }
+}
+
+/// The costates of the line of solutions through the ball's rest solution:
+/// λ_Ω = c·b with A⁻¹b = Γ (A the mass matrix of (1.3)) and λ_θ̇ chosen so
+/// that π(x, λ) = 0 (3.26). Along it the vertical angular momentum about
+/// the contact point is the only thing the costates weigh, and at rest
+/// nothing can change it.
+fn spin_costate(ball: &rolling_mechanics::Ball<3>, theta: [f64; 3], c: f64) -> [f64; 6] {
+    use rolling_mechanics::vec3;
+    use rolling_mechanics::{BallState, Rail};
+    let x = BallState {
+        theta,
+        theta_dot: [0.0; 3],
+        q: [1.0, 0.0, 0.0, 0.0],
+        omega: [0.0; 3],
+        z: [0.0; 2],
+    };
+    // torque_sensitivity is λ_Ω ↦ −Λ A⁻¹ λ_Ω with Λ = 1 here: its rows give A⁻¹.
+    let columns: [[f64; 3]; 3] = std::array::from_fn(|k| {
+        let mut e = [0.0; 3];
+        e[k] = 1.0;
+        ball.torque_sensitivity(&x, e)
+    });
+    let minus_a_inv: [[f64; 3]; 3] =
+        std::array::from_fn(|i| std::array::from_fn(|k| columns[k][i]));
+    let b = vec3::solve(minus_a_inv, [0.0, 0.0, -c]);
+    let w = [0.0, 0.0, c];
+    let mut costate = [0.0; 6];
+    for i in 0..3 {
+        let p = ball.rails()[i].point(theta[i]);
+        let s = vec3::add([0.0, 0.0, ball.radius()], p.zeta);
+        costate[i] = -vec3::dot(w, vec3::scale(vec3::cross(s, p.dzeta), ball.masses()[i]));
+    }
+    costate[3..].copy_from_slice(&b);
+    costate
+}
+
+/// With the costates and multipliers on that line, the rest state solves the
+/// paper's TPBVP at zero displacement for every c: the rest solution is a
+/// singular point, which is why no start from rest reaches the paper's
+/// problem. With the vertical torque of the spin-assisted start the line is
+/// no solution: the torque answers λ_Ω and spins the ball.
+#[test]
+fn ball_rest_solution_is_singular_without_the_spin_torque() {
+    let paper = BallObstacles::section_3_1(
+        Obstacle::Sigmoid,
+        BallHomotopy::Displacement {
+            gamma: 10.0,
+            height: 0.0,
+            gravity: 1.0,
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let spun = BallObstacles::section_3_1(
+        Obstacle::Sigmoid,
+        BallHomotopy::SpinAssistedDisplacement {
+            gamma: 10.0,
+            height: 0.0,
+        },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let theta = paper.balanced_theta_a();
+    assert_eq!(spun.theta_a(0.0), theta);
+    let ball = paper.ball().clone();
+    let line_point = |c: f64| {
+        let costate = spin_costate(&ball, theta, c);
+        let mut y = vec![0.0; 30];
+        y[..3].copy_from_slice(&theta);
+        y[6] = 1.0;
+        y[18..21].copy_from_slice(&costate[..3]);
+        y[25..28].copy_from_slice(&costate[3..]);
+        // ξ = −λ(a) (σ_x = 1) and ν pairs λ_θ̇(b), λ_Ω(b) with their rows of ψ.
+        let mut params = vec![0.0; 25];
+        for k in 0..15 {
+            params[k] = -y[15 + k];
+        }
+        params[17..20].copy_from_slice(&costate[..3]);
+        params[20..23].copy_from_slice(&costate[3..]);
+        (y, params)
+    };
+    let paper = IndirectProblem::new(paper).unwrap_or_else(|e| panic!("{e}"));
+    let spun = IndirectProblem::new(spun).unwrap_or_else(|e| panic!("{e}"));
+    let mut f = vec![0.0; 30];
+    let mut g = vec![0.0; 55];
+    let max = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    for c in [1.0, 30.0] {
+        let (y, params) = line_point(c);
+        paper.bc(&y, &y, &params, 0.0, &mut g);
+        assert!(max(&g) < 1e-13 * c, "G = {g:?}");
+        for s in [0.0, 0.4, 1.0] {
+            paper.ode(s, &y, &params, 0.0, &mut f);
+            assert!(max(&f) < 1e-12 * c, "F = {f:?}");
+            spun.ode(s, &y, &params, 0.0, &mut f);
+            assert!(max(&f) > 1e-3 * c, "the torque must respond: F = {f:?}");
+        }
     }
 }
