@@ -1,103 +1,129 @@
-//! The condensed Newton matrix and its sparse LU factorization.
+//! The condensed Newton matrix and its structured LU factorization.
 //!
 //! After each interval's interior stages are eliminated locally, the Newton
 //! matrix is almost block diagonal: one n×(2n) block row per interval in
 //! (y_k, y_{k+1}), bordered by the n + n_p boundary rows and the n_p
-//! parameter columns. Its pattern depends only on (n, n_p, N), so the CSC
-//! structure and the symbolic LU are built once per mesh size and reused by
-//! every Newton iteration; each Jacobian costs one numeric factorization,
-//! linear in N.
+//! parameter columns.
 //!
 //! Unknown order: y_0, …, y_N, p. Row order: boundary rows, then interval
-//! rows. Columns are listed in increasing row order, so entry positions in
-//! the CSC value array follow from the column pointers by arithmetic.
+//! rows. With m = n + n_p:
+//!
+//! ```text
+//!          y_0  y_1  y_2  …  y_N  p
+//! bc     [ G_a                G_b G_p ]   m rows
+//! k = 0  [ A_0  B_0               C_0 ]   n rows
+//! k = 1  [      A_1  B_1          C_1 ]
+//!   …
+//! ```
+//!
+//! It is factorized by Gaussian elimination with row partial pivoting in the
+//! natural column order, organized as a frontal sweep. The front at step k
+//! holds the m rows not yet used as pivots (the boundary rows with what the
+//! earlier eliminations added to them) and the n rows of interval k, over
+//! the columns y_k, the border [y_N | p] and y_{k+1} (merged into the
+//! border's y_N part when k = N − 1). Its n columns of y_k are eliminated
+//! with pivots searched among all 2n + n_p rows of the front, which are the
+//! only rows with entries in those columns, so the pivots are those of dense
+//! GEPP (up to ties in the pivot search), with its stability, at
+//! O(N n (n + m)²) operations and without any symbolic analysis. Each step
+//! is an unblocked LU of the (2n + n_p)×n panel, its row swaps on the other
+//! columns, a unit-lower triangular solve for the n pivot rows and one
+//! matrix product for the Schur complement (faer's dense kernels). The n
+//! pivot rows are stored; the m other rows carry on to step k + 1. The m×m
+//! system left in [y_N | p] is factorized densely, also with partial
+//! pivoting.
+//!
+//! The solve replays each step's swaps and multipliers on the right-hand
+//! side, solves the final block for [y_N | p], then back-substitutes
+//! interval by interval from k = N − 1 down to 0.
+//!
+//! All storage (three n×(2n + n_p) blocks per interval: the input, L and U)
+//! is allocated by [`LinearSystem::new`]; `factorize` and `solve_in_place`
+//! do not allocate.
 
-use faer::dyn_stack::{MemBuffer, MemStack};
-use faer::sparse::linalg::lu::{factorize_symbolic_lu, LuRef, NumericLu, SymbolicLu};
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMat};
-use faer::{Conj, MatMut, Par};
+use faer::linalg::matmul::matmul;
+use faer::linalg::triangular_solve::solve_unit_lower_triangular_in_place;
+use faer::{Accum, MatMut, MatRef, Par};
 
+use crate::dense::{lu_factor, lu_solve};
 use crate::problem::Dims;
 
 /// Why a factorization failed.
 #[derive(Debug)]
 pub(crate) enum LinearSolveError {
-    /// The pattern or the numeric factorization is singular.
+    /// A zero or non-finite pivot: the matrix is (numerically) singular.
     Singular(String),
-    /// The sparse library refused (memory, index overflow).
+    /// Misuse or resource failure (memory, size overflow).
     Internal(String),
 }
 
 pub(crate) struct LinearSystem {
     dims: Dims,
     intervals: usize,
-    symbolic: SymbolicSparseColMat<u32>,
-    values: Vec<f64>,
-    lu_symbolic: SymbolicLu<u32>,
-    numeric: NumericLu<u32, f64>,
-    factor_scratch: MemBuffer,
-    solve_scratch: MemBuffer,
+    /// [G_ya | G_yb | G_p], m×(2n+n_p) column-major.
+    bc: Vec<f64>,
+    /// Per interval [A_k | B_k | C_k], n×(2n+n_p) column-major.
+    blocks: Vec<f64>,
+    /// The front outside y_k, (2n+n_p)×(2n+n_p) column-major, columns
+    /// [y_N p | y_{k+1}].
+    front: Vec<f64>,
+    /// Per interval the front's y_k columns, (2n+n_p)×n, factorized in
+    /// place: unit lower L (multipliers) below U_kk.
+    lower: Vec<f64>,
+    /// Per interval the pivot rows outside y_k, n×(2n+n_p) column-major,
+    /// columns [y_N p | y_{k+1}] (only [y_N p] for the last interval).
+    upper: Vec<f64>,
+    /// Per interval and eliminated column, the front row swapped into the
+    /// pivot position.
+    piv: Vec<usize>,
+    /// LU of the final m×m block in [y_N | p].
+    last_lu: Vec<f64>,
+    last_piv: Vec<usize>,
+    /// Right-hand side of the front during the solve.
+    front_rhs: Vec<f64>,
     factorized: bool,
 }
 
+/// A zero-filled vector of `len` entries, or an error if it cannot be
+/// allocated.
+fn zeros<T: Clone + Default>(len: Option<usize>, what: &str) -> Result<Vec<T>, LinearSolveError> {
+    let len = len.ok_or_else(|| LinearSolveError::Internal(format!("{what}: size overflow")))?;
+    let mut v = Vec::new();
+    v.try_reserve_exact(len)
+        .map_err(|e| LinearSolveError::Internal(format!("{what}: {e}")))?;
+    v.resize(len, T::default());
+    Ok(v)
+}
+
+/// A failed pivot: zero or non-finite.
+fn bad_pivot(value: f64) -> bool {
+    value == 0.0 || !value.is_finite()
+}
+
 impl LinearSystem {
-    /// Builds the pattern and the symbolic factorization for N intervals.
+    /// Allocates the blocks and the factors for N intervals.
     pub fn new(dims: Dims, intervals: usize) -> Result<Self, LinearSolveError> {
         let (n, np) = (dims.n, dims.n_params);
-        let nbc = n + np;
-        let size = n * (intervals + 1) + np;
-        let mut col_ptr: Vec<u32> = Vec::with_capacity(size + 1);
-        let mut row_idx: Vec<u32> = Vec::new();
-        let idx = |v: usize| {
-            u32::try_from(v)
-                .map_err(|_| LinearSolveError::Internal(format!("index {v} overflows u32")))
-        };
-        col_ptr.push(0);
-        for col in 0..size {
-            if col < n * (intervals + 1) {
-                let k = col / n;
-                if k == 0 || k == intervals {
-                    for r in 0..nbc {
-                        row_idx.push(idx(r)?);
-                    }
-                }
-                if k >= 1 {
-                    for i in 0..n {
-                        row_idx.push(idx(nbc + (k - 1) * n + i)?);
-                    }
-                }
-                if k < intervals {
-                    for i in 0..n {
-                        row_idx.push(idx(nbc + k * n + i)?);
-                    }
-                }
-            } else {
-                for r in 0..nbc + intervals * n {
-                    row_idx.push(idx(r)?);
-                }
-            }
-            col_ptr.push(idx(row_idx.len())?);
+        if n == 0 || intervals == 0 {
+            return Err(LinearSolveError::Internal(format!(
+                "need n ≥ 1 and at least one interval (n = {n}, N = {intervals})"
+            )));
         }
-        let nnz = row_idx.len();
-        let symbolic = SymbolicSparseColMat::new_checked(size, size, col_ptr, None, row_idx);
-        let lu_symbolic = factorize_symbolic_lu(symbolic.as_ref(), Default::default())
-            .map_err(|e| LinearSolveError::Internal(format!("{e:?}")))?;
-        let factor_scratch = MemBuffer::try_new(
-            lu_symbolic.factorize_numeric_lu_scratch::<f64>(Par::Seq, Default::default()),
-        )
-        .map_err(|e| LinearSolveError::Internal(format!("{e:?}")))?;
-        let solve_scratch =
-            MemBuffer::try_new(lu_symbolic.solve_in_place_scratch::<f64>(1, Par::Seq))
-                .map_err(|e| LinearSolveError::Internal(format!("{e:?}")))?;
+        let m = n + np;
+        let ld = n + m;
+        let per_interval = n * ld;
         Ok(Self {
             dims,
             intervals,
-            symbolic,
-            values: vec![0.0; nnz],
-            lu_symbolic,
-            numeric: NumericLu::new(),
-            factor_scratch,
-            solve_scratch,
+            bc: zeros(Some(m * ld), "boundary block")?,
+            blocks: zeros(intervals.checked_mul(per_interval), "interval blocks")?,
+            front: zeros(Some(ld * ld), "front")?,
+            lower: zeros(intervals.checked_mul(per_interval), "lower factors")?,
+            upper: zeros(intervals.checked_mul(per_interval), "upper factors")?,
+            piv: zeros(intervals.checked_mul(n), "pivots")?,
+            last_lu: zeros(Some(m * m), "final block")?,
+            last_piv: zeros(Some(m), "final pivots")?,
+            front_rhs: zeros(Some(ld), "front right-hand side")?,
             factorized: false,
         })
     }
@@ -107,81 +133,242 @@ impl LinearSystem {
         self.dims.n * (self.intervals + 1) + self.dims.n_params
     }
 
-    fn col_start(&self, col: usize) -> usize {
-        self.symbolic.col_ptr()[col] as usize
-    }
-
     /// Stores the boundary block [G_ya | G_yb | G_p], (n+n_p)×(2n+n_p)
     /// column-major.
     pub fn set_bc_block(&mut self, block: &[f64]) {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let nbc = n + np;
-        let last = self.intervals * n;
-        let pcol = n * (self.intervals + 1);
-        for j in 0..2 * n + np {
-            let col = if j < n {
-                j
-            } else if j < 2 * n {
-                last + j - n
-            } else {
-                pcol + j - 2 * n
-            };
-            let start = self.col_start(col);
-            self.values[start..start + nbc].copy_from_slice(&block[j * nbc..(j + 1) * nbc]);
-        }
+        self.bc.copy_from_slice(block);
         self.factorized = false;
     }
 
     /// Stores the condensed block [A_k | B_k | C_k] of interval k,
     /// n×(2n+n_p) column-major.
     pub fn set_interval_block(&mut self, k: usize, block: &[f64]) {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let nbc = n + np;
-        let pcol = n * (self.intervals + 1);
-        for j in 0..2 * n + np {
-            let pos = if j < n {
-                let col = k * n + j;
-                self.col_start(col) + if k == 0 { nbc } else { n }
-            } else if j < 2 * n {
-                let col = (k + 1) * n + j - n;
-                self.col_start(col) + if k + 1 == self.intervals { nbc } else { 0 }
-            } else {
-                self.col_start(pcol + j - 2 * n) + nbc + k * n
-            };
-            self.values[pos..pos + n].copy_from_slice(&block[j * n..(j + 1) * n]);
-        }
+        let len = self.dims.n * (2 * self.dims.n + self.dims.n_params);
+        self.blocks[k * len..(k + 1) * len].copy_from_slice(block);
         self.factorized = false;
     }
 
-    /// Numeric LU of the stored values.
+    /// Sets up step k: the carried rows (the boundary rows for k = 0, else
+    /// step k − 1's non-pivot rows) in the first m rows, interval k's rows
+    /// in the last n, of the panel (y_k, stored in place in `lower`) and of
+    /// the front's other columns.
+    fn load_step(&mut self, k: usize) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let m = n + np;
+        let ld = n + m;
+        let last = k + 1 == self.intervals;
+        let panel = &mut self.lower[k * n * ld..(k + 1) * n * ld];
+        let front = &mut self.front;
+        if k == 0 {
+            for (c, g) in self.bc.chunks_exact(m).enumerate() {
+                let dest = if c < n {
+                    &mut panel[c * ld..c * ld + m]
+                } else {
+                    &mut front[(c - n) * ld..(c - n) * ld + m]
+                };
+                dest.copy_from_slice(g);
+            }
+        } else {
+            // The previous y_{k+1} columns are this panel; the border keeps
+            // its columns.
+            for c in 0..n {
+                let col = (m + c) * ld;
+                panel[c * ld..c * ld + m].copy_from_slice(&front[col + n..col + ld]);
+            }
+            for c in 0..m {
+                front.copy_within(c * ld + n..(c + 1) * ld, c * ld);
+            }
+        }
+        for c in m..m + n {
+            front[c * ld..c * ld + m].fill(0.0);
+        }
+        let block = &self.blocks[k * n * ld..(k + 1) * n * ld];
+        for (j, b) in block.chunks_exact(n).enumerate() {
+            // A → y_k, B → y_{k+1} (the border's y_N part on the last
+            // interval), C → the border's p part.
+            let dest = if j < n {
+                &mut panel[j * ld + m..(j + 1) * ld]
+            } else {
+                let c = if j < 2 * n && !last { j + m } else { j } - n;
+                &mut front[c * ld + m..(c + 1) * ld]
+            };
+            dest.copy_from_slice(b);
+        }
+        if !last {
+            for c in 0..n {
+                front[c * ld + m..(c + 1) * ld].fill(0.0);
+            }
+        }
+    }
+
+    /// Eliminates y_k with row partial pivoting: the panel's LU in place
+    /// (swaps applied to whole panel rows, as LAPACK's getrf), then over
+    /// the front's first `cols` columns R the swaps, the pivot rows
+    /// U = L_kk⁻¹ R_top (stored) and the Schur complement R_bot − L_below U,
+    /// left in the front's last m rows.
+    fn eliminate(&mut self, k: usize, cols: usize) -> Result<(), LinearSolveError> {
+        let n = self.dims.n;
+        let ld = 2 * n + self.dims.n_params;
+        let panel = &mut self.lower[k * n * ld..(k + 1) * n * ld];
+        let piv = &mut self.piv[k * n..(k + 1) * n];
+        for j in 0..n {
+            let col = &panel[j * ld..(j + 1) * ld];
+            let mut p = j;
+            let mut best = col[j].abs();
+            for (i, v) in col.iter().enumerate().skip(j + 1) {
+                if v.abs() > best {
+                    best = v.abs();
+                    p = i;
+                }
+            }
+            if bad_pivot(best) {
+                return Err(LinearSolveError::Singular(format!(
+                    "{} pivot eliminating component {j} of y_{k} (interval {k} of {})",
+                    if best == 0.0 { "zero" } else { "non-finite" },
+                    self.intervals
+                )));
+            }
+            piv[j] = p;
+            if p != j {
+                for col in panel.chunks_exact_mut(ld) {
+                    col.swap(j, p);
+                }
+            }
+            let (head, tail) = panel.split_at_mut((j + 1) * ld);
+            let lcol = &mut head[j * ld..];
+            let inv = 1.0 / lcol[j];
+            for v in &mut lcol[j + 1..] {
+                *v *= inv;
+            }
+            let l = &lcol[j + 1..];
+            for col in tail.chunks_exact_mut(ld) {
+                let u = col[j];
+                if u != 0.0 {
+                    for (v, li) in col[j + 1..].iter_mut().zip(l) {
+                        *v -= u * li;
+                    }
+                }
+            }
+        }
+        let rest = &mut self.front[..cols * ld];
+        let upper = &mut self.upper[k * n * ld..k * n * ld + cols * n];
+        for (col, top) in rest.chunks_exact_mut(ld).zip(upper.chunks_exact_mut(n)) {
+            for (j, &p) in piv.iter().enumerate() {
+                col.swap(j, p);
+            }
+            top.copy_from_slice(&col[..n]);
+        }
+        let mut u = MatMut::from_column_major_slice_mut(upper, n, cols);
+        let l_kk = MatRef::from_column_major_slice_with_stride(panel, n, n, ld);
+        solve_unit_lower_triangular_in_place(l_kk, u.as_mut(), Par::Seq);
+        let r_bot =
+            MatMut::from_column_major_slice_with_stride_mut(&mut rest[n..], ld - n, cols, ld);
+        let l_below = MatRef::from_column_major_slice_with_stride(&panel[n..], ld - n, n, ld);
+        matmul(r_bot, Accum::Add, l_below, u.as_ref(), -1.0, Par::Seq);
+        Ok(())
+    }
+
+    /// GEPP of the stored blocks.
     pub fn factorize(&mut self) -> Result<(), LinearSolveError> {
         self.factorized = false;
-        let mat = SparseColMatRef::new(self.symbolic.as_ref(), &self.values);
-        let stack = MemStack::new(&mut self.factor_scratch);
-        self.lu_symbolic
-            .factorize_numeric_lu(&mut self.numeric, mat, Par::Seq, stack, Default::default())
-            .map_err(|e| LinearSolveError::Singular(format!("{e:?}")))?;
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let m = n + np;
+        let ld = n + m;
+        for k in 0..self.intervals {
+            self.load_step(k);
+            let last = k + 1 == self.intervals;
+            self.eliminate(k, if last { m } else { m + n })?;
+        }
+        for (lu, col) in self
+            .last_lu
+            .chunks_exact_mut(m)
+            .zip(self.front.chunks_exact(ld))
+        {
+            lu.copy_from_slice(&col[n..]);
+        }
+        lu_factor(&mut self.last_lu, m, &mut self.last_piv).map_err(|col| {
+            LinearSolveError::Singular(format!(
+                "zero or non-finite pivot in the final [y_N | p] block, column {col} of {m}"
+            ))
+        })?;
         self.factorized = true;
         Ok(())
     }
 
-    /// Solves the factorized system in place; a non-finite result means the
-    /// matrix is numerically singular.
+    /// Solves the factorized system in place: `rhs` comes in row order
+    /// (boundary rows, interval rows) and leaves in unknown order
+    /// (y_0, …, y_N, p). A non-finite result means the matrix is numerically
+    /// singular.
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) -> Result<(), LinearSolveError> {
         if !self.factorized {
             return Err(LinearSolveError::Internal(
                 "solve before factorization".into(),
             ));
         }
-        let lu = LuRef::new_unchecked(&self.lu_symbolic, &self.numeric);
-        let len = rhs.len();
-        let stack = MemStack::new(&mut self.solve_scratch);
-        lu.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(rhs, len, 1),
-            Par::Seq,
-            stack,
-        );
+        if rhs.len() != self.size() {
+            return Err(LinearSolveError::Internal(format!(
+                "right-hand side of length {} for {} unknowns",
+                rhs.len(),
+                self.size()
+            )));
+        }
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let m = n + np;
+        let ld = n + m;
+        let big_n = self.intervals;
+        let f = &mut self.front_rhs;
+        // Forward: each step's swaps, then its multipliers (the swaps were
+        // applied to whole front rows, as in LAPACK's getrf). The pivot rows'
+        // entries of step k go to rhs[kn..(k+1)n], already consumed.
+        f[..m].copy_from_slice(&rhs[..m]);
+        for k in 0..big_n {
+            f[m..].copy_from_slice(&rhs[m + k * n..m + (k + 1) * n]);
+            let lower = &self.lower[k * n * ld..(k + 1) * n * ld];
+            for (j, &p) in self.piv[k * n..(k + 1) * n].iter().enumerate() {
+                f.swap(j, p);
+            }
+            for j in 0..n {
+                let fj = f[j];
+                if fj != 0.0 {
+                    for (v, l) in f[j + 1..]
+                        .iter_mut()
+                        .zip(&lower[j * ld + j + 1..(j + 1) * ld])
+                    {
+                        *v -= fj * l;
+                    }
+                }
+            }
+            rhs[k * n..(k + 1) * n].copy_from_slice(&f[..n]);
+            f.copy_within(n.., 0);
+        }
+        // The final block gives [y_N | p], the last m unknowns.
+        lu_solve(&self.last_lu, m, &self.last_piv, &mut f[..m], 1);
+        rhs[big_n * n..].copy_from_slice(&f[..m]);
+        // Backward: y_k = U_kk⁻¹ (z_k − U_k,border [y_N; p] − U_k,k+1 y_{k+1}).
+        for k in (0..big_n).rev() {
+            let (head, tail) = rhs.split_at_mut((k + 1) * n);
+            let z = &mut head[k * n..];
+            let upper = &self.upper[k * n * ld..(k + 1) * n * ld];
+            let border = &tail[(big_n - k - 1) * n..];
+            let next: &[f64] = if k + 1 < big_n { &tail[..n] } else { &[] };
+            for (ucol, &x) in upper.chunks_exact(n).zip(border.iter().chain(next)) {
+                if x != 0.0 {
+                    for (zi, u) in z.iter_mut().zip(ucol) {
+                        *zi -= x * u;
+                    }
+                }
+            }
+            let lower = &self.lower[k * n * ld..(k + 1) * n * ld];
+            for j in (0..n).rev() {
+                z[j] /= lower[j * ld + j];
+                let zj = z[j];
+                if zj != 0.0 {
+                    for (zi, u) in z[..j].iter_mut().zip(&lower[j * ld..j * ld + j]) {
+                        *zi -= zj * u;
+                    }
+                }
+            }
+        }
         if let Some(i) = rhs.iter().position(|v| !v.is_finite()) {
             return Err(LinearSolveError::Singular(format!(
                 "non-finite solution component {i}"
@@ -194,6 +381,7 @@ impl LinearSystem {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     /// A 2-interval scalar system with a parameter, checked against the
     /// dense solution written out by hand.
@@ -217,5 +405,320 @@ mod tests {
         assert!((y0 - p + 1.0).abs() < 1e-14);
         assert!((-y0 + y1 + p - 1.0).abs() < 1e-14);
         assert!((-y1 + 2.0 * y2 - 4.0).abs() < 1e-14);
+    }
+
+    /// Uniform numbers in [-1, 1) from a 64-bit LCG.
+    struct Lcg(u64);
+
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+    }
+
+    /// The blocks of one system: the boundary block and N interval blocks.
+    struct Blocks {
+        dims: Dims,
+        bc: Vec<f64>,
+        intervals: Vec<Vec<f64>>,
+    }
+
+    impl Blocks {
+        /// Random blocks. With `dominant`, every row gets a diagonal entry
+        /// in one unknown of its own, larger than twice the sum of its other
+        /// entries: forward (`backward` false) the boundary rows dominate
+        /// y_0 and p and interval k's rows y_{k+1}, backward the boundary
+        /// rows dominate y_N and p and interval k's rows y_k. The matrix is
+        /// then a row permutation of a strictly diagonally dominant one,
+        /// with condition number below 3 in the ∞-norm.
+        fn random(dims: Dims, big_n: usize, rng: &mut Lcg, dominant: bool, backward: bool) -> Self {
+            let (n, np) = (dims.n, dims.n_params);
+            let (m, w) = (n + np, 2 * n + np);
+            let off = if dominant { 0.5 / w as f64 } else { 1.0 };
+            let diag = |rng: &mut Lcg| {
+                let d = 1.0 + rng.next().abs();
+                if rng.next() < 0.0 {
+                    -d
+                } else {
+                    d
+                }
+            };
+            let mut bc: Vec<f64> = (0..m * w).map(|_| off * rng.next()).collect();
+            let mut intervals: Vec<Vec<f64>> = (0..big_n)
+                .map(|_| (0..n * w).map(|_| off * rng.next()).collect())
+                .collect();
+            if dominant {
+                for i in 0..m {
+                    // Row i of the boundary block: component i of y_0 (or
+                    // y_N), or parameter i − n.
+                    let col = if i >= n {
+                        2 * n + i - n
+                    } else if backward {
+                        n + i
+                    } else {
+                        i
+                    };
+                    bc[col * m + i] = diag(rng);
+                }
+                for block in &mut intervals {
+                    for i in 0..n {
+                        let col = if backward { i } else { n + i };
+                        block[col * n + i] = diag(rng);
+                    }
+                }
+            }
+            Self {
+                dims,
+                bc,
+                intervals,
+            }
+        }
+
+        fn size(&self) -> usize {
+            self.dims.n * (self.intervals.len() + 1) + self.dims.n_params
+        }
+
+        /// The full matrix, dense column-major, in the module's row and
+        /// unknown order, assembled independently of `LinearSystem`.
+        fn dense(&self) -> Vec<f64> {
+            let (n, np) = (self.dims.n, self.dims.n_params);
+            let (m, w) = (n + np, 2 * n + np);
+            let big_n = self.intervals.len();
+            let size = self.size();
+            let pcol = n * (big_n + 1);
+            let mut a = vec![0.0; size * size];
+            for j in 0..w {
+                let col = if j < n {
+                    j
+                } else if j < 2 * n {
+                    big_n * n + j - n
+                } else {
+                    pcol + j - 2 * n
+                };
+                for i in 0..m {
+                    // Accumulate: with N = 0 the two would coincide.
+                    a[col * size + i] += self.bc[j * m + i];
+                }
+            }
+            for (k, block) in self.intervals.iter().enumerate() {
+                for j in 0..w {
+                    let col = if j < 2 * n {
+                        k * n + j
+                    } else {
+                        pcol + j - 2 * n
+                    };
+                    for i in 0..n {
+                        a[col * size + m + k * n + i] += block[j * n + i];
+                    }
+                }
+            }
+            a
+        }
+
+        fn load(&self, sys: &mut LinearSystem) {
+            sys.set_bc_block(&self.bc);
+            for (k, block) in self.intervals.iter().enumerate() {
+                sys.set_interval_block(k, block);
+            }
+        }
+    }
+
+    fn matvec(a: &[f64], x: &[f64]) -> Vec<f64> {
+        let size = x.len();
+        let mut y = vec![0.0; size];
+        for (col, xj) in a.chunks_exact(size).zip(x) {
+            for (yi, aij) in y.iter_mut().zip(col) {
+                *yi += aij * xj;
+            }
+        }
+        y
+    }
+
+    fn inf_norm(v: &[f64]) -> f64 {
+        v.iter().fold(0.0, |acc, x| acc.max(x.abs()))
+    }
+
+    /// The ∞-norm of a dense column-major square matrix.
+    fn matrix_inf_norm(a: &[f64], size: usize) -> f64 {
+        (0..size)
+            .map(|i| (0..size).map(|j| a[j * size + i].abs()).sum::<f64>())
+            .fold(0.0, f64::max)
+    }
+
+    /// Factorizes and solves A x = A x_true; returns x and the normwise
+    /// backward error ‖A x − b‖ / (‖A‖ ‖x‖ + ‖b‖).
+    fn solve_and_check(
+        sys: &mut LinearSystem,
+        blocks: &Blocks,
+        x_true: &[f64],
+    ) -> Result<(Vec<f64>, f64), TestCaseError> {
+        let a = blocks.dense();
+        let b = matvec(&a, x_true);
+        blocks.load(sys);
+        prop_assert!(sys.factorize().is_ok());
+        let mut x = b.clone();
+        prop_assert!(sys.solve_in_place(&mut x).is_ok());
+        let r: Vec<f64> = matvec(&a, &x)
+            .iter()
+            .zip(&b)
+            .map(|(ax, bi)| ax - bi)
+            .collect();
+        let size = x.len();
+        let backward = inf_norm(&r) / (matrix_inf_norm(&a, size) * inf_norm(&x) + inf_norm(&b));
+        Ok((x, backward))
+    }
+
+    proptest! {
+        /// Diagonally dominant systems (condition < 3): small residual and
+        /// forward error. The same `LinearSystem` is refilled with a second
+        /// system, and a factorization serves two solves.
+        #[test]
+        fn solves_dominant_systems(
+            n in 1usize..6,
+            np in 0usize..3,
+            big_n in 1usize..8,
+            backward in any::<bool>(),
+            seed in any::<u64>(),
+        ) {
+            let dims = Dims { n, n_params: np };
+            let mut rng = Lcg(seed);
+            let mut sys = LinearSystem::new(dims, big_n).map_err(|e| TestCaseError::fail(format!("{e:?}")))?;
+            for _ in 0..2 {
+                let blocks = Blocks::random(dims, big_n, &mut rng, true, backward);
+                prop_assert_eq!(sys.size(), blocks.size());
+                let x_true: Vec<f64> = (0..blocks.size()).map(|_| rng.next()).collect();
+                let (x, backward_error) = solve_and_check(&mut sys, &blocks, &x_true)?;
+                prop_assert!(backward_error < 1e-14, "backward error {backward_error:e}");
+                let forward = x.iter().zip(&x_true).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                prop_assert!(forward < 1e-13 * inf_norm(&x_true).max(1.0), "forward error {forward:e}");
+                // A second solve with the same factors.
+                let mut again = matvec(&blocks.dense(), &x_true);
+                prop_assert!(sys.solve_in_place(&mut again).is_ok());
+                prop_assert_eq!(&again, &x);
+            }
+        }
+
+        /// General random blocks, entries in [-1, 1): nonsingular with
+        /// probability one but of any conditioning, so the check is the
+        /// normwise backward error, which GEPP keeps at rounding level
+        /// whatever the condition number.
+        #[test]
+        fn backward_stable_on_random_systems(
+            n in 1usize..6,
+            np in 0usize..3,
+            big_n in 1usize..8,
+            seed in any::<u64>(),
+        ) {
+            let dims = Dims { n, n_params: np };
+            let mut rng = Lcg(seed);
+            let blocks = Blocks::random(dims, big_n, &mut rng, false, false);
+            let x_true: Vec<f64> = (0..blocks.size()).map(|_| rng.next()).collect();
+            let mut sys = LinearSystem::new(dims, big_n).map_err(|e| TestCaseError::fail(format!("{e:?}")))?;
+            let (_, backward_error) = solve_and_check(&mut sys, &blocks, &x_true)?;
+            prop_assert!(backward_error < 1e-13, "backward error {backward_error:e}");
+        }
+    }
+
+    fn system(dims: Dims, big_n: usize) -> LinearSystem {
+        match LinearSystem::new(dims, big_n) {
+            Ok(s) => s,
+            Err(e) => panic!("{e:?}"),
+        }
+    }
+
+    /// A zero interval block makes the matrix singular: an error naming the
+    /// failure, no panic and no solve.
+    #[test]
+    fn zero_interval_block_is_singular() {
+        let dims = Dims { n: 2, n_params: 1 };
+        let blocks = Blocks::random(dims, 3, &mut Lcg(7), true, false);
+        let mut sys = system(dims, 3);
+        blocks.load(&mut sys);
+        sys.set_interval_block(1, &[0.0; 10]);
+        match sys.factorize() {
+            Err(LinearSolveError::Singular(detail)) => {
+                assert!(detail.contains("pivot"), "{detail}")
+            }
+            other => panic!("expected a singular factorization, got {other:?}"),
+        }
+        let mut rhs = vec![1.0; sys.size()];
+        assert!(matches!(
+            sys.solve_in_place(&mut rhs),
+            Err(LinearSolveError::Internal(_))
+        ));
+        // Zero boundary rows leave a zero final block.
+        blocks.load(&mut sys);
+        sys.set_bc_block(&[0.0; 15]);
+        assert!(matches!(
+            sys.factorize(),
+            Err(LinearSolveError::Singular(_))
+        ));
+        // And the original system factorizes again.
+        blocks.load(&mut sys);
+        assert!(sys.factorize().is_ok());
+    }
+
+    /// A NaN entry is reported as a singular system, not a panic.
+    #[test]
+    fn non_finite_entry_is_an_error() {
+        let dims = Dims { n: 2, n_params: 0 };
+        let blocks = Blocks::random(dims, 2, &mut Lcg(3), true, false);
+        let mut sys = system(dims, 2);
+        blocks.load(&mut sys);
+        let mut block = blocks.intervals[0].clone();
+        block[0] = f64::NAN;
+        sys.set_interval_block(0, &block);
+        let outcome = sys.factorize().and_then(|()| {
+            let mut rhs = vec![1.0; sys.size()];
+            sys.solve_in_place(&mut rhs)
+        });
+        assert!(
+            matches!(outcome, Err(LinearSolveError::Singular(_))),
+            "{outcome:?}"
+        );
+    }
+
+    /// Every natural-order pivot of this system is zero (or, second case,
+    /// 1e-20): the boundary rows only involve y_N and each interval row
+    /// only y_{k+1} and a coupling to y_k's other component, so the first
+    /// row of every front has a zero (tiny) entry in the column being
+    /// eliminated. Elimination without pivoting fails (or loses every
+    /// digit); with pivoting the exact solution comes out.
+    #[test]
+    fn pivoting_handles_zero_natural_pivots() {
+        for tiny in [0.0, 1e-20] {
+            let dims = Dims { n: 2, n_params: 1 };
+            let big_n = 4;
+            // BC rows: y_N,0 + p = 1, y_N,1 = 2, p + tiny·y_0,0 = 3.
+            // Columns [G_ya (2) | G_yb (2) | G_p (1)], 3 rows.
+            let bc = [
+                0.0, 0.0, tiny, 0.0, 0.0, 0.0, // G_ya
+                1.0, 0.0, 0.0, 0.0, 1.0, 0.0, // G_yb
+                1.0, 0.0, 1.0, // G_p
+            ];
+            // Interval rows: y_{k+1},0 − y_k,1 + p = r, y_{k+1},1 − y_k,0 = r.
+            // Columns [A (2) | B (2) | C (1)], 2 rows.
+            let interval = [0.0, -1.0, -1.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 0.0];
+            let blocks = Blocks {
+                dims,
+                bc: bc.to_vec(),
+                intervals: vec![interval.to_vec(); big_n],
+            };
+            let size = blocks.size();
+            let x_true: Vec<f64> = (0..size).map(|i| 1.0 + i as f64).collect();
+            let b = matvec(&blocks.dense(), &x_true);
+            let mut sys = system(dims, big_n);
+            blocks.load(&mut sys);
+            assert!(sys.factorize().is_ok());
+            let mut x = b.clone();
+            assert!(sys.solve_in_place(&mut x).is_ok());
+            for (xi, ti) in x.iter().zip(&x_true) {
+                assert!((xi - ti).abs() < 1e-12 * ti.abs(), "{x:?} vs {x_true:?}");
+            }
+        }
     }
 }
