@@ -21,6 +21,21 @@ pub struct Args {
     pub scheme: Scheme,
     /// No progress lines.
     pub quiet: bool,
+    /// Number of steps of the scenario's last continuation round; default
+    /// the paper's (see [`schedule`]).
+    pub steps: Option<usize>,
+}
+
+/// The paper's steplength schedule σ_max cut or extended to `steps` steps,
+/// an extension repeating its last steplength.
+pub fn schedule(paper: &[f64], steps: Option<usize>) -> Vec<f64> {
+    let Some(steps) = steps else {
+        return paper.to_vec();
+    };
+    let last = paper.last().copied().unwrap_or(1.0);
+    (0..steps)
+        .map(|j| paper.get(j).copied().unwrap_or(last))
+        .collect()
 }
 
 /// Errors in the command line.
@@ -39,7 +54,7 @@ pub fn parse(binary: &str, scenarios: &[&str], starts: &[&str]) -> Result<Args, 
 
 fn usage(binary: &str, scenarios: &[&str], starts: &[&str]) -> String {
     format!(
-        "usage: {binary} [--scenario {}] [--start {}] [--out DIR] [--rtol TOL] [--order 4|6] [--quiet]",
+        "usage: {binary} [--scenario {}] [--start {}] [--out DIR] [--rtol TOL] [--order 4|6] [--steps N] [--quiet]",
         scenarios.join("|"),
         starts.join("|")
     )
@@ -56,6 +71,7 @@ pub fn parse_from(
     let mut scenario = scenarios.first().map(|s| s.to_string()).unwrap_or_default();
     let mut start = starts.first().map(|s| s.to_string()).unwrap_or_default();
     let (mut out, mut rtol, mut scheme, mut quiet) = (None, None, Scheme::Lobatto4, false);
+    let mut steps = None;
     let mut args = args.peekable();
     while let Some(flag) = args.next() {
         let mut value = |name: &str| {
@@ -95,6 +111,13 @@ pub fn parse_from(
                     other => return Err(fail(format!("--order {other}: 4 or 6"))),
                 }
             }
+            "--steps" => {
+                let v = value("--steps")?;
+                match v.parse::<usize>() {
+                    Ok(n) if n > 0 => steps = Some(n),
+                    _ => return Err(fail(format!("--steps {v} must be a positive integer"))),
+                }
+            }
             "--quiet" => quiet = true,
             "--help" | "-h" => return Err(fail(String::new())),
             other => return Err(fail(format!("unknown flag {other}"))),
@@ -108,6 +131,7 @@ pub fn parse_from(
         rtol,
         scheme,
         quiet,
+        steps,
     })
 }
 
@@ -157,6 +181,8 @@ mod tests {
                 "1e-7",
                 "--order",
                 "4",
+                "--steps",
+                "7",
                 "--quiet",
             ]),
         )
@@ -172,6 +198,15 @@ mod tests {
             ("b", "q", Some(1e-7), Scheme::Lobatto3, true)
         );
         assert_eq!(a.out, PathBuf::from("out/b"));
+        assert_eq!(a.steps, Some(7));
+    }
+
+    #[test]
+    fn schedule_cuts_or_extends_the_paper_s() {
+        let paper = [40.0, 5.0, 1.0];
+        assert_eq!(schedule(&paper, None), paper.to_vec());
+        assert_eq!(schedule(&paper, Some(2)), vec![40.0, 5.0]);
+        assert_eq!(schedule(&paper, Some(5)), vec![40.0, 5.0, 1.0, 1.0, 1.0]);
     }
 
     #[test]
@@ -182,6 +217,8 @@ mod tests {
             &["--rtol", "x"],
             &["--rtol", "-1"],
             &["--order", "5"],
+            &["--steps", "0"],
+            &["--steps", "x"],
             &["--what"],
             &["--out"],
         ] {

@@ -259,7 +259,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             "sigmoid",
             &problem,
             &first,
-            vec![500.0; 4],
+            cli::schedule(&[500.0; 4], args.steps),
             vec![mu_of_height(H_SIGMOID)],
             &height,
             "h",
@@ -332,21 +332,24 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             args.quiet,
         )?;
         // The second round runs at h = 7.846e8 as in the paper when the
-        // first round passed it (located exactly), else at the h it reached.
+        // first round passed it (located exactly), else at the largest h the
+        // branch reached (a branch that folds back runs on to h < 0, where
+        // the obstacles attract).
         let (mut second_start, h) = match r1.branch.user_points().next() {
             Some(p) => (p.solution.clone(), H_RELU),
             None => {
-                let last = r1
+                let highest = r1
                     .branch
                     .points
-                    .last()
+                    .iter()
+                    .max_by(|a, b| height_of_mu(a.lambda).total_cmp(&height_of_mu(b.lambda)))
                     .map(|p| p.solution.clone())
                     .unwrap_or(first.clone());
-                let h = height_of_mu(last.lambda);
+                let h = height_of_mu(highest.lambda);
                 eprintln!(
-                    "rolling-ball: round 1 did not reach h = {H_RELU:e}; round 2 runs at h = {h:e}"
+                    "rolling-ball: round 1 did not reach h = {H_RELU:e}; round 2 runs at its highest h = {h:e}"
                 );
-                (last, h)
+                (highest, h)
             }
         };
         second_start.lambda = 0.95;
@@ -357,7 +360,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             "relu",
             &weights,
             &second_start,
-            vec![5000.0, 200.0, 1.0, 1.0],
+            cli::schedule(&[5000.0, 200.0, 1.0, 1.0], args.steps),
             vec![mu_of_gamma(GAMMA_RELU)],
             &gamma,
             "γ",

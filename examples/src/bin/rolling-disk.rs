@@ -65,11 +65,12 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     // full displacement with α = 0.1: the same TPBVP, so the same solution.
     let mut first = start.solution.clone();
     first.lambda = 0.95;
-    let schedule = if args.scenario == "turning-points" {
-        SECTION_2_2_1.to_vec()
+    let paper = if args.scenario == "turning-points" {
+        &SECTION_2_2_1[..]
     } else {
-        SECTION_2_2.to_vec()
+        &SECTION_2_2[..]
     };
+    let schedule = cli::schedule(paper, args.steps);
     let outcome = paper_continuation(
         &problem,
         &first,
