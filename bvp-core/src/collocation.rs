@@ -6,7 +6,7 @@
 //! R_j = Y_j − y_k − h Σ_l a_jl F(s_k + c_l h, Y_l, p, λ) = 0, j = 1…s−1.
 //! The interior equations are solved for the interior stage corrections
 //! locally, leaving one n-row block per interval in (y_k, y_{k+1}, p) for the
-//! global sparse solve.
+//! global structured solve.
 
 use faer::MatMut;
 

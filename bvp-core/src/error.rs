@@ -107,7 +107,7 @@ pub enum SolveError {
         detail: String,
         last: Option<Box<Solution>>,
     },
-    /// The sparse linear algebra failed for a reason other than singularity
+    /// The linear algebra failed for a reason other than singularity
     /// (memory, index range).
     #[error("linear algebra failure on a mesh of {intervals} intervals: {detail}")]
     LinearAlgebra { intervals: usize, detail: String },

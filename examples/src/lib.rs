@@ -3,6 +3,7 @@
 //! diagnostics, the run summary, and the figures.
 
 pub mod ball;
+pub mod ball_start;
 pub mod cli;
 pub mod disk;
 pub mod pipeline;

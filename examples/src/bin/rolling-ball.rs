@@ -6,9 +6,9 @@
 //!   σ_max = 500, d = −2, relative tolerance 1e-6.
 //! - `--scenario relu`: ReLU⁴ obstacles; σ_max = [20000, 100000] in h, then
 //!   σ_max = [5000, 200, 1, 1] in γ with h fixed at 7.846e8.
-//! - `--start light-gravity` (default) or `--start hanging`: how the
+//! - `--start spin` (default), `light-gravity` or `hanging`: how the
 //!   paper's starting point is reached from an exact rest solution (see
-//!   [`StartPath`]); neither reaches it yet.
+//!   [`StartPath`]); only the spin-assisted start reaches it.
 //!
 //! `cargo run --release -p contbvp-examples --bin rolling-ball`
 
@@ -16,10 +16,9 @@ use std::path::Path;
 
 use bvp_core::{Solution, SolverOptions};
 use contbvp_examples::ball::{characterize, plot_solution, trajectory};
+use contbvp_examples::ball_start::{model, start, StartPath, GAMMA};
 use contbvp_examples::cli;
-use contbvp_examples::pipeline::{
-    continue_to_one, displacement_start, paper_continuation, RunError, Start,
-};
+use contbvp_examples::pipeline::{paper_continuation, RunError};
 use contbvp_examples::report::{print_comparison, Comparison, Summary};
 use contbvp_examples::scenario::{
     branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer,
@@ -35,132 +34,12 @@ const H_SIGMOID: f64 = 9.93;
 const H_RELU: f64 = 7.846e8;
 /// γ at which Section 3.3 reports its result.
 const GAMMA_RELU: f64 = 3.602e-5;
-/// γ of Table 3.6.
-const GAMMA: f64 = 10.0;
-/// Gravity fraction of the light-gravity start's first stage.
-const LOW_GRAVITY: f64 = 0.01;
 
 fn main() {
     if let Err(e) = run() {
         eprintln!("rolling-ball: {e}");
         std::process::exit(1);
     }
-}
-
-fn model(
-    obstacle: Obstacle,
-    homotopy: BallHomotopy,
-) -> Result<IndirectProblem<BallObstacles>, RunError> {
-    let m = BallObstacles::section_3_1(obstacle, homotopy)
-        .map_err(|e| RunError::Model(e.to_string()))?;
-    Ok(IndirectProblem::new(m)?)
-}
-
-/// How the start (γ = 10, h = 0, full displacement, full gravity, Table
-/// 3.4's θ_a) is reached from an exact rest solution in two homotopy
-/// stages. From Table 3.4's rest state itself, an inverted pendulum (CM
-/// 0.105 above the GC), the displacement homotopy starts next to a fold:
-/// Newton fails already at a displacement of 1e-6.
-#[derive(Clone, Copy)]
-enum StartPath {
-    /// At rest on θ_a* under full gravity with a vertical torque as a
-    /// fourth control, the displacement continued to z_b, then the torque's
-    /// effect to zero. Without the torque every rest solution is a singular
-    /// point: the linearized ball cannot be spun about the vertical.
-    SpinAssisted,
-    /// At rest balanced under g/100 (the inverted-pendulum instability
-    /// grows with √g), the displacement continued to z_b, then gravity to
-    /// g. At g = 0 the rest solution is a singular point of the TPBVP.
-    LightGravity,
-    /// Hanging at rest (CM below the GC, a stable pendulum), the
-    /// displacement continued to z_b, then the initial rail angles moved to
-    /// Table 3.4's.
-    Hanging,
-}
-
-impl StartPath {
-    fn parse(name: &str) -> Self {
-        match name {
-            "hanging" => Self::Hanging,
-            "light-gravity" => Self::LightGravity,
-            _ => Self::SpinAssisted,
-        }
-    }
-}
-
-fn start(
-    path: StartPath,
-    obstacle: Obstacle,
-    options: &SolverOptions,
-    quiet: bool,
-) -> Result<Start, RunError> {
-    let (first, second, handover, what) = match path {
-        StartPath::SpinAssisted => (
-            BallHomotopy::SpinAssistedDisplacement {
-                gamma: GAMMA,
-                height: 0.0,
-            },
-            BallHomotopy::SpinRemoval {
-                gamma: GAMMA,
-                height: 0.0,
-            },
-            0.0,
-            ("with a vertical torque", "the torque removed"),
-        ),
-        StartPath::LightGravity => (
-            BallHomotopy::Displacement {
-                gamma: GAMMA,
-                height: 0.0,
-                gravity: LOW_GRAVITY,
-            },
-            BallHomotopy::Gravity {
-                gamma: GAMMA,
-                height: 0.0,
-            },
-            LOW_GRAVITY,
-            ("under g/100", "gravity reached g"),
-        ),
-        StartPath::Hanging => (
-            BallHomotopy::HangingDisplacement {
-                gamma: GAMMA,
-                height: 0.0,
-            },
-            BallHomotopy::InitialRails {
-                gamma: GAMMA,
-                height: 0.0,
-            },
-            0.0,
-            ("of the hanging ball", "θ_a reached Table 3.4's"),
-        ),
-    };
-    let first = model(obstacle, first)?;
-    let theta = first.problem().theta_a(0.0);
-    let rest = move |_t: f64, x: &mut [f64]| {
-        x.fill(0.0);
-        x[..3].copy_from_slice(&theta);
-        x[6] = 1.0;
-    };
-    let moved = displacement_start(&first, &rest, options, quiet)?;
-    eprintln!(
-        "start: displacement {} reached z_b in {:.1} s ({} points)",
-        what.0,
-        moved.seconds,
-        moved.branch.points.len()
-    );
-    // At μ = `handover` the second stage's problem is the first stage's at
-    // full displacement: the same TPBVP.
-    let second = model(obstacle, second)?;
-    let mut from = moved.solution;
-    from.lambda = handover;
-    let mut start = continue_to_one(&second, &from, options, quiet)?;
-    eprintln!(
-        "start: {} in {:.1} s ({} points)",
-        what.1,
-        start.seconds,
-        start.branch.points.len()
-    );
-    start.seconds += moved.seconds;
-    Ok(start)
 }
 
 /// One round of the paper's continuation with its outputs in `dir`.
@@ -238,12 +117,8 @@ fn round(
 }
 
 fn run() -> Result<(), Box<dyn std::error::Error>> {
-    let args = cli::parse(
-        "rolling-ball",
-        &["sigmoid", "relu"],
-        &["spin", "light-gravity", "hanging"],
-    )?;
-    let path = StartPath::parse(&args.start);
+    let args = cli::parse("rolling-ball", &["sigmoid", "relu"], &StartPath::NAMES)?;
+    let path = StartPath::parse(&args.start).ok_or("unknown start")?;
     let options = SolverOptions::with_tolerance(args.scheme, args.rtol.unwrap_or(1e-6));
     std::fs::create_dir_all(&args.out)?;
     let height = |mu: f64| height_of_mu(mu);
@@ -340,8 +215,8 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             None => {
                 let highest = r1
                     .branch
-                    .points
-                    .iter()
+                    .all_points()
+                    .into_iter()
                     .max_by(|a, b| height_of_mu(a.lambda).total_cmp(&height_of_mu(b.lambda)))
                     .map(|p| p.solution.clone())
                     .unwrap_or(first.clone());
