@@ -17,6 +17,12 @@ use crate::inner_product::Tangent;
 use crate::sweep::{solve_at, Sample};
 use crate::tangent::pseudo_arclength_tangent;
 
+/// How many times an evaluation's σ-interval may be halved towards it.
+const APPROACH_DEPTH: u32 = 6;
+
+/// How many solves the final march to a user point's λ may take.
+const MARCH_ATTEMPTS: usize = 24;
+
 /// What to locate.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Target {
@@ -58,7 +64,35 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, P> {
         })
     }
 
+    /// Solves (D.14) at σ. When Newton fails from the samples' prediction
+    /// (the sweep's sub-steps can be far apart where the branch bends fast),
+    /// the σ-interval from the nearest sample below is halved, up to
+    /// [`APPROACH_DEPTH`] times, each converged midpoint becoming a sample
+    /// that improves the next prediction.
     fn solve(&mut self, sigma: f64) -> Result<Solution, SolveError> {
+        self.solve_approaching(sigma, APPROACH_DEPTH)
+    }
+
+    fn solve_approaching(&mut self, sigma: f64, depth: u32) -> Result<Solution, SolveError> {
+        match self.solve_once(sigma) {
+            Err(e) if depth > 0 => {
+                let below = self
+                    .samples
+                    .iter()
+                    .map(|s| s.sigma)
+                    .filter(|&s| s < sigma)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                if !below.is_finite() {
+                    return Err(e);
+                }
+                self.solve_approaching(0.5 * (below + sigma), depth - 1)?;
+                self.solve_approaching(sigma, depth - 1)
+            }
+            result => result,
+        }
+    }
+
+    fn solve_once(&mut self, sigma: f64) -> Result<Solution, SolveError> {
         let sol = solve_at(
             self.problem,
             self.base,
@@ -174,8 +208,7 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         // next; the user asked for λ = λ_u exactly, so finish with a solve
         // of the problem itself at λ_u from it (τ ≠ 0 here, so λ is a
         // valid local parameter).
-        if let Ok(exact) = ctx.solver.solve(problem, l, InitialGuess::Solution(&point)) {
-            iterations += exact.stats.newton_iterations;
+        if let Some(exact) = march(problem, ctx.solver, point.clone(), l, &mut iterations) {
             point = exact;
             lambda = l;
         }
@@ -191,6 +224,42 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         newton_iterations: iterations,
         evaluations,
     }))
+}
+
+/// Solves the problem at λ = `target` from `from` (a solution at nearby
+/// λ), in natural-parameter steps that halve when Newton fails and grow
+/// again after a success; None after [`MARCH_ATTEMPTS`] solves. A bracket
+/// can end short of λ_u where the branch changes fast in y but slowly in
+/// λ, and one Newton solve from there may not reach it.
+fn march<P: BvpProblem + ?Sized>(
+    problem: &P,
+    solver: &mut Solver,
+    from: Solution,
+    target: f64,
+    iterations: &mut usize,
+) -> Option<Solution> {
+    let mut at = from;
+    let mut step = target - at.lambda;
+    for _ in 0..MARCH_ATTEMPTS {
+        let remaining = target - at.lambda;
+        let next = if step.abs() >= remaining.abs() {
+            target
+        } else {
+            at.lambda + step
+        };
+        match solver.solve(problem, next, InitialGuess::Solution(&at)) {
+            Ok(sol) => {
+                *iterations += sol.stats.newton_iterations;
+                if next == target {
+                    return Some(sol);
+                }
+                at = sol;
+                step *= 2.0;
+            }
+            Err(_) => step *= 0.5,
+        }
+    }
+    None
 }
 
 /// Illinois regula falsi on g(σ) with g(a)·g(b) < 0.

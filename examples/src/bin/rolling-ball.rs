@@ -207,16 +207,17 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             args.quiet,
         )?;
         // The second round runs at h = 7.846e8 as in the paper when the
-        // first round passed it (located exactly), else at the largest h the
-        // branch reached (a branch that folds back runs on to h < 0, where
-        // the obstacles attract).
+        // first round passed it (located exactly), else at the largest h of
+        // a regular point of the branch (one that folds back runs on to
+        // h < 0, where the obstacles attract; a fold itself is a singular
+        // point of the TPBVP, so the γ continuation could not start there).
         let (mut second_start, h) = match r1.branch.user_points().next() {
             Some(p) => (p.solution.clone(), H_RELU),
             None => {
                 let highest = r1
                     .branch
-                    .all_points()
-                    .into_iter()
+                    .points
+                    .iter()
                     .max_by(|a, b| height_of_mu(a.lambda).total_cmp(&height_of_mu(b.lambda)))
                     .map(|p| p.solution.clone())
                     .unwrap_or(first.clone());
