@@ -17,11 +17,8 @@ use crate::inner_product::Tangent;
 use crate::sweep::{solve_at, Sample};
 use crate::tangent::pseudo_arclength_tangent;
 
-/// How many times an evaluation's σ-interval may be halved towards it.
-const APPROACH_DEPTH: u32 = 6;
-
-/// How many solves the final march to a user point's λ may take.
-const MARCH_ATTEMPTS: usize = 24;
+/// How many solves an [`approach`] to a σ or a λ may take.
+const APPROACH_ATTEMPTS: usize = 16;
 
 /// What to locate.
 #[derive(Clone, Copy, Debug)]
@@ -66,30 +63,28 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, P> {
 
     /// Solves (D.14) at σ. When Newton fails from the samples' prediction
     /// (the sweep's sub-steps can be far apart where the branch bends fast),
-    /// the σ-interval from the nearest sample below is halved, up to
-    /// [`APPROACH_DEPTH`] times, each converged midpoint becoming a sample
-    /// that improves the next prediction.
+    /// σ is approached from the nearest sample below in steps that halve
+    /// after a failure, each converged one becoming a sample that improves
+    /// the next prediction ([`approach`], at most [`APPROACH_ATTEMPTS`]
+    /// solves).
     fn solve(&mut self, sigma: f64) -> Result<Solution, SolveError> {
-        self.solve_approaching(sigma, APPROACH_DEPTH)
-    }
-
-    fn solve_approaching(&mut self, sigma: f64, depth: u32) -> Result<Solution, SolveError> {
-        match self.solve_once(sigma) {
-            Err(e) if depth > 0 => {
-                let below = self
-                    .samples
-                    .iter()
-                    .map(|s| s.sigma)
-                    .filter(|&s| s < sigma)
-                    .fold(f64::NEG_INFINITY, f64::max);
-                if !below.is_finite() {
-                    return Err(e);
-                }
-                self.solve_approaching(0.5 * (below + sigma), depth - 1)?;
-                self.solve_approaching(sigma, depth - 1)
-            }
-            result => result,
+        let first = match self.solve_once(sigma) {
+            Ok(sol) => return Ok(sol),
+            Err(e) => e,
+        };
+        let below = self
+            .samples
+            .iter()
+            .map(|s| s.sigma)
+            .filter(|&s| s < sigma)
+            .fold(f64::NEG_INFINITY, f64::max);
+        if !below.is_finite() {
+            return Err(first);
         }
+        approach(below, sigma, APPROACH_ATTEMPTS, |at| {
+            self.solve_once(at).ok()
+        })
+        .ok_or(first)
     }
 
     fn solve_once(&mut self, sigma: f64) -> Result<Solution, SolveError> {
@@ -226,11 +221,47 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
     }))
 }
 
-/// Solves the problem at λ = `target` from `from` (a solution at nearby
-/// λ), in natural-parameter steps that halve when Newton fails and grow
-/// again after a success; None after [`MARCH_ATTEMPTS`] solves. A bracket
-/// can end short of λ_u where the branch changes fast in y but slowly in
-/// λ, and one Newton solve from there may not reach it.
+/// Steps from `from` to `target`: the step starts at half the distance and
+/// halves after a failed `attempt`; it doubles after a success only until
+/// the first failure, whose step size is then known to be too long. Returns
+/// the result of the attempt at `target` itself, or None after `attempts`
+/// tries.
+fn approach<T>(
+    from: f64,
+    target: f64,
+    attempts: usize,
+    mut attempt: impl FnMut(f64) -> Option<T>,
+) -> Option<T> {
+    let mut at = from;
+    let mut step = 0.5 * (target - from);
+    let mut grow = true;
+    for _ in 0..attempts {
+        let next = if step.abs() >= (target - at).abs() {
+            target
+        } else {
+            at + step
+        };
+        match attempt(next) {
+            Some(result) if next == target => return Some(result),
+            Some(_) => {
+                at = next;
+                if grow {
+                    step *= 2.0;
+                }
+            }
+            None => {
+                step *= 0.5;
+                grow = false;
+            }
+        }
+    }
+    None
+}
+
+/// Solves the problem at λ = `target` from `from` (a solution at nearby λ):
+/// directly, else by [`approach`] in λ. A bracket can end short of λ_u
+/// where the branch changes fast in y but slowly in λ, and one Newton solve
+/// from there may not reach it.
 fn march<P: BvpProblem + ?Sized>(
     problem: &P,
     solver: &mut Solver,
@@ -238,28 +269,19 @@ fn march<P: BvpProblem + ?Sized>(
     target: f64,
     iterations: &mut usize,
 ) -> Option<Solution> {
-    let mut at = from;
-    let mut step = target - at.lambda;
-    for _ in 0..MARCH_ATTEMPTS {
-        let remaining = target - at.lambda;
-        let next = if step.abs() >= remaining.abs() {
-            target
-        } else {
-            at.lambda + step
-        };
-        match solver.solve(problem, next, InitialGuess::Solution(&at)) {
-            Ok(sol) => {
-                *iterations += sol.stats.newton_iterations;
-                if next == target {
-                    return Some(sol);
-                }
-                at = sol;
-                step *= 2.0;
-            }
-            Err(_) => step *= 0.5,
-        }
+    if let Ok(sol) = solver.solve(problem, target, InitialGuess::Solution(&from)) {
+        *iterations += sol.stats.newton_iterations;
+        return Some(sol);
     }
-    None
+    let mut at = from;
+    approach(at.lambda, target, APPROACH_ATTEMPTS, |lambda| {
+        let sol = solver
+            .solve(problem, lambda, InitialGuess::Solution(&at))
+            .ok()?;
+        *iterations += sol.stats.newton_iterations;
+        at = sol.clone();
+        Some(sol)
+    })
 }
 
 /// Illinois regula falsi on g(σ) with g(a)·g(b) < 0.
@@ -306,4 +328,37 @@ fn illinois<P: BvpProblem + ?Sized>(
         value: 0.0,
         reason: "no iteration ran",
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::approach;
+
+    /// An attempt converges only within 0.15 of the last converged point,
+    /// like Newton within its basin: the approach halves down to that and
+    /// then walks, doubling as far as it may.
+    #[test]
+    fn approach_walks_within_the_convergence_radius() {
+        let mut last = 0.0;
+        let mut tries = Vec::new();
+        let reached = approach(0.0, 1.0, 16, |x: f64| {
+            tries.push(x);
+            if (x - last).abs() <= 0.15 {
+                last = x;
+                Some(x)
+            } else {
+                None
+            }
+        });
+        assert_eq!(reached, Some(1.0), "tries {tries:?}");
+        assert!(tries.windows(2).all(|w| w[1] > 0.0 && w[1] <= 1.0));
+        let mut last = 0.0;
+        let starved = approach(0.0, 1.0, 4, |x: f64| {
+            ((x - last).abs() <= 0.15).then(|| {
+                last = x;
+                x
+            })
+        });
+        assert_eq!(starved, None);
+    }
 }
