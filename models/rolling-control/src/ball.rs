@@ -19,10 +19,11 @@ pub const Z_A: [f64; 2] = [0.0, 0.0];
 pub const Z_B: [f64; 2] = [1.0, 1.0];
 /// Obstacle centres v_j and radii ρ_j (Tables 3.6, 3.7).
 pub const OBSTACLES: [([f64; 2], f64); 2] = [([0.2, 0.2], 0.282), ([0.8, 0.8], 0.282)];
-/// Control points of the cubic Bézier curve from z_a to z_b that the guide
-/// of [`BallHomotopy::Guided`] follows: it leaves z_a and reaches z_b
-/// tangentially to the obstacles' rims (z_a and z_b clear them by 0.0008)
-/// and passes right of both, its clearance growing to 0.48 midway.
+/// Control points of the cubic Bézier curve from z_a to z_b that the
+/// target of [`BallHomotopy::SpinAssistedDetour`] follows: it leaves z_a
+/// and reaches z_b tangentially to the obstacles' rims (z_a and z_b clear
+/// them by 0.0008) and passes right of both, its clearance growing to 0.48
+/// midway.
 pub const DETOUR: [[f64; 2]; 4] = [[0.0, 0.0], [0.6, -0.6], [1.6, 0.4], [1.0, 1.0]];
 /// Width ε of the sigmoid obstacle (2.3) in Section 3.2.
 pub const SIGMOID_EPSILON: f64 = 0.01;
@@ -101,19 +102,17 @@ pub enum BallHomotopy {
         /// h_1 = h_2.
         height: f64,
     },
-    /// μ ∈ [0, 1] moves the guide weight α and h_1 = h_2 linearly from
-    /// their first to their second values at full displacement, fixed γ and
-    /// Table 3.4's θ_a, with α/2 |z(t) − ζ(t)|² added to L, ζ(t) the detour
-    /// [`DETOUR`] at parameter (t − a)/(b − a). In stages (α up at h = 0, h
-    /// up, α back to 0) it pulls the extremal that ploughs through the
-    /// obstacles round them before they rise.
-    Guided {
-        /// γ_1 = γ_2 = γ_3.
+    /// μ ∈ [0, 1] moves the target z_b(μ) from z_a to z_b along the detour
+    /// [`DETOUR`] and raises h_1 = h_2 as μ·`height`, otherwise as
+    /// [`Self::SpinAssistedDisplacement`] (vertical torque, θ_a from θ_a* to
+    /// Table 3.4's): a start whose path is pushed round the obstacles while
+    /// they grow, for an extremal that veers round them rather than
+    /// ploughing through.
+    SpinAssistedDetour {
+        /// γ_1 = γ_2 = γ_3, and the torque's weight.
         gamma: f64,
-        /// α at μ = 0 and μ = 1.
-        alpha: [f64; 2],
-        /// h_1 = h_2 at μ = 0 and μ = 1.
-        height: [f64; 2],
+        /// h_1 = h_2 at μ = 1.
+        height: f64,
     },
     /// μ ∈ [0, 1] scales the vertical torque's effect by 1 − μ at full
     /// displacement, fixed γ and h, full gravity and Table 3.4's θ_a: the
@@ -212,12 +211,11 @@ impl BallObstacles {
     /// The initial rail angles at continuation parameter μ.
     pub fn theta_a<D: Scalar>(&self, mu: D) -> [D; MASSES] {
         match self.homotopy {
-            BallHomotopy::Displacement { .. } | BallHomotopy::SpinAssistedDisplacement { .. } => {
-                std::array::from_fn(|i| {
-                    mu * (SECTION_3_1_THETA_A[i] - self.balanced_theta_a[i])
-                        + self.balanced_theta_a[i]
-                })
-            }
+            BallHomotopy::Displacement { .. }
+            | BallHomotopy::SpinAssistedDisplacement { .. }
+            | BallHomotopy::SpinAssistedDetour { .. } => std::array::from_fn(|i| {
+                mu * (SECTION_3_1_THETA_A[i] - self.balanced_theta_a[i]) + self.balanced_theta_a[i]
+            }),
             BallHomotopy::HangingDisplacement { .. } => self.hanging_theta_a.map(D::from),
             BallHomotopy::InitialRails { .. } => std::array::from_fn(|i| {
                 mu * (SECTION_3_1_THETA_A[i] - self.hanging_theta_a[i]) + self.hanging_theta_a[i]
@@ -250,7 +248,7 @@ impl BallObstacles {
             | BallHomotopy::SpinAssistedDisplacement { gamma, height } => {
                 (D::from(gamma), D::from(height), mu)
             }
-            BallHomotopy::Guided { gamma, height, .. } => (D::from(gamma), lerp(mu, height), one),
+            BallHomotopy::SpinAssistedDetour { gamma, height } => (D::from(gamma), mu * height, mu),
             BallHomotopy::SpinRemoval { gamma, height } => (D::from(gamma), D::from(height), one),
             BallHomotopy::InitialRails { gamma, height } => (D::from(gamma), D::from(height), one),
             BallHomotopy::Gravity { gamma, height } => (D::from(gamma), D::from(height), one),
@@ -281,25 +279,26 @@ impl BallObstacles {
     /// step across the end value jumps between mirror-image solutions.)
     pub fn spin<D: Scalar>(&self, mu: D) -> Option<D> {
         match self.homotopy {
-            BallHomotopy::SpinAssistedDisplacement { .. } => Some(D::from(1.0)),
+            BallHomotopy::SpinAssistedDisplacement { .. }
+            | BallHomotopy::SpinAssistedDetour { .. } => Some(D::from(1.0)),
             BallHomotopy::SpinRemoval { .. } => Some(-mu + 1.0),
             _ => None,
         }
     }
 
-    /// The target z_b(μ) of the final conditions, z_a + s (z_b − z_a) with
-    /// the displacement scale s of [`Self::weights`].
+    /// The target z_b(μ) of the final conditions: z_a + s (z_b − z_a) with
+    /// the displacement scale s of [`Self::weights`], or the point of the
+    /// detour [`DETOUR`] at μ.
     pub fn target<D: Scalar>(&self, mu: D) -> [D; 2] {
+        if let BallHomotopy::SpinAssistedDetour { .. } = self.homotopy {
+            let (t, u) = (mu, -mu + 1.0);
+            let w = [u * u * u, u * u * t * 3.0, u * t * t * 3.0, t * t * t];
+            return std::array::from_fn(|i| {
+                (0..4).fold(D::from(0.0), |acc, k| acc + w[k] * DETOUR[k][i])
+            });
+        }
         let (_, _, scale) = self.weights(mu);
         std::array::from_fn(|i| scale * (Z_B[i] - Z_A[i]) + Z_A[i])
-    }
-
-    /// The guide weight α of [`BallHomotopy::Guided`] at μ (0 otherwise).
-    pub fn guide_weight<D: Scalar>(&self, mu: D) -> D {
-        match self.homotopy {
-            BallHomotopy::Guided { alpha, .. } => lerp(mu, alpha),
-            _ => D::from(0.0),
-        }
     }
 
     /// S(|z − v_j| − ρ_j) summed over the obstacles.
@@ -337,7 +336,7 @@ impl OptimalControlProblem for BallObstacles {
 
     /// L (3.15) with h_1 = h_2 and γ_1 = γ_2 = γ_3 (and γ/2 T² for the
     /// vertical torque of the spin-assisted start).
-    fn running_cost<D: Scalar>(&self, t: D, x: &[D], u: &[D], mu: D) -> D {
+    fn running_cost<D: Scalar>(&self, _t: D, x: &[D], u: &[D], mu: D) -> D {
         let (gamma, height, _) = self.weights(mu);
         let mut effort = (0..MASSES).fold(D::from(0.0), |acc, i| acc + u[i] * u[i]);
         if let Some(w) = self.spin(mu) {
@@ -345,14 +344,7 @@ impl OptimalControlProblem for BallObstacles {
         }
         let effort = effort * gamma * 0.5;
         let o = 2 * MASSES;
-        let z = [x[o + 7], x[o + 8]];
-        let mut cost = effort + height * self.obstacle_penalty(z);
-        if let BallHomotopy::Guided { .. } = self.homotopy {
-            let guide = detour((t - TIMES.0) * (1.0 / (TIMES.1 - TIMES.0)));
-            let (dx, dy) = (z[0] - guide[0], z[1] - guide[1]);
-            cost += self.guide_weight(mu) * (dx * dx + dy * dy) * 0.5;
-        }
-        cost
+        effort + height * self.obstacle_penalty([x[o + 7], x[o + 8]])
     }
 
     /// f (3.9).
@@ -421,18 +413,6 @@ impl OptimalControlProblem for BallObstacles {
         }
         true
     }
-}
-
-/// The point of the detour [`DETOUR`] at curve parameter s ∈ [0, 1].
-pub fn detour<D: Scalar>(s: D) -> [D; 2] {
-    let u = -s + 1.0;
-    let w = [u * u * u, u * u * s * 3.0, u * s * s * 3.0, s * s * s];
-    std::array::from_fn(|i| (0..4).fold(D::from(0.0), |acc, k| acc + w[k] * DETOUR[k][i]))
-}
-
-/// `values[0] + μ (values[1] − values[0])`.
-fn lerp<D: Scalar>(mu: D, values: [f64; 2]) -> D {
-    mu * (values[1] - values[0]) + values[0]
 }
 
 /// The hanging rest configuration: the balanced rail angles (system CM on
