@@ -19,12 +19,6 @@ pub const Z_A: [f64; 2] = [0.0, 0.0];
 pub const Z_B: [f64; 2] = [1.0, 1.0];
 /// Obstacle centres v_j and radii ρ_j (Tables 3.6, 3.7).
 pub const OBSTACLES: [([f64; 2], f64); 2] = [([0.2, 0.2], 0.282), ([0.8, 0.8], 0.282)];
-/// Control points of the cubic Bézier curve from z_a to z_b that the
-/// target of [`BallHomotopy::SpinAssistedDetour`] follows: it leaves z_a
-/// and reaches z_b tangentially to the obstacles' rims (z_a and z_b clear
-/// them by 0.0008) and passes right of both, its clearance growing to 0.48
-/// midway.
-pub const DETOUR: [[f64; 2]; 4] = [[0.0, 0.0], [0.6, -0.6], [1.6, 0.4], [1.0, 1.0]];
 /// Width ε of the sigmoid obstacle (2.3) in Section 3.2.
 pub const SIGMOID_EPSILON: f64 = 0.01;
 
@@ -100,18 +94,6 @@ pub enum BallHomotopy {
         /// γ_1 = γ_2 = γ_3, and the torque's weight.
         gamma: f64,
         /// h_1 = h_2.
-        height: f64,
-    },
-    /// μ ∈ [0, 1] moves the target z_b(μ) from z_a to z_b along the detour
-    /// [`DETOUR`] and raises h_1 = h_2 as μ·`height`, otherwise as
-    /// [`Self::SpinAssistedDisplacement`] (vertical torque, θ_a from θ_a* to
-    /// Table 3.4's): a start whose path is pushed round the obstacles while
-    /// they grow, for an extremal that veers round them rather than
-    /// ploughing through.
-    SpinAssistedDetour {
-        /// γ_1 = γ_2 = γ_3, and the torque's weight.
-        gamma: f64,
-        /// h_1 = h_2 at μ = 1.
         height: f64,
     },
     /// μ ∈ [0, 1] scales the vertical torque's effect by 1 − μ at full
@@ -211,11 +193,12 @@ impl BallObstacles {
     /// The initial rail angles at continuation parameter μ.
     pub fn theta_a<D: Scalar>(&self, mu: D) -> [D; MASSES] {
         match self.homotopy {
-            BallHomotopy::Displacement { .. }
-            | BallHomotopy::SpinAssistedDisplacement { .. }
-            | BallHomotopy::SpinAssistedDetour { .. } => std::array::from_fn(|i| {
-                mu * (SECTION_3_1_THETA_A[i] - self.balanced_theta_a[i]) + self.balanced_theta_a[i]
-            }),
+            BallHomotopy::Displacement { .. } | BallHomotopy::SpinAssistedDisplacement { .. } => {
+                std::array::from_fn(|i| {
+                    mu * (SECTION_3_1_THETA_A[i] - self.balanced_theta_a[i])
+                        + self.balanced_theta_a[i]
+                })
+            }
             BallHomotopy::HangingDisplacement { .. } => self.hanging_theta_a.map(D::from),
             BallHomotopy::InitialRails { .. } => std::array::from_fn(|i| {
                 mu * (SECTION_3_1_THETA_A[i] - self.hanging_theta_a[i]) + self.hanging_theta_a[i]
@@ -248,7 +231,6 @@ impl BallObstacles {
             | BallHomotopy::SpinAssistedDisplacement { gamma, height } => {
                 (D::from(gamma), D::from(height), mu)
             }
-            BallHomotopy::SpinAssistedDetour { gamma, height } => (D::from(gamma), mu * height, mu),
             BallHomotopy::SpinRemoval { gamma, height } => (D::from(gamma), D::from(height), one),
             BallHomotopy::InitialRails { gamma, height } => (D::from(gamma), D::from(height), one),
             BallHomotopy::Gravity { gamma, height } => (D::from(gamma), D::from(height), one),
@@ -279,26 +261,10 @@ impl BallObstacles {
     /// step across the end value jumps between mirror-image solutions.)
     pub fn spin<D: Scalar>(&self, mu: D) -> Option<D> {
         match self.homotopy {
-            BallHomotopy::SpinAssistedDisplacement { .. }
-            | BallHomotopy::SpinAssistedDetour { .. } => Some(D::from(1.0)),
+            BallHomotopy::SpinAssistedDisplacement { .. } => Some(D::from(1.0)),
             BallHomotopy::SpinRemoval { .. } => Some(-mu + 1.0),
             _ => None,
         }
-    }
-
-    /// The target z_b(μ) of the final conditions: z_a + s (z_b − z_a) with
-    /// the displacement scale s of [`Self::weights`], or the point of the
-    /// detour [`DETOUR`] at μ.
-    pub fn target<D: Scalar>(&self, mu: D) -> [D; 2] {
-        if let BallHomotopy::SpinAssistedDetour { .. } = self.homotopy {
-            let (t, u) = (mu, -mu + 1.0);
-            let w = [u * u * u, u * u * t * 3.0, u * t * t * 3.0, t * t * t];
-            return std::array::from_fn(|i| {
-                (0..4).fold(D::from(0.0), |acc, k| acc + w[k] * DETOUR[k][i])
-            });
-        }
-        let (_, _, scale) = self.weights(mu);
-        std::array::from_fn(|i| scale * (Z_B[i] - Z_A[i]) + Z_A[i])
     }
 
     /// S(|z − v_j| − ρ_j) summed over the obstacles.
@@ -381,7 +347,7 @@ impl OptimalControlProblem for BallObstacles {
 
     /// ψ (3.11) with Table 3.5.
     fn final_conditions<D: Scalar>(&self, _b: D, xb: &[D], mu: D, psi: &mut [D]) {
-        let target = self.target(mu);
+        let (_, _, scale) = self.weights(mu);
         let o = 2 * MASSES;
         let cm = self.ball.final_cm_projection(&state(xb));
         psi[0] = cm[0];
@@ -391,7 +357,7 @@ impl OptimalControlProblem for BallObstacles {
             psi[2 + MASSES + i] = xb[o + 4 + i];
         }
         for i in 0..2 {
-            psi[2 + 2 * MASSES + i] = xb[o + 7 + i] - target[i];
+            psi[2 + 2 * MASSES + i] = xb[o + 7 + i] - (scale * (Z_B[i] - Z_A[i]) + Z_A[i]);
         }
     }
 

@@ -113,16 +113,6 @@ fn ball_jacobians_are_exact() {
     assert_jacobians(
         ball(
             Obstacle::Sigmoid,
-            BallHomotopy::SpinAssistedDetour {
-                gamma: 10.0,
-                height: 9.93,
-            },
-        ),
-        0.45,
-    );
-    assert_jacobians(
-        ball(
-            Obstacle::Sigmoid,
             BallHomotopy::SpinRemoval {
                 gamma: 10.0,
                 height: 0.0,
@@ -372,33 +362,4 @@ fn ball_rest_solution_is_singular_without_the_spin_torque() {
             assert!(max(&f) > 1e-3 * c, "the torque must respond: F = {f:?}");
         }
     }
-}
-
-/// The detour target starts at z_a and ends at z_b, and in between stays
-/// outside both obstacles by more than z_a and z_b themselves do.
-#[test]
-fn detour_target_clears_the_obstacles() {
-    let detour = BallObstacles::section_3_1(
-        Obstacle::Sigmoid,
-        BallHomotopy::SpinAssistedDetour {
-            gamma: 10.0,
-            height: 9.93,
-        },
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(detour.target(0.0), rolling_control::ball::Z_A);
-    assert_eq!(detour.target(1.0), rolling_control::ball::Z_B);
-    let clearance = |z: [f64; 2]| {
-        rolling_control::ball::OBSTACLES
-            .iter()
-            .map(|(v, rho)| (z[0] - v[0]).hypot(z[1] - v[1]) - rho)
-            .fold(f64::INFINITY, f64::min)
-    };
-    let ends = clearance(rolling_control::ball::Z_A).min(clearance(rolling_control::ball::Z_B));
-    assert!(ends > 0.0);
-    for k in 1..1000 {
-        let c = clearance(detour.target(f64::from(k) / 1000.0));
-        assert!(c >= ends, "clearance {c} at μ = {}", f64::from(k) / 1000.0);
-    }
-    assert_eq!(detour.weights(0.5f64).1, 0.5 * 9.93);
 }
