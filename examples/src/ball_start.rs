@@ -10,6 +10,12 @@ use crate::pipeline::{continue_to_one, displacement_start, RunError, Start};
 
 /// γ of Table 3.6, the starting control weight of both ball scenarios.
 pub const GAMMA: f64 = 10.0;
+/// Largest relative tolerance of the start homotopies. Near w = 0 the
+/// torque removal's solution changes fast; at the paper's 1e-6 its meshes
+/// (64–76 intervals) let it jump to a neighbouring extremal (J = 27.727
+/// instead of 26.598, the value a natural-parameter march on fine meshes
+/// gives), at 1e-8 it follows the branch.
+pub const START_RTOL: f64 = 1e-8;
 /// Gravity fraction of the light-gravity start's first stage.
 const LOW_GRAVITY: f64 = 0.01;
 
@@ -61,13 +67,25 @@ impl StartPath {
 }
 
 /// Runs both stages of `path` for the ball with `obstacle` (its height is 0
-/// throughout, so the obstacle type only labels the problem).
+/// throughout, so the obstacle type only labels the problem), at the
+/// tolerances of `options` tightened to [`START_RTOL`].
 pub fn start(
     path: StartPath,
     obstacle: Obstacle,
     options: &SolverOptions,
     quiet: bool,
 ) -> Result<Start, RunError> {
+    let tight = SolverOptions::with_tolerance(options.scheme, START_RTOL);
+    let options = &if options.rtol > START_RTOL {
+        SolverOptions {
+            rtol: tight.rtol,
+            atol: tight.atol,
+            bc_tol: tight.bc_tol,
+            ..options.clone()
+        }
+    } else {
+        options.clone()
+    };
     let (first, second, handover, what) = match path {
         StartPath::SpinAssisted => (
             BallHomotopy::SpinAssistedDisplacement {
