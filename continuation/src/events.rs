@@ -279,9 +279,10 @@ fn march<P: BvpProblem + ?Sized>(
             .solve(problem, lambda, InitialGuess::Solution(&at))
             .ok()?;
         *iterations += sol.stats.newton_iterations;
-        at = sol.clone();
-        Some(sol)
-    })
+        at = sol;
+        Some(())
+    })?;
+    Some(at)
 }
 
 /// Illinois regula falsi on g(σ) with g(a)·g(b) < 0.

@@ -96,7 +96,7 @@ pub enum BallHomotopy {
         /// h_1 = h_2.
         height: f64,
     },
-    /// μ ∈ [0, 1] scales the vertical torque's effect by 1 − μ at full
+    /// μ ∈ [0, 1] lowers the vertical torque's share w to 1 − μ at full
     /// displacement, fixed γ and h, full gravity and Table 3.4's θ_a: the
     /// second stage of the spin-assisted start, whose μ = 1 is the paper's
     /// problem (see [`BallObstacles::spin`]).
@@ -364,18 +364,19 @@ impl OptimalControlProblem for BallObstacles {
     /// π (3.26).
     fn control_law<D: Scalar>(&self, _t: D, x: &[D], lambda: &[D], mu: D, u: &mut [D]) -> bool {
         let (gamma, _, _) = self.weights(mu);
+        let (x, lambda) = (state(x), state(lambda));
         // π scales as 1/γ; dividing by the dual γ carries dγ/dμ.
-        let pi = self
-            .ball
-            .control_law(&state(x), &state(lambda), &[1.0; MASSES]);
+        let pi = if self.spin(mu).is_some() {
+            let (pi, sensitivity) =
+                self.ball
+                    .control_law_and_torque_sensitivity(&x, &lambda, &[1.0; MASSES]);
+            u[MASSES] = -sensitivity[2] / gamma;
+            pi
+        } else {
+            self.ball.control_law(&x, &lambda, &[1.0; MASSES])
+        };
         for i in 0..MASSES {
             u[i] = pi[i] / gamma;
-        }
-        if self.spin(mu).is_some() {
-            let o = 2 * MASSES + 4;
-            let lambda_omega = [lambda[o], lambda[o + 1], lambda[o + 2]];
-            let sensitivity = self.ball.torque_sensitivity(&state(x), lambda_omega);
-            u[MASSES] = -sensitivity[2] / gamma;
         }
         true
     }

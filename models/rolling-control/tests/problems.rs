@@ -22,6 +22,11 @@ fn points(n: usize, np: usize, lambda: f64) -> Vec<CheckPoint> {
         .collect()
 }
 
+/// The ball of Section 3.1 with sigmoid obstacles under `homotopy`.
+fn sigmoid_ball(homotopy: BallHomotopy) -> BallObstacles {
+    BallObstacles::section_3_1(Obstacle::Sigmoid, homotopy).unwrap_or_else(|e| panic!("{e}"))
+}
+
 fn assert_jacobians<P: optimal_control::OptimalControlProblem>(problem: P, lambda: f64) {
     let tpbvp = match IndirectProblem::new(problem) {
         Ok(p) => p,
@@ -172,15 +177,11 @@ fn disk_rest_solution_at_zero_displacement() {
 /// Table 3.4's four-digit θ_a by less than 1e-4.
 #[test]
 fn ball_rest_solution_at_zero_displacement() {
-    let problem = BallObstacles::section_3_1(
-        Obstacle::Sigmoid,
-        BallHomotopy::Displacement {
-            gamma: 10.0,
-            height: 0.0,
-            gravity: 1.0,
-        },
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let problem = sigmoid_ball(BallHomotopy::Displacement {
+        gamma: 10.0,
+        height: 0.0,
+        gravity: 1.0,
+    });
     let balanced = problem.balanced_theta_a();
     let paper = rolling_mechanics::ball::SECTION_3_1_THETA_A;
     assert!(
@@ -224,26 +225,18 @@ fn ball_rest_solution_at_zero_displacement() {
 /// initial-rails homotopy θ_a is Table 3.4's.
 #[test]
 fn ball_hanging_rest_solution() {
-    let problem = BallObstacles::section_3_1(
-        Obstacle::Sigmoid,
-        BallHomotopy::HangingDisplacement {
-            gamma: 10.0,
-            height: 0.0,
-        },
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let problem = sigmoid_ball(BallHomotopy::HangingDisplacement {
+        gamma: 10.0,
+        height: 0.0,
+    });
     let hanging = problem.hanging_theta_a();
     let cm = problem.ball().system_cm(&hanging);
     assert!(cm[0].abs() < 1e-15 && cm[1].abs() < 1e-15, "{cm:?}");
     assert!(cm[2] < -0.05, "the CM must hang below the GC: {cm:?}");
-    let rails = BallObstacles::section_3_1(
-        Obstacle::Sigmoid,
-        BallHomotopy::InitialRails {
-            gamma: 10.0,
-            height: 0.0,
-        },
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let rails = sigmoid_ball(BallHomotopy::InitialRails {
+        gamma: 10.0,
+        height: 0.0,
+    });
     assert_eq!(rails.theta_a(0.0), hanging);
     let paper = rolling_mechanics::ball::SECTION_3_1_THETA_A;
     let end = rails.theta_a(1.0);
@@ -310,23 +303,15 @@ fn spin_costate(ball: &rolling_mechanics::Ball<3>, theta: [f64; 3], c: f64) -> [
 /// no solution: the torque answers λ_Ω and spins the ball.
 #[test]
 fn ball_rest_solution_is_singular_without_the_spin_torque() {
-    let paper = BallObstacles::section_3_1(
-        Obstacle::Sigmoid,
-        BallHomotopy::Displacement {
-            gamma: 10.0,
-            height: 0.0,
-            gravity: 1.0,
-        },
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    let spun = BallObstacles::section_3_1(
-        Obstacle::Sigmoid,
-        BallHomotopy::SpinAssistedDisplacement {
-            gamma: 10.0,
-            height: 0.0,
-        },
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let paper = sigmoid_ball(BallHomotopy::Displacement {
+        gamma: 10.0,
+        height: 0.0,
+        gravity: 1.0,
+    });
+    let spun = sigmoid_ball(BallHomotopy::SpinAssistedDisplacement {
+        gamma: 10.0,
+        height: 0.0,
+    });
     let theta = paper.balanced_theta_a();
     assert_eq!(spun.theta_a(0.0), theta);
     let ball = paper.ball().clone();

@@ -381,17 +381,40 @@ impl<const N: usize, R: Rail> Ball<N, R> {
         lambda: &BallState<D, N>,
         gamma: &[f64; N],
     ) -> [D; N] {
+        self.control_law_weighted(x, lambda, gamma).0
+    }
+
+    /// [`Self::control_law`] and [`Self::torque_sensitivity`] of `λ_Ω` together, from one
+    /// evaluation of the rail points and one solve with the mass matrix.
+    pub fn control_law_and_torque_sensitivity<D: Scalar>(
+        &self,
+        x: &BallState<D, N>,
+        lambda: &BallState<D, N>,
+        gamma: &[f64; N],
+    ) -> ([D; N], Vec3<D>) {
+        let (pi, w) = self.control_law_weighted(x, lambda, gamma);
+        (pi, vec3::scale(quaternion::rotate(x.q, w), -1.0))
+    }
+
+    /// π (3.26) and `A⁻¹ λ_Ω`, the solve it is built on.
+    fn control_law_weighted<D: Scalar>(
+        &self,
+        x: &BallState<D, N>,
+        lambda: &BallState<D, N>,
+        gamma: &[f64; N],
+    ) -> ([D; N], Vec3<D>) {
         let gam = self::gamma(x.q);
         // The mass matrix is symmetric, so λ_Ωᵀ A⁻¹ v = (A⁻¹ λ_Ω) · v with one solve for all i.
         let points = self.points(x, &[D::zero(); N]);
         let w = vec3::solve(self.mass_matrix(&points, gam), lambda.omega);
         let r_gamma = vec3::scale(gam, self.radius);
-        std::array::from_fn(|i| {
+        let pi = std::array::from_fn(|i| {
             let p = &points.on_rails[i].rail;
             let s = vec3::add(r_gamma, p.zeta);
             let b = vec3::scale(vec3::cross(s, p.dzeta), self.masses[i]);
             -(lambda.theta_dot[i] + vec3::dot(w, b)) / gamma[i]
-        })
+        });
+        (pi, w)
     }
 
     /// Total system centre of mass `(1/M) Σ_{i=0}^N m_i ζ_i(θ_i)` in the body frame translated

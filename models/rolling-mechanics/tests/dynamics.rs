@@ -183,6 +183,17 @@ fn unit(q: [f64; 4]) -> Quaternion<f64> {
     q.map(|c| c / n)
 }
 
+/// A moving state of [`asymmetric_ball`] with every rate nonzero.
+fn moving_ball_state() -> BallState<f64, 3> {
+    BallState {
+        theta: [0.5, 1.0, -1.5],
+        theta_dot: [0.9, -0.6, 1.3],
+        q: unit([0.9, 0.2, -0.3, 0.1]),
+        omega: [0.7, -0.4, 1.1],
+        z: [0.2, -0.3],
+    }
+}
+
 /// Largest relative energy drift over 10 time units of RK4 with `h = 1e-3`, masses fixed.
 fn disk_drift<const N: usize>(disk: &Disk<N>, x0: DiskState<f64, N>, fe1: f64) -> f64 {
     let work = |x: &DiskState<f64, N>| {
@@ -323,13 +334,7 @@ fn disk_contact_forces_balance_momentum() {
 #[test]
 fn ball_contact_forces_balance_momentum() {
     let b = asymmetric_ball();
-    let x = BallState {
-        theta: [0.5, 1.0, -1.5],
-        theta_dot: [0.9, -0.6, 1.3],
-        q: unit([0.9, 0.2, -0.3, 0.1]),
-        omega: [0.7, -0.4, 1.1],
-        z: [0.2, -0.3],
-    };
+    let x = moving_ball_state();
     let u = [0.7, -1.2, 0.4];
     let fe = [1.5, -2.0, 3.0];
     let f = |_t: f64, y: &[f64]| {
@@ -367,19 +372,33 @@ fn ball_angular_momentum<const N: usize>(b: &Ball<N>, x: &BallState<f64, N>) -> 
     quaternion::rotate(x.q, body)
 }
 
+/// `τ_gravity + τ_e - v_CP × P`: the rate of the angular momentum about the moving
+/// geometric contact point, gravity acting at each mass and `τ_e` the moment of the external
+/// loads about it (the contact forces have none).
+fn expected_angular_momentum_rate<const N: usize>(
+    b: &Ball<N>,
+    x: &BallState<f64, N>,
+    external: Vec3<f64>,
+) -> Vec3<f64> {
+    let gamma = ball::gamma(x.q);
+    let gravity = [0.0, 0.0, -b.g()];
+    let mut torque = external;
+    for (m, z, _) in ball_velocities(b, x) {
+        let arm = quaternion::rotate(x.q, vec3::add(vec3::scale(gamma, b.radius()), z));
+        torque = vec3::add(torque, vec3::scale(vec3::cross(arm, gravity), m));
+    }
+    let zdot = b.gc_velocity(x.q, x.omega);
+    let transport = vec3::cross([zdot[0], zdot[1], 0.0], ball_momentum(b, x));
+    vec3::sub(torque, transport)
+}
+
 /// `dL/dt = τ - v_CP × P` about the moving geometric contact point: gravity acts at each
 /// mass, `F_e` at the GC, the contact forces have no moment. This is the only check that sees
 /// the gyroscopic term `Ω × 𝕀Ω` of (1.3), which does no work and so escapes the energy test.
 #[test]
 fn ball_angular_momentum_balance_about_contact_point() {
     let b = asymmetric_ball();
-    let x = BallState {
-        theta: [0.5, 1.0, -1.5],
-        theta_dot: [0.9, -0.6, 1.3],
-        q: unit([0.9, 0.2, -0.3, 0.1]),
-        omega: [0.7, -0.4, 1.1],
-        z: [0.2, -0.3],
-    };
+    let x = moving_ball_state();
     let u = [0.7, -1.2, 0.4];
     let fe = [1.5, -2.0, 3.0];
     let f = |_t: f64, y: &[f64]| {
@@ -390,16 +409,7 @@ fn ball_angular_momentum_balance_about_contact_point() {
         ball_angular_momentum(&b, &BallState::<f64, 3>::from_slice(y).unwrap()).to_vec()
     };
     let dl = momentum_rate(f, l, &x.to_vec());
-    let gamma = ball::gamma(x.q);
-    let gravity = [0.0, 0.0, -b.g()];
-    let mut torque = vec3::cross([0.0, 0.0, b.radius()], fe);
-    for (m, z, _) in ball_velocities(&b, &x) {
-        let arm = quaternion::rotate(x.q, vec3::add(vec3::scale(gamma, b.radius()), z));
-        torque = vec3::add(torque, vec3::scale(vec3::cross(arm, gravity), m));
-    }
-    let zdot = b.gc_velocity(x.q, x.omega);
-    let transport = vec3::cross([zdot[0], zdot[1], 0.0], ball_momentum(&b, &x));
-    let expected = vec3::sub(torque, transport);
+    let expected = expected_angular_momentum_rate(&b, &x, vec3::cross([0.0, 0.0, b.radius()], fe));
     println!("ball dL/dt {dl:?} vs torque - v_CP x P {expected:?}");
     for k in 0..3 {
         assert!((dl[k] - expected[k]).abs() < 1e-6);
@@ -411,13 +421,7 @@ fn ball_angular_momentum_balance_about_contact_point() {
 #[test]
 fn ball_external_torque_enters_angular_momentum_balance() {
     let b = asymmetric_ball();
-    let x = BallState {
-        theta: [0.5, 1.0, -1.5],
-        theta_dot: [0.9, -0.6, 1.3],
-        q: unit([0.9, 0.2, -0.3, 0.1]),
-        omega: [0.7, -0.4, 1.1],
-        z: [0.2, -0.3],
-    };
+    let x = moving_ball_state();
     let u = [0.7, -1.2, 0.4];
     let torque = [0.3, -0.8, 2.5];
     let f = |_t: f64, y: &[f64]| {
@@ -428,18 +432,7 @@ fn ball_external_torque_enters_angular_momentum_balance() {
         ball_angular_momentum(&b, &BallState::<f64, 3>::from_slice(y).unwrap()).to_vec()
     };
     let dl = momentum_rate(f, l, &x.to_vec());
-    let gamma = ball::gamma(x.q);
-    let mut expected = torque;
-    for (m, z, _) in ball_velocities(&b, &x) {
-        let arm = quaternion::rotate(x.q, vec3::add(vec3::scale(gamma, b.radius()), z));
-        expected = vec3::add(
-            expected,
-            vec3::scale(vec3::cross(arm, [0.0, 0.0, -b.g()]), m),
-        );
-    }
-    let zdot = b.gc_velocity(x.q, x.omega);
-    let transport = vec3::cross([zdot[0], zdot[1], 0.0], ball_momentum(&b, &x));
-    let expected = vec3::sub(expected, transport);
+    let expected = expected_angular_momentum_rate(&b, &x, torque);
     println!("ball with torque: dL/dt {dl:?} vs expected {expected:?}");
     for k in 0..3 {
         assert!((dl[k] - expected[k]).abs() < 1e-6);
@@ -451,15 +444,15 @@ fn ball_external_torque_enters_angular_momentum_balance() {
 fn ball_torque_sensitivity_matches_dual_numbers() {
     use num_dual::Dual64;
     let b = asymmetric_ball();
-    let x = BallState {
-        theta: [0.5, 1.0, -1.5],
-        theta_dot: [0.9, -0.6, 1.3],
-        q: unit([0.9, 0.2, -0.3, 0.1]),
-        omega: [0.7, -0.4, 1.1],
-        z: [0.2, -0.3],
-    };
+    let x = moving_ball_state();
     let lambda_omega = [0.4, -1.3, 0.8];
     let sens = b.torque_sensitivity(&x, lambda_omega);
+    let mut costate = x;
+    costate.omega = lambda_omega;
+    let gammas = [1.0, 2.0, 0.5];
+    let (pi, together) = b.control_law_and_torque_sensitivity(&x, &costate, &gammas);
+    assert_eq!(together, sens);
+    assert_eq!(pi, b.control_law(&x, &costate, &gammas));
     let lift = |v: f64| Dual64::from_re(v);
     let xd = BallState {
         theta: x.theta.map(lift),
