@@ -2,6 +2,9 @@
 //! into caller-owned buffers so that assembly never allocates.
 
 use faer::linalg::matmul::matmul;
+use faer::linalg::triangular_solve::{
+    solve_unit_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// LU factorization with partial pivoting in place (a = P L U, column-major
@@ -42,8 +45,26 @@ pub(crate) fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<()
     Ok(())
 }
 
+/// Right-hand sides from which [`lu_solve`] hands the triangular solves to
+/// faer's blocked kernels (runtime-dispatched SIMD); fewer go through the
+/// scalar loops, whose set-up cost is nil.
+const BLOCKED_RHS: usize = 4;
+
 /// Solves (P L U) x = b in place for `nrhs` column-major right-hand sides.
 pub(crate) fn lu_solve(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64], nrhs: usize) {
+    if nrhs >= BLOCKED_RHS {
+        for r in 0..nrhs {
+            let x = &mut b[r * n..(r + 1) * n];
+            for (k, p) in piv.iter().enumerate().take(n) {
+                x.swap(k, *p);
+            }
+        }
+        let lu = MatRef::from_column_major_slice(lu, n, n);
+        let mut rhs = MatMut::from_column_major_slice_mut(&mut b[..n * nrhs], n, nrhs);
+        solve_unit_lower_triangular_in_place(lu, rhs.as_mut(), Par::Seq);
+        solve_upper_triangular_in_place(lu, rhs, Par::Seq);
+        return;
+    }
     for r in 0..nrhs {
         let x = &mut b[r * n..(r + 1) * n];
         for (k, p) in piv.iter().enumerate().take(n) {
@@ -99,31 +120,39 @@ mod tests {
 
     proptest! {
         #[test]
-        fn lu_solves_random_systems(n in 1usize..9, seed in 0u64..1000) {
+        fn lu_solves_random_systems(n in 1usize..40, nrhs in 1usize..7, seed in 0u64..1000) {
             let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
             let mut next = || {
                 state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
                 ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
             };
             let a: Vec<f64> = (0..n * n).map(|_| next()).collect();
-            let x: Vec<f64> = (0..n).map(|_| next()).collect();
-            let mut b = vec![0.0; n];
-            for j in 0..n {
-                for i in 0..n {
-                    b[i] += a[j * n + i] * x[j];
+            let x: Vec<f64> = (0..n * nrhs).map(|_| next()).collect();
+            let mut b = vec![0.0; n * nrhs];
+            for r in 0..nrhs {
+                for j in 0..n {
+                    for i in 0..n {
+                        b[r * n + i] += a[j * n + i] * x[r * n + j];
+                    }
                 }
             }
             let mut lu = a.clone();
             let mut piv = vec![0; n];
             prop_assume!(lu_factor(&mut lu, n, &mut piv).is_ok());
-            lu_solve(&lu, n, &piv, &mut b, 1);
-            let mut residual = 0.0f64;
-            for i in 0..n {
-                let ax: f64 = (0..n).map(|j| a[j * n + i] * b[j]).sum();
-                let rhs: f64 = (0..n).map(|j| a[j * n + i] * x[j]).sum();
-                residual = residual.max((ax - rhs).abs());
+            lu_solve(&lu, n, &piv, &mut b, nrhs);
+            // Backward error: residual against ‖A‖·‖x‖, which rounding bounds.
+            let norm_a = a.iter().fold(0.0f64, |m, v| m.max(v.abs())) * n as f64;
+            for r in 0..nrhs {
+                let sol = &b[r * n..(r + 1) * n];
+                let norm_x = sol.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                let mut residual = 0.0f64;
+                for i in 0..n {
+                    let ax: f64 = (0..n).map(|j| a[j * n + i] * sol[j]).sum();
+                    let rhs: f64 = (0..n).map(|j| a[j * n + i] * x[r * n + j]).sum();
+                    residual = residual.max((ax - rhs).abs());
+                }
+                prop_assert!(residual <= 1e-12 * norm_a * norm_x.max(1.0), "residual {residual}");
             }
-            prop_assert!(residual < 1e-10);
         }
     }
 

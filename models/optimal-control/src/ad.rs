@@ -1,8 +1,9 @@
 //! Chunked forward-mode differentiation without allocation in steady state.
 //!
 //! Directions are seeded `CHUNK` at a time into fixed-size dual numbers
-//! (`DualSVec64<CHUNK>` for first derivatives, `HyperDualSVec64<CHUNK,
-//! CHUNK>` for blocks of second derivatives), so the types are `Copy` and
+//! (`DualSVec64<CHUNK>` for first derivatives), and `BLOCK` × `BLOCK` at a
+//! time into hyper-dual numbers (`HyperDualSVec64<BLOCK, BLOCK>` for blocks
+//! of second derivatives), so the types are `Copy` and
 //! the sizes of the user's problem stay runtime values. The dual-valued
 //! argument and work vectors live in thread-local buffers that grow once.
 
@@ -17,8 +18,14 @@ use crate::problem::Scalar;
 /// Number of directions seeded per evaluation.
 const CHUNK: usize = 8;
 
+/// Number of directions per side of a hyper-dual block. Small blocks mean
+/// more passes of the user's functions, large ones bigger values to copy:
+/// on `rolling-disk` (16 directions) 4 took 31 s, 2 took 40 s, 3 45 s,
+/// 5 39 s and 8 42.6 s.
+const BLOCK: usize = 4;
+
 type First = DualSVec64<CHUNK>;
-type Second = HyperDualSVec64<CHUNK, CHUNK>;
+type Second = HyperDualSVec64<BLOCK, BLOCK>;
 
 /// A scalar function of a vector, generic over the scalar type.
 pub(crate) trait ScalarFunction {
@@ -81,6 +88,10 @@ fn chunk_range(chunk: usize, len: usize) -> Range<usize> {
     chunk * CHUNK..((chunk + 1) * CHUNK).min(len)
 }
 
+fn block_range(block: usize, len: usize) -> Range<usize> {
+    block * BLOCK..((block + 1) * BLOCK).min(len)
+}
+
 /// Value of `f` at `z`.
 pub(crate) fn value<F: ScalarFunction>(f: &F, z: &[f64]) -> f64 {
     with_buffer(&REAL, f.work_len(), 0.0, |work| f.eval(z, work))
@@ -130,11 +141,11 @@ pub(crate) fn hessian<F: ScalarFunction>(
     with_buffer(&SECOND, nz + f.work_len(), Second::from_re(0.0), |buf| {
         let (zd, work) = buf.split_at_mut(nz);
         let mut val = f64::NAN;
-        let chunks = k.div_ceil(CHUNK).max(1);
+        let chunks = k.div_ceil(BLOCK).max(1);
         for ci in 0..chunks {
-            let ri = chunk_range(ci, k);
+            let ri = block_range(ci, k);
             for cj in ci..chunks {
-                let rj = chunk_range(cj, k);
+                let rj = block_range(cj, k);
                 for (zi, &v) in zd.iter_mut().zip(z) {
                     *zi = Second::from_re(v);
                 }
@@ -226,13 +237,13 @@ pub(crate) fn affine_hessian<F: AffineFunction>(
     }
     with_buffer(&SECOND, nz + coef.len(), Second::from_re(0.0), |buf| {
         let (zd, gd) = buf.split_at_mut(nz);
-        let chunks = k.div_ceil(CHUNK).max(1);
+        let chunks = k.div_ceil(BLOCK).max(1);
         // Chunk 0 holds a wanted row, so the passes (0, cj) reach every
         // column chunk and give the first derivatives through eps2.
-        for ci in (0..chunks).take_while(|&ci| ci * CHUNK < rows.max(1)) {
-            let ri = chunk_range(ci, k);
+        for ci in (0..chunks).take_while(|&ci| ci * BLOCK < rows.max(1)) {
+            let ri = block_range(ci, k);
             for cj in ci..chunks {
-                let rj = chunk_range(cj, k);
+                let rj = block_range(cj, k);
                 for (zi, &v) in zd.iter_mut().zip(z) {
                     *zi = Second::from_re(v);
                 }
