@@ -37,4 +37,4 @@ pub use problem::{BcJacobian, BvpFunctions, BvpProblem, Dims, Linearity, OdeJaco
 pub use scheme::Scheme;
 pub use solution::Solution;
 pub use solver::{solve, Solver};
-pub use stats::{MeshRecord, SolveStats};
+pub use stats::{work_totals, MeshRecord, SolveStats, WorkTotals};

@@ -15,7 +15,7 @@ use crate::newton::{newton, NOISE_ULPS};
 use crate::options::SolverOptions;
 use crate::problem::{BvpProblem, Dims};
 use crate::solution::Solution;
-use crate::stats::{MeshRecord, SolveStats};
+use crate::stats::{record_work, MeshRecord, SolveStats};
 
 /// Bounds of the measured ratio of global error to residual indicator used
 /// to set the mesh target; beyond them the estimates are not trusted to
@@ -83,6 +83,21 @@ impl Solver {
         lambda: f64,
         guess: InitialGuess<'_>,
     ) -> Result<Solution, SolveError> {
+        let mut stats = SolveStats::default();
+        let result = self.run(problem, lambda, guess, &mut stats);
+        record_work(&stats);
+        result
+    }
+
+    /// The body of [`Solver::solve`], counting its work into `stats` on
+    /// every exit.
+    fn run<P: BvpProblem + ?Sized>(
+        &mut self,
+        problem: &P,
+        lambda: f64,
+        guess: InitialGuess<'_>,
+        stats: &mut SolveStats,
+    ) -> Result<Solution, SolveError> {
         let start = Instant::now();
         let opts = self.options.clone();
         opts.validate()?;
@@ -108,7 +123,6 @@ impl Solver {
         let (mut mesh, mut x) = build_iterate(&guess, dims, opts.scheme, a, b)?;
         check_guess(&mesh, &x, dims)?;
         let order = opts.scheme.order();
-        let mut stats = SolveStats::default();
         let mut best: Option<Solution> = None;
         let mut fallback: Option<Solution> = None;
         let mut coarsened = false;
@@ -119,7 +133,7 @@ impl Solver {
         let mut amplification = 0.5f64.powi(order as i32);
         for _pass in 0..opts.max_mesh_passes {
             let intervals = mesh.len() - 1;
-            let pass = match self.pass(problem, &mesh, &mut x, lambda, &opts, &mut stats) {
+            let pass = match self.pass(problem, &mesh, &mut x, lambda, &opts, stats) {
                 Ok(p) => p,
                 Err(e) => {
                     if let Some(accepted) = fallback.take() {
@@ -135,7 +149,7 @@ impl Solver {
                 return Ok(finish(pass.solution, stats, start));
             }
             if opts.verify && pass.bc_ok && amplification * pass.max_local <= 1.0 {
-                match self.verify(problem, &pass.solution, lambda, &opts, &mut stats) {
+                match self.verify(problem, &pass.solution, lambda, &opts, stats) {
                     Ok((fine, global)) => {
                         amplification = (global / pass.max_local.max(f64::MIN_POSITIVE))
                             .clamp(MIN_AMPLIFICATION, MAX_AMPLIFICATION);
@@ -439,8 +453,8 @@ fn check_guess(mesh: &[f64], x: &Iterate, dims: Dims) -> Result<(), SolveError> 
     Ok(())
 }
 
-fn finish(mut sol: Solution, stats: SolveStats, start: Instant) -> Solution {
-    sol.stats = stats;
+fn finish(mut sol: Solution, stats: &SolveStats, start: Instant) -> Solution {
+    sol.stats = stats.clone();
     sol.stats.seconds = start.elapsed().as_secs_f64();
     sol
 }
@@ -448,11 +462,10 @@ fn finish(mut sol: Solution, stats: SolveStats, start: Instant) -> Solution {
 fn attach(
     e: SolveError,
     best: Option<Box<Solution>>,
-    stats: SolveStats,
+    stats: &SolveStats,
     start: Instant,
 ) -> SolveError {
-    let with_stats =
-        |b: Option<Box<Solution>>| b.map(|s| Box::new(finish(*s, stats.clone(), start)));
+    let with_stats = |b: Option<Box<Solution>>| b.map(|s| Box::new(finish(*s, stats, start)));
     match e {
         SolveError::NewtonFailed {
             reason,

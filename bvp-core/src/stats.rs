@@ -1,5 +1,7 @@
 //! Work counters of a solve.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
 use serde::{Deserialize, Serialize};
 
 /// One pass of the mesh-adaptation loop.
@@ -49,4 +51,65 @@ impl SolveStats {
         self.residual_evaluations += other.residual_evaluations;
         self.seconds += other.seconds;
     }
+}
+
+/// Work of every [`crate::Solver::solve`] call in this process, failed
+/// ones included: what a continuation run costs end to end, its event
+/// location and end-point verification counted with its steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct WorkTotals {
+    /// Calls of the solver (each one BVP solve, with all its meshes).
+    pub solves: u64,
+    /// Newton iterations.
+    pub newton_iterations: u64,
+    /// Evaluations of the full Jacobian.
+    pub jacobian_evaluations: u64,
+    /// Numeric factorizations of the Newton matrix.
+    pub factorizations: u64,
+    /// Evaluations of the discrete residual.
+    pub residual_evaluations: u64,
+}
+
+impl WorkTotals {
+    /// The work done since `earlier` was read.
+    pub fn since(&self, earlier: &WorkTotals) -> WorkTotals {
+        WorkTotals {
+            solves: self.solves - earlier.solves,
+            newton_iterations: self.newton_iterations - earlier.newton_iterations,
+            jacobian_evaluations: self.jacobian_evaluations - earlier.jacobian_evaluations,
+            factorizations: self.factorizations - earlier.factorizations,
+            residual_evaluations: self.residual_evaluations - earlier.residual_evaluations,
+        }
+    }
+}
+
+static SOLVES: AtomicU64 = AtomicU64::new(0);
+static NEWTON_ITERATIONS: AtomicU64 = AtomicU64::new(0);
+static JACOBIAN_EVALUATIONS: AtomicU64 = AtomicU64::new(0);
+static FACTORIZATIONS: AtomicU64 = AtomicU64::new(0);
+static RESIDUAL_EVALUATIONS: AtomicU64 = AtomicU64::new(0);
+
+/// The process-wide totals so far; take the difference of two readings
+/// ([`WorkTotals::since`]) for the work of a stretch of code. Solves on
+/// other threads in that stretch are counted too.
+pub fn work_totals() -> WorkTotals {
+    WorkTotals {
+        solves: SOLVES.load(Ordering::Relaxed),
+        newton_iterations: NEWTON_ITERATIONS.load(Ordering::Relaxed),
+        jacobian_evaluations: JACOBIAN_EVALUATIONS.load(Ordering::Relaxed),
+        factorizations: FACTORIZATIONS.load(Ordering::Relaxed),
+        residual_evaluations: RESIDUAL_EVALUATIONS.load(Ordering::Relaxed),
+    }
+}
+
+/// Adds one solve's counters to the process-wide totals.
+pub(crate) fn record_work(stats: &SolveStats) {
+    let add = |counter: &AtomicU64, v: usize| {
+        counter.fetch_add(v as u64, Ordering::Relaxed);
+    };
+    add(&SOLVES, 1);
+    add(&NEWTON_ITERATIONS, stats.newton_iterations);
+    add(&JACOBIAN_EVALUATIONS, stats.jacobian_evaluations);
+    add(&FACTORIZATIONS, stats.factorizations);
+    add(&RESIDUAL_EVALUATIONS, stats.residual_evaluations);
 }

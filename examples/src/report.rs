@@ -5,6 +5,7 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;
 
+use bvp_core::WorkTotals;
 use serde::Serialize;
 
 /// The figure of merit a scenario tracks besides J: the disk's GC tracking
@@ -113,6 +114,17 @@ pub struct Summary {
     pub start_seconds: f64,
     /// Wall time of the paper's continuation, s.
     pub continuation_seconds: f64,
+    /// Work of every BVP solve of the process up to the summary: start,
+    /// continuation, event location and end-point verification.
+    pub work: WorkTotals,
+}
+
+/// The work counters as one line of the run's report.
+pub fn work_line(w: &WorkTotals) -> String {
+    format!(
+        "work: {} BVP solves, {} Newton iterations, {} Jacobian evaluations, {} factorizations, {} residual evaluations",
+        w.solves, w.newton_iterations, w.jacobian_evaluations, w.factorizations, w.residual_evaluations
+    )
 }
 
 impl Summary {

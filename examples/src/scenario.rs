@@ -72,6 +72,7 @@ pub fn summarize(
         end,
         start_seconds,
         continuation_seconds,
+        work: bvp_core::work_totals(),
     })
 }
 

@@ -19,7 +19,7 @@ use contbvp_examples::ball::{characterize, plot_solution, trajectory};
 use contbvp_examples::ball_start::{model, start, StartPath, GAMMA};
 use contbvp_examples::cli;
 use contbvp_examples::pipeline::{paper_continuation, RunError};
-use contbvp_examples::report::{print_comparison, Comparison, Summary};
+use contbvp_examples::report::{print_comparison, work_line, Comparison, Summary};
 use contbvp_examples::scenario::{
     branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer,
 };
@@ -302,5 +302,6 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         print_comparison("rolling ball, ReLU⁴ obstacles (Section 3.3)", &rows);
     }
     eprintln!("rolling-ball: output in {}", args.out.display());
+    println!("{}", work_line(&bvp_core::work_totals()));
     Ok(())
 }

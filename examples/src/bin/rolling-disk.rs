@@ -10,7 +10,7 @@ use bvp_core::SolverOptions;
 use contbvp_examples::cli;
 use contbvp_examples::disk::{characterize, plot_solution, trajectory};
 use contbvp_examples::pipeline::{displacement_start, paper_continuation, RunError};
-use contbvp_examples::report::{print_comparison, Comparison, Summary};
+use contbvp_examples::report::{print_comparison, work_line, Comparison, Summary};
 use contbvp_examples::scenario::{
     branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer,
 };
@@ -116,6 +116,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         )?;
     }
     print_table(&summary);
+    println!("{}", work_line(&bvp_core::work_totals()));
     if let Some(message) = failure {
         eprintln!("rolling-disk: the continuation stopped early: {message}");
     }
