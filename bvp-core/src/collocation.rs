@@ -122,31 +122,32 @@ pub(crate) struct Collocation {
     dlambda: Vec<f64>,
     rhs: Vec<f64>,
     pub system: LinearSystem,
+    /// Largest number of intervals the buffers have been sized for.
+    capacity: usize,
 }
 
 impl Collocation {
     pub fn new(dims: Dims, scheme: Scheme, mesh: Vec<f64>) -> Result<Self, SolveError> {
         let (n, np) = (dims.n, dims.n_params);
         let big_n = mesh.len() - 1;
-        let m = scheme.interior_stages();
-        let mn = m * n;
+        let mn = scheme.interior_stages() * n;
         let width = 2 * n + np;
         let system = LinearSystem::new(dims, big_n).map_err(|e| linear_error(e, big_n))?;
-        Ok(Self {
+        let mut colloc = Self {
             scheme,
             tab: scheme.tableau(),
             dims,
-            node_f: vec![0.0; (big_n + 1) * n],
-            stage_f: vec![0.0; big_n * mn],
-            node_fy: vec![0.0; (big_n + 1) * n * n],
-            node_fp: vec![0.0; (big_n + 1) * n * np],
-            stage_fy: vec![0.0; big_n * m * n * n],
-            stage_fp: vec![0.0; big_n * m * n * np],
-            d_lu: vec![0.0; big_n * mn * mn],
-            d_piv: vec![0; big_n * mn],
-            e: vec![0.0; big_n * n * mn],
-            w: vec![0.0; big_n * mn * width],
-            dinv_rint: vec![0.0; big_n * mn],
+            node_f: Vec::new(),
+            stage_f: Vec::new(),
+            node_fy: Vec::new(),
+            node_fp: Vec::new(),
+            stage_fy: Vec::new(),
+            stage_fp: Vec::new(),
+            d_lu: Vec::new(),
+            d_piv: Vec::new(),
+            e: Vec::new(),
+            w: Vec::new(),
+            dinv_rint: Vec::new(),
             block: vec![0.0; n * width],
             kint: vec![0.0; mn * width],
             dmat: vec![0.0; mn * mn],
@@ -154,10 +155,52 @@ impl Collocation {
             z: vec![0.0; width],
             bc_block: vec![0.0; dims.n_bc() * width],
             dlambda: vec![0.0; dims.n_bc().max(n)],
-            rhs: vec![0.0; system.size()],
+            rhs: Vec::new(),
             system,
-            mesh,
-        })
+            mesh: Vec::new(),
+            capacity: 0,
+        };
+        colloc.resize(&mesh)?;
+        Ok(colloc)
+    }
+
+    /// Re-dimensions every per-point and per-interval buffer for `mesh`,
+    /// keeping the allocations: a workspace built for N intervals serves
+    /// any mesh of at most N without allocating.
+    pub fn resize(&mut self, mesh: &[f64]) -> Result<(), SolveError> {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let big_n = mesh.len() - 1;
+        let m = self.scheme.interior_stages();
+        let mn = m * n;
+        let width = 2 * n + np;
+        self.system
+            .resize(big_n)
+            .map_err(|e| linear_error(e, big_n))?;
+        self.mesh.clear();
+        self.mesh.extend_from_slice(mesh);
+        for (v, len) in [
+            (&mut self.node_f, (big_n + 1) * n),
+            (&mut self.stage_f, big_n * mn),
+            (&mut self.node_fy, (big_n + 1) * n * n),
+            (&mut self.node_fp, (big_n + 1) * n * np),
+            (&mut self.stage_fy, big_n * m * n * n),
+            (&mut self.stage_fp, big_n * m * n * np),
+            (&mut self.d_lu, big_n * mn * mn),
+            (&mut self.e, big_n * n * mn),
+            (&mut self.w, big_n * mn * width),
+            (&mut self.dinv_rint, big_n * mn),
+        ] {
+            v.resize(len, 0.0);
+        }
+        self.d_piv.resize(big_n * mn, 0);
+        self.rhs.resize(self.system.size(), 0.0);
+        self.capacity = self.capacity.max(big_n);
+        Ok(())
+    }
+
+    /// The largest number of intervals this workspace has held.
+    pub fn capacity(&self) -> usize {
+        self.capacity
     }
 
     pub fn intervals(&self) -> usize {

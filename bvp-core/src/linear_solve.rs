@@ -87,12 +87,23 @@ pub(crate) struct LinearSystem {
 /// A zero-filled vector of `len` entries, or an error if it cannot be
 /// allocated.
 fn zeros<T: Clone + Default>(len: Option<usize>, what: &str) -> Result<Vec<T>, LinearSolveError> {
-    let len = len.ok_or_else(|| LinearSolveError::Internal(format!("{what}: size overflow")))?;
     let mut v = Vec::new();
-    v.try_reserve_exact(len)
+    resize_zeroed(&mut v, len, what)?;
+    Ok(v)
+}
+
+/// Resizes `v` to `len` entries, zero-filling any new ones, or errs if the
+/// growth cannot be allocated.
+fn resize_zeroed<T: Clone + Default>(
+    v: &mut Vec<T>,
+    len: Option<usize>,
+    what: &str,
+) -> Result<(), LinearSolveError> {
+    let len = len.ok_or_else(|| LinearSolveError::Internal(format!("{what}: size overflow")))?;
+    v.try_reserve_exact(len.saturating_sub(v.len()))
         .map_err(|e| LinearSolveError::Internal(format!("{what}: {e}")))?;
     v.resize(len, T::default());
-    Ok(v)
+    Ok(())
 }
 
 /// A failed pivot: zero or non-finite.
@@ -104,28 +115,49 @@ impl LinearSystem {
     /// Allocates the blocks and the factors for N intervals.
     pub fn new(dims: Dims, intervals: usize) -> Result<Self, LinearSolveError> {
         let (n, np) = (dims.n, dims.n_params);
-        if n == 0 || intervals == 0 {
+        if n == 0 {
             return Err(LinearSolveError::Internal(format!(
                 "need n ≥ 1 and at least one interval (n = {n}, N = {intervals})"
             )));
         }
         let m = n + np;
         let ld = n + m;
-        let per_interval = n * ld;
-        Ok(Self {
+        let mut system = Self {
             dims,
-            intervals,
+            intervals: 0,
             bc: zeros(Some(m * ld), "boundary block")?,
-            blocks: zeros(intervals.checked_mul(per_interval), "interval blocks")?,
+            blocks: Vec::new(),
             front: zeros(Some(ld * ld), "front")?,
-            lower: zeros(intervals.checked_mul(per_interval), "lower factors")?,
-            upper: zeros(intervals.checked_mul(per_interval), "upper factors")?,
-            piv: zeros(intervals.checked_mul(n), "pivots")?,
+            lower: Vec::new(),
+            upper: Vec::new(),
+            piv: Vec::new(),
             last_lu: zeros(Some(m * m), "final block")?,
             last_piv: zeros(Some(m), "final pivots")?,
             front_rhs: zeros(Some(ld), "front right-hand side")?,
             factorized: false,
-        })
+        };
+        system.resize(intervals)?;
+        Ok(system)
+    }
+
+    /// Re-dimensions the system for N intervals, keeping the allocations
+    /// (shrinking never frees, growing within the capacity never allocates).
+    pub fn resize(&mut self, intervals: usize) -> Result<(), LinearSolveError> {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        if intervals == 0 {
+            return Err(LinearSolveError::Internal(format!(
+                "need n ≥ 1 and at least one interval (n = {n}, N = {intervals})"
+            )));
+        }
+        let per_interval = n * (2 * n + np);
+        let len = intervals.checked_mul(per_interval);
+        resize_zeroed(&mut self.blocks, len, "interval blocks")?;
+        resize_zeroed(&mut self.lower, len, "lower factors")?;
+        resize_zeroed(&mut self.upper, len, "upper factors")?;
+        resize_zeroed(&mut self.piv, intervals.checked_mul(n), "pivots")?;
+        self.intervals = intervals;
+        self.factorized = false;
+        Ok(())
     }
 
     /// Number of unknowns n(N+1) + n_p.

@@ -33,8 +33,12 @@ pub struct Solver {
     workspaces: Vec<Collocation>,
 }
 
-/// Number of workspaces (mesh sizes) kept.
-const CACHED_WORKSPACES: usize = 3;
+/// Number of workspaces kept. A workspace serves any mesh up to the largest
+/// it has held, so two cover a mesh and its halving; each costs about
+/// (s² + 4s + 7) n² doubles per interval for s interior stages (146 KB for
+/// the ball's sweep problem, n = 31, Lobatto4), and three exact-size ones
+/// held up to 4 GB in Section 3.3.
+const CACHED_WORKSPACES: usize = 2;
 
 /// Solves the BVP at continuation parameter `lambda` from `guess`.
 ///
@@ -321,17 +325,38 @@ impl Solver {
         opts: &SolverOptions,
         mesh: &[f64],
     ) -> Result<&mut Collocation, SolveError> {
+        let big_n = mesh.len() - 1;
+        let usable = |w: &Collocation| w.dims == dims && w.scheme == opts.scheme;
+        // The same size first (nothing to re-dimension), else the smallest
+        // that holds the mesh.
         let found = self
             .workspaces
             .iter()
-            .position(|w| w.dims == dims && w.scheme == opts.scheme && w.mesh.len() == mesh.len());
+            .position(|w| usable(w) && w.intervals() == big_n)
+            .or_else(|| {
+                self.workspaces
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, w)| usable(w) && w.capacity() >= big_n)
+                    .min_by_key(|(_, w)| w.capacity())
+                    .map(|(i, _)| i)
+            });
         let colloc = match found {
             Some(i) => {
                 let mut w = self.workspaces.remove(i);
-                w.mesh.copy_from_slice(mesh);
+                if w.intervals() == big_n {
+                    w.mesh.copy_from_slice(mesh);
+                } else {
+                    w.resize(mesh)?;
+                }
                 w
             }
-            None => Collocation::new(dims, opts.scheme, mesh.to_vec())?,
+            None => {
+                // Evict before allocating, so that no more than the cached
+                // number of workspaces ever coexist.
+                self.workspaces.truncate(CACHED_WORKSPACES - 1);
+                Collocation::new(dims, opts.scheme, mesh.to_vec())?
+            }
         };
         self.workspaces.insert(0, colloc);
         self.workspaces.truncate(CACHED_WORKSPACES);

@@ -63,3 +63,32 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    /// A solver re-dimensions its cached workspaces for smaller meshes
+    /// instead of allocating: whatever sizes it held before, a solve gives
+    /// bit for bit what a fresh solver gives.
+    #[test]
+    fn reused_workspaces_leave_no_trace(n in 1usize..5, seed in 0u64..10_000, sizes in proptest::collection::vec(2usize..60, 1..5), last in 2usize..40) {
+        let problem = AutoDiff::new(system(n, seed));
+        let opts = SolverOptions { adapt_mesh: false, ..SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-6) };
+        let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
+        let guess = |intervals| InitialGuess::Function { mesh: uniform_mesh(0.0, 1.0, intervals), y: &zero, params: vec![] };
+        let mut reused = bvp_core::Solver::new(opts.clone());
+        for &k in &sizes {
+            // Singular draws are fine here: only the workspaces matter.
+            let _ = reused.solve(&problem, 0.0, guess(k));
+        }
+        let again = reused.solve(&problem, 0.0, guess(last));
+        let fresh = bvp_core::solve(&problem, 0.0, guess(last), &opts);
+        match (again, fresh) {
+            (Ok(a), Ok(f)) => {
+                prop_assert_eq!(a.y, f.y);
+                prop_assert_eq!(a.interval_errors, f.interval_errors);
+            }
+            (Err(a), Err(f)) => prop_assert_eq!(a.to_string(), f.to_string()),
+            (a, f) => prop_assert!(false, "reused {:?} vs fresh {:?}", a.is_ok(), f.is_ok()),
+        }
+    }
+}
