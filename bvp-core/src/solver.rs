@@ -34,11 +34,12 @@ pub struct Solver {
 }
 
 /// Number of workspaces kept. A workspace serves any mesh up to the largest
-/// it has held, so two cover a mesh and its halving; each costs about
-/// (s² + 4s + 7) n² doubles per interval for s interior stages (146 KB for
-/// the ball's sweep problem, n = 31, Lobatto4), and three exact-size ones
-/// held up to 4 GB in Section 3.3.
-const CACHED_WORKSPACES: usize = 2;
+/// it has held, so one covers a mesh and its halving (re-dimensioning up
+/// only zero-fills the grown part); each costs about (s² + 4s + 7) n²
+/// doubles per interval for s interior stages (146 KB for the ball's sweep
+/// problem, n = 31, Lobatto4), and three exact-size ones held up to 4 GB in
+/// Section 3.3.
+const CACHED_WORKSPACES: usize = 1;
 
 /// Solves the BVP at continuation parameter `lambda` from `guess`.
 ///
