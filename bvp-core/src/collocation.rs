@@ -81,6 +81,14 @@ impl Residual {
     }
 }
 
+/// Resizes `v` to `len`, zero-filling new entries; growth reserves exactly
+/// (`Vec::resize` alone may double the capacity, and a workspace is kept
+/// at the largest size it has held).
+fn resize_exact<T: Clone + Default>(v: &mut Vec<T>, len: usize) {
+    v.reserve_exact(len.saturating_sub(v.len()));
+    v.resize(len, T::default());
+}
+
 fn check_finite(values: &[f64], evaluation: Evaluation, s: f64) -> Result<(), SolveError> {
     match values.iter().position(|v| !v.is_finite()) {
         Some(component) => Err(SolveError::NonFinite {
@@ -190,10 +198,10 @@ impl Collocation {
             (&mut self.w, big_n * mn * width),
             (&mut self.dinv_rint, big_n * mn),
         ] {
-            v.resize(len, 0.0);
+            resize_exact(v, len);
         }
-        self.d_piv.resize(big_n * mn, 0);
-        self.rhs.resize(self.system.size(), 0.0);
+        resize_exact(&mut self.d_piv, big_n * mn);
+        resize_exact(&mut self.rhs, self.system.size());
         self.capacity = self.capacity.max(big_n);
         Ok(())
     }

@@ -2,9 +2,6 @@
 //! into caller-owned buffers so that assembly never allocates.
 
 use faer::linalg::matmul::matmul;
-use faer::linalg::triangular_solve::{
-    solve_unit_lower_triangular_in_place, solve_upper_triangular_in_place,
-};
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// LU factorization with partial pivoting in place (a = P L U, column-major
@@ -45,26 +42,8 @@ pub(crate) fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<()
     Ok(())
 }
 
-/// Right-hand sides from which [`lu_solve`] hands the triangular solves to
-/// faer's blocked kernels (runtime-dispatched SIMD); fewer go through the
-/// scalar loops, whose set-up cost is nil.
-const BLOCKED_RHS: usize = 4;
-
 /// Solves (P L U) x = b in place for `nrhs` column-major right-hand sides.
 pub(crate) fn lu_solve(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64], nrhs: usize) {
-    if nrhs >= BLOCKED_RHS {
-        for r in 0..nrhs {
-            let x = &mut b[r * n..(r + 1) * n];
-            for (k, p) in piv.iter().enumerate().take(n) {
-                x.swap(k, *p);
-            }
-        }
-        let lu = MatRef::from_column_major_slice(lu, n, n);
-        let mut rhs = MatMut::from_column_major_slice_mut(&mut b[..n * nrhs], n, nrhs);
-        solve_unit_lower_triangular_in_place(lu, rhs.as_mut(), Par::Seq);
-        solve_upper_triangular_in_place(lu, rhs, Par::Seq);
-        return;
-    }
     for r in 0..nrhs {
         let x = &mut b[r * n..(r + 1) * n];
         for (k, p) in piv.iter().enumerate().take(n) {
