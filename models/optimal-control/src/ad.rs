@@ -21,7 +21,8 @@ const CHUNK: usize = 8;
 /// Number of directions per side of a hyper-dual block. Small blocks mean
 /// more passes of the user's functions, large ones bigger values to copy:
 /// on `rolling-disk` (16 directions) 4 took 31 s, 2 took 40 s, 3 45 s,
-/// 5 39 s and 8 42.6 s.
+/// 5 39 s and 8 42.6 s. The size changes the rounding of some second
+/// derivatives (the ball's, by 1e-15 relative; not the disk's).
 const BLOCK: usize = 4;
 
 type First = DualSVec64<CHUNK>;
