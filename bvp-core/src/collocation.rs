@@ -12,7 +12,7 @@ use faer::MatMut;
 
 use crate::dense::{gemm_acc, lu_factor, lu_solve};
 use crate::error::{Evaluation, SolveError};
-use crate::linear_solve::{LinearSolveError, LinearSystem};
+use crate::linear_solve::{resize_zeroed, LinearSolveError, LinearSystem};
 use crate::problem::{BcJacobian, BvpFunctions, BvpProblem, Dims, OdeJacobian};
 use crate::scheme::{Scheme, Tableau};
 
@@ -79,14 +79,6 @@ impl Residual {
             .chain(&self.node)
             .fold(self.bc_norm(), |m, v| m.max(v.abs()))
     }
-}
-
-/// Resizes `v` to `len`, zero-filling new entries; growth reserves exactly
-/// (`Vec::resize` alone may double the capacity, and a workspace is kept
-/// at the largest size it has held).
-fn resize_exact<T: Clone + Default>(v: &mut Vec<T>, len: usize) {
-    v.reserve_exact(len.saturating_sub(v.len()));
-    v.resize(len, T::default());
 }
 
 fn check_finite(values: &[f64], evaluation: Evaluation, s: f64) -> Result<(), SolveError> {
@@ -198,10 +190,13 @@ impl Collocation {
             (&mut self.w, big_n * mn * width),
             (&mut self.dinv_rint, big_n * mn),
         ] {
-            resize_exact(v, len);
+            resize_zeroed(v, Some(len), "collocation buffers")
+                .map_err(|e| linear_error(e, big_n))?;
         }
-        resize_exact(&mut self.d_piv, big_n * mn);
-        resize_exact(&mut self.rhs, self.system.size());
+        resize_zeroed(&mut self.d_piv, Some(big_n * mn), "stage pivots")
+            .map_err(|e| linear_error(e, big_n))?;
+        resize_zeroed(&mut self.rhs, Some(self.system.size()), "right-hand side")
+            .map_err(|e| linear_error(e, big_n))?;
         self.capacity = self.capacity.max(big_n);
         Ok(())
     }

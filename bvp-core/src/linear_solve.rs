@@ -92,9 +92,10 @@ fn zeros<T: Clone + Default>(len: Option<usize>, what: &str) -> Result<Vec<T>, L
     Ok(v)
 }
 
-/// Resizes `v` to `len` entries, zero-filling any new ones, or errs if the
-/// growth cannot be allocated.
-fn resize_zeroed<T: Clone + Default>(
+/// Resizes `v` to `len` entries (`None`: the size overflowed), zero-filling
+/// any new ones and reserving exactly, or errs if the growth cannot be
+/// allocated.
+pub(crate) fn resize_zeroed<T: Clone + Default>(
     v: &mut Vec<T>,
     len: Option<usize>,
     what: &str,
@@ -115,11 +116,6 @@ impl LinearSystem {
     /// Allocates the blocks and the factors for N intervals.
     pub fn new(dims: Dims, intervals: usize) -> Result<Self, LinearSolveError> {
         let (n, np) = (dims.n, dims.n_params);
-        if n == 0 {
-            return Err(LinearSolveError::Internal(format!(
-                "need n ≥ 1 and at least one interval (n = {n}, N = {intervals})"
-            )));
-        }
         let m = n + np;
         let ld = n + m;
         let mut system = Self {
@@ -144,7 +140,7 @@ impl LinearSystem {
     /// (shrinking never frees, growing within the capacity never allocates).
     pub fn resize(&mut self, intervals: usize) -> Result<(), LinearSolveError> {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        if intervals == 0 {
+        if n == 0 || intervals == 0 {
             return Err(LinearSolveError::Internal(format!(
                 "need n ≥ 1 and at least one interval (n = {n}, N = {intervals})"
             )));

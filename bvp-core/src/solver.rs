@@ -327,29 +327,18 @@ impl Solver {
         mesh: &[f64],
     ) -> Result<&mut Collocation, SolveError> {
         let big_n = mesh.len() - 1;
-        let usable = |w: &Collocation| w.dims == dims && w.scheme == opts.scheme;
-        // The same size first (nothing to re-dimension), else the smallest
-        // that holds the mesh.
+        // The smallest workspace that holds the mesh.
         let found = self
             .workspaces
             .iter()
-            .position(|w| usable(w) && w.intervals() == big_n)
-            .or_else(|| {
-                self.workspaces
-                    .iter()
-                    .enumerate()
-                    .filter(|(_, w)| usable(w) && w.capacity() >= big_n)
-                    .min_by_key(|(_, w)| w.capacity())
-                    .map(|(i, _)| i)
-            });
+            .enumerate()
+            .filter(|(_, w)| w.dims == dims && w.scheme == opts.scheme && w.capacity() >= big_n)
+            .min_by_key(|(_, w)| w.capacity())
+            .map(|(i, _)| i);
         let colloc = match found {
             Some(i) => {
                 let mut w = self.workspaces.remove(i);
-                if w.intervals() == big_n {
-                    w.mesh.copy_from_slice(mesh);
-                } else {
-                    w.resize(mesh)?;
-                }
+                w.resize(mesh)?;
                 w
             }
             None => {

@@ -85,12 +85,9 @@ pub(crate) fn with_buffer<T: Copy + 'static, R>(
     })
 }
 
-fn chunk_range(chunk: usize, len: usize) -> Range<usize> {
-    chunk * CHUNK..((chunk + 1) * CHUNK).min(len)
-}
-
-fn block_range(block: usize, len: usize) -> Range<usize> {
-    block * BLOCK..((block + 1) * BLOCK).min(len)
+/// The `part`-th run of `size` consecutive indices below `len`.
+fn seed_range(part: usize, size: usize, len: usize) -> Range<usize> {
+    part * size..((part + 1) * size).min(len)
 }
 
 /// Value of `f` at `z`.
@@ -110,7 +107,7 @@ pub(crate) fn gradient<F: ScalarFunction>(
         let (zd, work) = buf.split_at_mut(nz);
         let mut val = f64::NAN;
         for chunk in 0..dirs.len().div_ceil(CHUNK).max(1) {
-            let range = chunk_range(chunk, dirs.len());
+            let range = seed_range(chunk, CHUNK, dirs.len());
             for (zi, &v) in zd.iter_mut().zip(z) {
                 *zi = First::from_re(v);
             }
@@ -144,9 +141,9 @@ pub(crate) fn hessian<F: ScalarFunction>(
         let mut val = f64::NAN;
         let chunks = k.div_ceil(BLOCK).max(1);
         for ci in 0..chunks {
-            let ri = block_range(ci, k);
+            let ri = seed_range(ci, BLOCK, k);
             for cj in ci..chunks {
-                let rj = block_range(cj, k);
+                let rj = seed_range(cj, BLOCK, k);
                 for (zi, &v) in zd.iter_mut().zip(z) {
                     *zi = Second::from_re(v);
                 }
@@ -191,7 +188,7 @@ pub(crate) fn affine_gradient<F: AffineFunction>(
     with_buffer(&FIRST, nz + coef.len(), First::from_re(0.0), |buf| {
         let (zd, gd) = buf.split_at_mut(nz);
         for chunk in 0..dirs.len().div_ceil(CHUNK).max(1) {
-            let range = chunk_range(chunk, dirs.len());
+            let range = seed_range(chunk, CHUNK, dirs.len());
             for (zi, &v) in zd.iter_mut().zip(z) {
                 *zi = First::from_re(v);
             }
@@ -242,9 +239,9 @@ pub(crate) fn affine_hessian<F: AffineFunction>(
         // Chunk 0 holds a wanted row, so the passes (0, cj) reach every
         // column chunk and give the first derivatives through eps2.
         for ci in (0..chunks).take_while(|&ci| ci * BLOCK < rows.max(1)) {
-            let ri = block_range(ci, k);
+            let ri = seed_range(ci, BLOCK, k);
             for cj in ci..chunks {
-                let rj = block_range(cj, k);
+                let rj = seed_range(cj, BLOCK, k);
                 for (zi, &v) in zd.iter_mut().zip(z) {
                     *zi = Second::from_re(v);
                 }
@@ -294,7 +291,7 @@ pub(crate) fn jacobian<F: VectorFunction>(
     with_buffer(&FIRST, nz + f.n_out(), First::from_re(0.0), |buf| {
         let (zd, od) = buf.split_at_mut(nz);
         for chunk in 0..k.div_ceil(CHUNK).max(1) {
-            let range = chunk_range(chunk, k);
+            let range = seed_range(chunk, CHUNK, k);
             for (zi, &v) in zd.iter_mut().zip(z) {
                 *zi = First::from_re(v);
             }
