@@ -160,6 +160,7 @@ fn check_length(expected: usize, found: usize) -> Result<(), MechanicsError> {
 }
 
 /// One term of the sums over `i = 0..=n`: a mass with its rail point and rail rates.
+#[derive(Clone, Copy)]
 struct MassPoint<D> {
     mass: f64,
     rail: RailPoint<D>,
@@ -190,18 +191,24 @@ fn mass_points<D: Scalar, R: Rail, const N: usize>(
     theta_dot: &[D; N],
     theta_ddot: &[D; N],
 ) -> MassPoints<D, N> {
-    MassPoints {
-        body: MassPoint {
-            mass: m0,
-            rail: RailPoint::fixed(vec3::lift(zeta0)),
-            theta_dot: D::zero(),
-            theta_ddot: D::zero(),
-        },
-        on_rails: std::array::from_fn(|i| MassPoint {
-            mass: masses[i],
-            rail: rails[i].point(theta[i]),
-            theta_dot: theta_dot[i],
-            theta_ddot: theta_ddot[i],
-        }),
+    let body = MassPoint {
+        mass: m0,
+        rail: RailPoint::fixed(vec3::lift(zeta0)),
+        theta_dot: D::zero(),
+        theta_ddot: D::zero(),
+    };
+    // Filled in place: `std::array::from_fn` moves each element through its
+    // wrappers several times, and a mass point in hyper-dual numbers is
+    // 2.5 kB (those moves took 10 % of rolling-disk's time).
+    let mut points = MassPoints {
+        body,
+        on_rails: [body; N],
+    };
+    for (i, p) in points.on_rails.iter_mut().enumerate() {
+        p.mass = masses[i];
+        p.rail = rails[i].point(theta[i]);
+        p.theta_dot = theta_dot[i];
+        p.theta_ddot = theta_ddot[i];
     }
+    points
 }
