@@ -19,8 +19,9 @@ type Chunk = DualSVec64<CHUNK>;
 /// F and G of a BVP written generically over a dual-number scalar `D`.
 ///
 /// Constants enter as `D::from(c)`; `D` supports the arithmetic operators
-/// (also with `f64`) and the elementary functions of [`DualNum`].
-pub trait AdFunctions {
+/// (also with `f64`) and the elementary functions of [`DualNum`]. `Sync`
+/// as [`BvpFunctions`] is.
+pub trait AdFunctions: Sync {
     /// Problem sizes.
     fn dims(&self) -> Dims;
     /// The interval [a, b].

@@ -9,12 +9,14 @@
 //! global structured solve.
 
 use faer::MatMut;
+use rayon::prelude::*;
 
 use crate::dense::{gemm_acc, lu_factor, lu_solve};
 use crate::error::{Evaluation, SolveError};
 use crate::linear_solve::{resize_zeroed, LinearSolveError, LinearSystem};
 use crate::problem::{BcJacobian, BvpFunctions, BvpProblem, Dims, OdeJacobian};
 use crate::scheme::{Scheme, Tableau};
+use crate::threading::{Gates, Pass};
 
 /// The unknowns of the discrete problem.
 #[derive(Clone, Debug)]
@@ -81,6 +83,33 @@ impl Residual {
     }
 }
 
+/// Length of one point's [F_y | F_p | F_λ].
+fn point_jacobian_len(dims: Dims) -> usize {
+    dims.n * (dims.n + dims.n_params + 1)
+}
+
+/// The first non-finite value among the first `checked` entries of each
+/// `len`-long chunk of `values`, in chunk order, as the error of the point
+/// `s(k)` of chunk k.
+fn check_chunks(
+    values: &[f64],
+    len: usize,
+    checked: usize,
+    evaluation: Evaluation,
+    s: impl Fn(usize) -> f64,
+) -> Result<(), SolveError> {
+    for (k, chunk) in values.chunks(len).enumerate() {
+        if let Some(component) = chunk[..checked].iter().position(|v| !v.is_finite()) {
+            return Err(SolveError::NonFinite {
+                evaluation,
+                s: s(k),
+                component,
+            });
+        }
+    }
+    Ok(())
+}
+
 fn check_finite(values: &[f64], evaluation: Evaluation, s: f64) -> Result<(), SolveError> {
     match values.iter().position(|v| !v.is_finite()) {
         Some(component) => Err(SolveError::NonFinite {
@@ -101,10 +130,11 @@ pub(crate) struct Collocation {
     /// F at the nodes and interior stages (filled by `residual`).
     pub node_f: Vec<f64>,
     stage_f: Vec<f64>,
-    node_fy: Vec<f64>,
-    node_fp: Vec<f64>,
-    stage_fy: Vec<f64>,
-    stage_fp: Vec<f64>,
+    /// [F_y | F_p | F_λ] at the nodes and interior stages, column-major
+    /// n × (n + n_p + 1) per point: one chunk per point, so that points can
+    /// be evaluated in parallel.
+    node_jac: Vec<f64>,
+    stage_jac: Vec<f64>,
     /// Per interval: LU of the interior block D, its pivots, the node row's
     /// interior coupling E, and W = D⁻¹ K_int.
     d_lu: Vec<f64>,
@@ -113,10 +143,6 @@ pub(crate) struct Collocation {
     w: Vec<f64>,
     /// Per interval D⁻¹ R_int of the last condensed right-hand side.
     dinv_rint: Vec<f64>,
-    block: Vec<f64>,
-    kint: Vec<f64>,
-    dmat: Vec<f64>,
-    emat: Vec<f64>,
     z: Vec<f64>,
     bc_block: Vec<f64>,
     dlambda: Vec<f64>,
@@ -124,13 +150,19 @@ pub(crate) struct Collocation {
     pub system: LinearSystem,
     /// Largest number of intervals the buffers have been sized for.
     capacity: usize,
+    /// Which passes run on the thread pool.
+    pub gates: Gates,
 }
 
 impl Collocation {
-    pub fn new(dims: Dims, scheme: Scheme, mesh: Vec<f64>) -> Result<Self, SolveError> {
+    pub fn new(
+        dims: Dims,
+        scheme: Scheme,
+        mesh: Vec<f64>,
+        gates: Gates,
+    ) -> Result<Self, SolveError> {
         let (n, np) = (dims.n, dims.n_params);
         let big_n = mesh.len() - 1;
-        let mn = scheme.interior_stages() * n;
         let width = 2 * n + np;
         let system = LinearSystem::new(dims, big_n).map_err(|e| linear_error(e, big_n))?;
         let mut colloc = Self {
@@ -139,19 +171,13 @@ impl Collocation {
             dims,
             node_f: Vec::new(),
             stage_f: Vec::new(),
-            node_fy: Vec::new(),
-            node_fp: Vec::new(),
-            stage_fy: Vec::new(),
-            stage_fp: Vec::new(),
+            node_jac: Vec::new(),
+            stage_jac: Vec::new(),
             d_lu: Vec::new(),
             d_piv: Vec::new(),
             e: Vec::new(),
             w: Vec::new(),
             dinv_rint: Vec::new(),
-            block: vec![0.0; n * width],
-            kint: vec![0.0; mn * width],
-            dmat: vec![0.0; mn * mn],
-            emat: vec![0.0; n * mn],
             z: vec![0.0; width],
             bc_block: vec![0.0; dims.n_bc() * width],
             dlambda: vec![0.0; dims.n_bc().max(n)],
@@ -159,6 +185,7 @@ impl Collocation {
             system,
             mesh: Vec::new(),
             capacity: 0,
+            gates,
         };
         colloc.resize(&mesh)?;
         Ok(colloc)
@@ -181,10 +208,14 @@ impl Collocation {
         for (v, len) in [
             (&mut self.node_f, (big_n + 1) * n),
             (&mut self.stage_f, big_n * mn),
-            (&mut self.node_fy, (big_n + 1) * n * n),
-            (&mut self.node_fp, (big_n + 1) * n * np),
-            (&mut self.stage_fy, big_n * m * n * n),
-            (&mut self.stage_fp, big_n * m * n * np),
+            (
+                &mut self.node_jac,
+                (big_n + 1) * point_jacobian_len(self.dims),
+            ),
+            (
+                &mut self.stage_jac,
+                big_n * m * point_jacobian_len(self.dims),
+            ),
             (&mut self.d_lu, big_n * mn * mn),
             (&mut self.e, big_n * n * mn),
             (&mut self.w, big_n * mn * width),
@@ -212,12 +243,7 @@ impl Collocation {
 
     /// s of stage j (0…s−1) of interval k.
     pub fn stage_point(&self, k: usize, j: usize) -> f64 {
-        let h = self.mesh[k + 1] - self.mesh[k];
-        if j == self.tab.stages() - 1 {
-            self.mesh[k + 1]
-        } else {
-            self.mesh[k] + self.tab.c[j] * h
-        }
+        stage_point(&self.mesh, &self.tab, k, j)
     }
 
     fn stage_value<'a>(&self, it: &'a Iterate, k: usize, j: usize) -> &'a [f64] {
@@ -247,28 +273,6 @@ impl Collocation {
         }
     }
 
-    fn stage_jac_of(&self, k: usize, j: usize) -> (&[f64], &[f64]) {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let s = self.tab.stages();
-        let node = |i: usize| {
-            (
-                &self.node_fy[i * n * n..(i + 1) * n * n],
-                &self.node_fp[i * n * np..(i + 1) * n * np],
-            )
-        };
-        if j == 0 {
-            node(k)
-        } else if j == s - 1 {
-            node(k + 1)
-        } else {
-            let idx = k * (s - 2) + j - 1;
-            (
-                &self.stage_fy[idx * n * n..(idx + 1) * n * n],
-                &self.stage_fp[idx * n * np..(idx + 1) * n * np],
-            )
-        }
-    }
-
     /// Evaluates F at every collocation point and the discrete residual.
     pub fn residual<P: BvpFunctions + ?Sized>(
         &mut self,
@@ -280,26 +284,30 @@ impl Collocation {
         let (n, big_n) = (self.dims.n, self.intervals());
         let s = self.tab.stages();
         let m = s - 2;
-        for k in 0..=big_n {
-            let out = &mut self.node_f[k * n..(k + 1) * n];
-            problem.ode(
-                self.mesh[k],
-                &it.y[k * n..(k + 1) * n],
-                &it.params,
-                lambda,
-                out,
-            );
-            check_finite(out, Evaluation::Ode, self.mesh[k])?;
-        }
-        for k in 0..big_n {
-            for j in 1..s - 1 {
-                let t = self.stage_point(k, j);
-                let o = (k * m + j - 1) * n;
-                let out = &mut self.stage_f[o..o + n];
-                problem.ode(t, &it.stages[o..o + n], &it.params, lambda, out);
-                check_finite(out, Evaluation::Ode, t)?;
-            }
-        }
+        let (mesh, tab) = (&self.mesh, &self.tab);
+        let (node_f, stage_f) = (&mut self.node_f, &mut self.stage_f);
+        self.gates.run(Pass::Residual, |min_len| {
+            node_f
+                .par_chunks_mut(n)
+                .with_min_len(min_len)
+                .enumerate()
+                .for_each(|(k, out)| {
+                    problem.ode(mesh[k], &it.y[k * n..(k + 1) * n], &it.params, lambda, out);
+                });
+            stage_f
+                .par_chunks_mut(n)
+                .with_min_len(min_len)
+                .enumerate()
+                .for_each(|(idx, out)| {
+                    let t = stage_point(mesh, tab, idx / m, idx % m + 1);
+                    let y = &it.stages[idx * n..(idx + 1) * n];
+                    problem.ode(t, y, &it.params, lambda, out);
+                });
+        });
+        check_chunks(&self.node_f, n, n, Evaluation::Ode, |k| self.mesh[k])?;
+        check_chunks(&self.stage_f, n, n, Evaluation::Ode, |idx| {
+            self.stage_point(idx / m, idx % m + 1)
+        })?;
         for k in 0..big_n {
             let h = self.mesh[k + 1] - self.mesh[k];
             let yk = &it.y[k * n..(k + 1) * n];
@@ -345,18 +353,18 @@ impl Collocation {
         lambda: f64,
         nodes_only: bool,
     ) -> Result<(), SolveError> {
-        let (n, np, big_n) = (self.dims.n, self.dims.n_params, self.intervals());
-        let s = self.tab.stages();
-        let m = s - 2;
-        let dl = &mut self.dlambda[..n];
-        for k in 0..=big_n {
-            let fy = &mut self.node_fy[k * n * n..(k + 1) * n * n];
-            let fp = &mut self.node_fp[k * n * np..(k + 1) * n * np];
-            fy.fill(0.0);
-            fp.fill(0.0);
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let m = self.tab.stages() - 2;
+        let len = point_jacobian_len(self.dims);
+        let (mesh, tab) = (&self.mesh, &self.tab);
+        let (node_jac, stage_jac) = (&mut self.node_jac, &mut self.stage_jac);
+        let eval = |t: f64, y: &[f64], jac: &mut [f64]| {
+            jac.fill(0.0);
+            let (fy, rest) = jac.split_at_mut(n * n);
+            let (fp, dl) = rest.split_at_mut(n * np);
             problem.ode_jacobian(
-                self.mesh[k],
-                &it.y[k * n..(k + 1) * n],
+                t,
+                y,
                 &it.params,
                 lambda,
                 OdeJacobian {
@@ -365,43 +373,45 @@ impl Collocation {
                     dlambda: dl,
                 },
             );
-            check_finite(fy, Evaluation::OdeJacobian, self.mesh[k])?;
-            check_finite(fp, Evaluation::OdeJacobian, self.mesh[k])?;
-        }
+        };
+        self.gates.run(Pass::Jacobians, |min_len| {
+            node_jac
+                .par_chunks_mut(len)
+                .with_min_len(min_len)
+                .enumerate()
+                .for_each(|(k, jac)| eval(mesh[k], &it.y[k * n..(k + 1) * n], jac));
+            if !nodes_only {
+                stage_jac
+                    .par_chunks_mut(len)
+                    .with_min_len(min_len)
+                    .enumerate()
+                    .for_each(|(idx, jac)| {
+                        let t = stage_point(mesh, tab, idx / m, idx % m + 1);
+                        eval(t, &it.stages[idx * n..(idx + 1) * n], jac);
+                    });
+            }
+        });
+        let checked = n * (n + np);
+        check_chunks(&self.node_jac, len, checked, Evaluation::OdeJacobian, |k| {
+            self.mesh[k]
+        })?;
         if nodes_only {
             return Ok(());
         }
-        for k in 0..big_n {
-            let h = self.mesh[k + 1] - self.mesh[k];
-            for j in 1..s - 1 {
-                let t = self.mesh[k] + self.tab.c[j] * h;
-                let idx = k * m + j - 1;
-                let fy = &mut self.stage_fy[idx * n * n..(idx + 1) * n * n];
-                let fp = &mut self.stage_fp[idx * n * np..(idx + 1) * n * np];
-                fy.fill(0.0);
-                fp.fill(0.0);
-                problem.ode_jacobian(
-                    t,
-                    &it.stages[idx * n..(idx + 1) * n],
-                    &it.params,
-                    lambda,
-                    OdeJacobian {
-                        dy: MatMut::from_column_major_slice_mut(fy, n, n),
-                        dp: MatMut::from_column_major_slice_mut(fp, n, np),
-                        dlambda: dl,
-                    },
-                );
-                check_finite(fy, Evaluation::OdeJacobian, t)?;
-                check_finite(fp, Evaluation::OdeJacobian, t)?;
-            }
-        }
-        Ok(())
+        check_chunks(
+            &self.stage_jac,
+            len,
+            checked,
+            Evaluation::OdeJacobian,
+            |idx| self.stage_point(idx / m, idx % m + 1),
+        )
     }
 
     /// F_y at node k (valid after `point_jacobians`).
     pub fn node_jacobian(&self, k: usize) -> &[f64] {
         let n = self.dims.n;
-        &self.node_fy[k * n * n..(k + 1) * n * n]
+        let len = point_jacobian_len(self.dims);
+        &self.node_jac[k * len..k * len + n * n]
     }
 
     /// Evaluates the Jacobian, condenses every interval and factorizes the
@@ -416,90 +426,43 @@ impl Collocation {
         let (n, np, big_n) = (self.dims.n, self.dims.n_params, self.intervals());
         let nbc = n + np;
         let width = 2 * n + np;
-        let s = self.tab.stages();
-        let m = s - 2;
-        let mn = m * n;
-        let mut kint = std::mem::take(&mut self.kint);
-        let mut dmat = std::mem::take(&mut self.dmat);
-        let mut emat = std::mem::take(&mut self.emat);
-        let mut block = std::mem::take(&mut self.block);
-        for k in 0..big_n {
-            let h = self.mesh[k + 1] - self.mesh[k];
-            dmat.fill(0.0);
-            kint.fill(0.0);
-            block.fill(0.0);
-            emat.fill(0.0);
-            // Rows j = 1..s−1; row block r = j − 1 of the interior part, or the node block.
-            for j in 1..s {
-                let interior = j < s - 1;
-                for l in 0..s {
-                    let coef = -h * self.tab.a(j, l);
-                    let (fy, fp) = self.stage_jac_of(k, l);
-                    // Column destination of Y_l.
-                    for c in 0..n {
-                        for i in 0..n {
-                            let v = coef * fy[c * n + i];
-                            if interior {
-                                let row = (j - 1) * n + i;
-                                if l == 0 {
-                                    kint[c * mn + row] += v;
-                                } else if l == s - 1 {
-                                    kint[(n + c) * mn + row] += v;
-                                } else {
-                                    dmat[((l - 1) * n + c) * mn + row] += v;
-                                }
-                            } else if l == 0 {
-                                block[c * n + i] += v;
-                            } else if l == s - 1 {
-                                block[(n + c) * n + i] += v;
-                            } else {
-                                emat[((l - 1) * n + c) * n + i] += v;
-                            }
-                        }
-                    }
-                    for c in 0..np {
-                        for i in 0..n {
-                            let v = coef * fp[c * n + i];
-                            if interior {
-                                kint[(2 * n + c) * mn + (j - 1) * n + i] += v;
-                            } else {
-                                block[(2 * n + c) * n + i] += v;
-                            }
-                        }
-                    }
-                }
-                // The identity terms of Y_j − y_k.
-                for i in 0..n {
-                    if interior {
-                        let row = (j - 1) * n + i;
-                        dmat[row * mn + row] += 1.0;
-                        kint[i * mn + row] -= 1.0;
-                    } else {
-                        block[(n + i) * n + i] += 1.0;
-                        block[i * n + i] -= 1.0;
-                    }
-                }
-            }
-            let piv = &mut self.d_piv[k * mn..(k + 1) * mn];
-            if let Err(col) = lu_factor(&mut dmat, mn, piv) {
-                (self.kint, self.dmat, self.emat, self.block) = (kint, dmat, emat, block);
-                return Err(SolveError::SingularJacobian {
-                    intervals: big_n,
-                    detail: format!(
-                        "interior stage block of interval {k} (s = {}) singular at column {col}",
-                        self.mesh[k]
-                    ),
-                    last: None,
-                });
-            }
-            lu_solve(&dmat, mn, piv, &mut kint, width);
-            gemm_acc(&mut block, n, width, &emat, mn, &kint, -1.0);
-            self.d_lu[k * mn * mn..(k + 1) * mn * mn].copy_from_slice(&dmat);
-            self.e[k * n * mn..(k + 1) * n * mn].copy_from_slice(&emat);
-            self.w[k * mn * width..(k + 1) * mn * width].copy_from_slice(&kint);
-            self.system.set_interval_block(k, &block);
+        let mn = self.scheme.interior_stages() * n;
+        let (mesh, tab, dims) = (&self.mesh, &self.tab, self.dims);
+        let (node_jac, stage_jac) = (&self.node_jac, &self.stage_jac);
+        let (d_lu, d_piv, e, w) = (&mut self.d_lu, &mut self.d_piv, &mut self.e, &mut self.w);
+        let blocks = self.system.interval_blocks_mut();
+        let singular = self.gates.run(Pass::Condensation, |min_len| {
+            d_lu.par_chunks_mut(mn * mn)
+                .zip(d_piv.par_chunks_mut(mn))
+                .zip(e.par_chunks_mut(n * mn))
+                .zip(w.par_chunks_mut(mn * width))
+                .zip(blocks.par_chunks_mut(n * width))
+                .with_min_len(min_len)
+                .enumerate()
+                .filter_map(|(k, ((((dmat, piv), emat), kint), block))| {
+                    let jacs = StageJacobians {
+                        dims,
+                        tab,
+                        node_jac,
+                        stage_jac,
+                    };
+                    let h = mesh[k + 1] - mesh[k];
+                    condense(&jacs, k, h, dmat, piv, emat, kint, block)
+                        .err()
+                        .map(|col| (k, col))
+                })
+                .min_by_key(|&(k, _)| k)
+        });
+        if let Some((k, col)) = singular {
+            return Err(SolveError::SingularJacobian {
+                intervals: big_n,
+                detail: format!(
+                    "interior stage block of interval {k} (s = {}) singular at column {col}",
+                    self.mesh[k]
+                ),
+                last: None,
+            });
         }
-        (self.kint, self.dmat, self.emat, self.block) = (kint, dmat, emat, block);
         self.bc_block.fill(0.0);
         let last = big_n * n;
         let (ga, rest) = self.bc_block.split_at_mut(n * nbc);
@@ -580,6 +543,122 @@ impl Collocation {
         }
         Ok(())
     }
+}
+
+/// s of stage j (0…s−1) of interval k of `mesh`.
+fn stage_point(mesh: &[f64], tab: &Tableau, k: usize, j: usize) -> f64 {
+    let h = mesh[k + 1] - mesh[k];
+    if j == tab.stages() - 1 {
+        mesh[k + 1]
+    } else {
+        mesh[k] + tab.c[j] * h
+    }
+}
+
+/// Read access to the point Jacobians by (interval, stage).
+struct StageJacobians<'a> {
+    dims: Dims,
+    tab: &'a Tableau,
+    node_jac: &'a [f64],
+    stage_jac: &'a [f64],
+}
+
+impl StageJacobians<'_> {
+    /// (F_y, F_p) at stage j of interval k.
+    fn of(&self, k: usize, j: usize) -> (&[f64], &[f64]) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let len = point_jacobian_len(self.dims);
+        let s = self.tab.stages();
+        let (buf, idx) = if j == 0 {
+            (self.node_jac, k)
+        } else if j == s - 1 {
+            (self.node_jac, k + 1)
+        } else {
+            (self.stage_jac, k * (s - 2) + j - 1)
+        };
+        let jac = &buf[idx * len..(idx + 1) * len];
+        (&jac[..n * n], &jac[n * n..n * (n + np)])
+    }
+}
+
+/// Condenses interval k of width h: assembles the interior block D (into
+/// `dmat`, then factorized in place with pivots `piv`), the node row's
+/// interior coupling E (`emat`), W = D⁻¹ K_int (`kint`) and the interval's
+/// block of the global matrix (`block`). The error is D's singular column.
+#[allow(clippy::too_many_arguments)]
+fn condense(
+    jacs: &StageJacobians<'_>,
+    k: usize,
+    h: f64,
+    dmat: &mut [f64],
+    piv: &mut [usize],
+    emat: &mut [f64],
+    kint: &mut [f64],
+    block: &mut [f64],
+) -> Result<(), usize> {
+    let (n, np) = (jacs.dims.n, jacs.dims.n_params);
+    let s = jacs.tab.stages();
+    let mn = (s - 2) * n;
+    let width = 2 * n + np;
+    dmat.fill(0.0);
+    kint.fill(0.0);
+    block.fill(0.0);
+    emat.fill(0.0);
+    // Rows j = 1..s−1; row block r = j − 1 of the interior part, or the node block.
+    for j in 1..s {
+        let interior = j < s - 1;
+        for l in 0..s {
+            let coef = -h * jacs.tab.a(j, l);
+            let (fy, fp) = jacs.of(k, l);
+            // Column destination of Y_l.
+            for c in 0..n {
+                for i in 0..n {
+                    let v = coef * fy[c * n + i];
+                    if interior {
+                        let row = (j - 1) * n + i;
+                        if l == 0 {
+                            kint[c * mn + row] += v;
+                        } else if l == s - 1 {
+                            kint[(n + c) * mn + row] += v;
+                        } else {
+                            dmat[((l - 1) * n + c) * mn + row] += v;
+                        }
+                    } else if l == 0 {
+                        block[c * n + i] += v;
+                    } else if l == s - 1 {
+                        block[(n + c) * n + i] += v;
+                    } else {
+                        emat[((l - 1) * n + c) * n + i] += v;
+                    }
+                }
+            }
+            for c in 0..np {
+                for i in 0..n {
+                    let v = coef * fp[c * n + i];
+                    if interior {
+                        kint[(2 * n + c) * mn + (j - 1) * n + i] += v;
+                    } else {
+                        block[(2 * n + c) * n + i] += v;
+                    }
+                }
+            }
+        }
+        // The identity terms of Y_j − y_k.
+        for i in 0..n {
+            if interior {
+                let row = (j - 1) * n + i;
+                dmat[row * mn + row] += 1.0;
+                kint[i * mn + row] -= 1.0;
+            } else {
+                block[(n + i) * n + i] += 1.0;
+                block[i * n + i] -= 1.0;
+            }
+        }
+    }
+    lu_factor(dmat, mn, piv)?;
+    lu_solve(dmat, mn, piv, kint, width);
+    gemm_acc(block, n, width, emat, mn, kint, -1.0);
+    Ok(())
 }
 
 pub(crate) fn linear_error(e: LinearSolveError, intervals: usize) -> SolveError {

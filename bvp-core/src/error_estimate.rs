@@ -15,6 +15,9 @@ use crate::interpolant::{hermite_weights, IntervalData};
 use crate::options::SolverOptions;
 use crate::problem::BvpProblem;
 use crate::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
+use crate::threading::Pass;
+
+use rayon::prelude::*;
 
 /// Scaled local indicators (1 = at tolerance).
 pub(crate) struct ErrorEstimate {
@@ -67,7 +70,7 @@ pub(crate) fn second_derivatives<P: BvpProblem + ?Sized>(
 /// Lobatto3.
 pub(crate) fn estimate<P: BvpProblem + ?Sized>(
     problem: &P,
-    colloc: &Collocation,
+    colloc: &mut Collocation,
     x: &Iterate,
     ypp: &[f64],
     lambda: f64,
@@ -76,26 +79,26 @@ pub(crate) fn estimate<P: BvpProblem + ?Sized>(
     let n = colloc.dims.n;
     let big_n = colloc.intervals();
     let mut local = vec![0.0; big_n];
-    let (mut value, mut slope, mut f) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut mean_square = vec![0.0; n];
     let second = !ypp.is_empty();
-    for (k, indicator) in local.iter_mut().enumerate() {
-        let h = colloc.mesh[k + 1] - colloc.mesh[k];
+    let (mesh, node_f, scheme) = (&colloc.mesh, &colloc.node_f, colloc.scheme);
+    let indicator = |k: usize, scratch: &mut [Vec<f64>; 4]| -> Result<f64, SolveError> {
+        let [value, slope, f, mean_square] = scratch;
+        let h = mesh[k + 1] - mesh[k];
         let (r0, r1) = (k * n..(k + 1) * n, (k + 1) * n..(k + 2) * n);
         let data = IntervalData {
             y0: &x.y[r0.clone()],
-            yp0: &colloc.node_f[r0.clone()],
+            yp0: &node_f[r0.clone()],
             ypp0: if second { &ypp[r0.clone()] } else { &[] },
             y1: &x.y[r1.clone()],
-            yp1: &colloc.node_f[r1.clone()],
+            yp1: &node_f[r1.clone()],
             ypp1: if second { &ypp[r1] } else { &[] },
         };
         mean_square.fill(0.0);
         for (theta, wq) in GAUSS6_NODES.iter().zip(GAUSS6_WEIGHTS) {
-            let s = colloc.mesh[k] + theta * h;
-            let w = hermite_weights(colloc.scheme, *theta, h);
-            data.eval(&w, Some(&mut value), Some(&mut slope));
-            problem.ode(s, &value, &x.params, lambda, &mut f);
+            let s = mesh[k] + theta * h;
+            let w = hermite_weights(scheme, *theta, h);
+            data.eval(&w, Some(value), Some(slope));
+            problem.ode(s, value, &x.params, lambda, f);
             if let Some(component) = f.iter().position(|v| !v.is_finite()) {
                 return Err(SolveError::NonFinite {
                     evaluation: Evaluation::Ode,
@@ -108,10 +111,31 @@ pub(crate) fn estimate<P: BvpProblem + ?Sized>(
                 mean_square[i] += wq * d * d;
             }
         }
-        *indicator = (0..n).fold(0.0f64, |m, i| {
+        Ok((0..n).fold(0.0f64, |m, i| {
             let scale = opts.atol + opts.rtol * data.y0[i].abs().max(data.y1[i].abs());
             m.max(h * mean_square[i].sqrt() / scale)
-        });
+        }))
+    };
+    let failed = colloc.gates.run(Pass::Estimate, |min_len| {
+        local
+            .par_iter_mut()
+            .with_min_len(min_len)
+            .enumerate()
+            .map_init(
+                || std::array::from_fn(|_| vec![0.0; n]),
+                |scratch, (k, out)| match indicator(k, scratch) {
+                    Ok(v) => {
+                        *out = v;
+                        None
+                    }
+                    Err(e) => Some((k, e)),
+                },
+            )
+            .flatten()
+            .min_by_key(|(k, _)| *k)
+    });
+    if let Some((_, e)) = failed {
+        return Err(e);
     }
     let max_local = local.iter().fold(0.0f64, |m, v| m.max(*v));
     Ok(ErrorEstimate { local, max_local })

@@ -26,6 +26,7 @@ pub mod scheme;
 pub mod solution;
 mod solver;
 pub mod stats;
+pub mod threading;
 
 pub use autodiff::{AdFunctions, AutoDiff};
 pub use check::{check_jacobians, CheckPoint, JacobianEntry, JacobianReport};
@@ -38,3 +39,4 @@ pub use scheme::Scheme;
 pub use solution::Solution;
 pub use solver::{solve, Solver};
 pub use stats::{work_totals, MeshRecord, SolveStats, WorkTotals};
+pub use threading::Threading;

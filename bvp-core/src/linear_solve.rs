@@ -168,12 +168,19 @@ impl LinearSystem {
         self.factorized = false;
     }
 
-    /// Stores the condensed block [A_k | B_k | C_k] of interval k,
-    /// n×(2n+n_p) column-major.
-    pub fn set_interval_block(&mut self, k: usize, block: &[f64]) {
+    /// The condensed blocks [A_k | B_k | C_k] of the intervals, each
+    /// n×(2n+n_p) column-major, one after the other, to be written.
+    pub fn interval_blocks_mut(&mut self) -> &mut [f64] {
         let len = self.dims.n * (2 * self.dims.n + self.dims.n_params);
-        self.blocks[k * len..(k + 1) * len].copy_from_slice(block);
         self.factorized = false;
+        &mut self.blocks[..self.intervals * len]
+    }
+
+    /// Stores the condensed block of interval k.
+    #[cfg(test)]
+    pub fn set_interval_block(&mut self, k: usize, block: &[f64]) {
+        let len = block.len();
+        self.interval_blocks_mut()[k * len..(k + 1) * len].copy_from_slice(block);
     }
 
     /// Sets up step k: the carried rows (the boundary rows for k = 0, else

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::SolveError;
 use crate::scheme::Scheme;
+use crate::threading::Threading;
 
 /// Options of Newton's method on one mesh.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -78,6 +79,10 @@ pub struct SolverOptions {
     pub verify: bool,
     /// Fraction of the tolerance the mesh selection aims at. Default 0.5.
     pub safety: f64,
+    /// How the passes over the collocation points and mesh intervals use
+    /// threads; the solution is the same bit for bit in every mode.
+    /// Default [`Threading::Auto`].
+    pub threading: Threading,
     /// Newton options.
     pub newton: NewtonOptions,
 }
@@ -95,6 +100,7 @@ impl Default for SolverOptions {
             adapt_mesh: true,
             verify: true,
             safety: 0.5,
+            threading: Threading::default(),
             newton: NewtonOptions::default(),
         }
     }

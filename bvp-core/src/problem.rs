@@ -45,10 +45,13 @@ pub enum Linearity {
 /// F and G of (C.1) with unknown parameters; the values only.
 ///
 /// Every method writes into a caller-owned buffer so that the solver's hot
-/// loops never allocate. A non-finite value written by the user is reported
+/// loops never allocate. The solver may evaluate F and its Jacobian at
+/// several points at once on different threads (see
+/// [`crate::Threading`]), hence `Sync`: scratch space a problem needs
+/// belongs in the call or in thread-local storage, not in a `RefCell`. A non-finite value written by the user is reported
 /// by the solver as [`crate::SolveError::NonFinite`] with the point and the
 /// component.
-pub trait BvpFunctions {
+pub trait BvpFunctions: Sync {
     /// Problem sizes.
     fn dims(&self) -> Dims;
 

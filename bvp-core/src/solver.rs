@@ -16,6 +16,7 @@ use crate::options::SolverOptions;
 use crate::problem::{BvpProblem, Dims};
 use crate::solution::Solution;
 use crate::stats::{record_work, MeshRecord, SolveStats};
+use crate::threading::Gates;
 
 /// Bounds of the measured ratio of global error to residual indicator used
 /// to set the mesh target; beyond them the estimates are not trusted to
@@ -335,19 +336,26 @@ impl Solver {
             .filter(|(_, w)| w.dims == dims && w.scheme == opts.scheme && w.capacity() >= big_n)
             .min_by_key(|(_, w)| w.capacity())
             .map(|(i, _)| i);
-        let colloc = match found {
+        let mut colloc = match found {
             Some(i) => {
                 let mut w = self.workspaces.remove(i);
                 w.resize(mesh)?;
                 w
             }
             None => {
+                // The passes' costs measured so far carry over: a new
+                // workspace mostly serves the same problem on a finer mesh.
+                let gates = self
+                    .workspaces
+                    .first()
+                    .map_or_else(|| Gates::new(opts.threading), |w| w.gates.clone());
                 // Evict before allocating, so that no more than the cached
                 // number of workspaces ever coexist.
                 self.workspaces.truncate(CACHED_WORKSPACES - 1);
-                Collocation::new(dims, opts.scheme, mesh.to_vec())?
+                Collocation::new(dims, opts.scheme, mesh.to_vec(), gates)?
             }
         };
+        colloc.gates.set_threading(opts.threading);
         self.workspaces.insert(0, colloc);
         self.workspaces.truncate(CACHED_WORKSPACES);
         self.workspaces

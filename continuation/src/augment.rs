@@ -7,6 +7,7 @@ use bvp_core::{BcJacobian, BvpProblem, Dims, OdeJacobian, Solution};
 use faer::MatMut;
 
 /// F_y, F_p, F_λ at one point, column-major.
+#[derive(Clone, Default)]
 pub(crate) struct OdeJac {
     n: usize,
     np: usize,
@@ -55,7 +56,7 @@ impl OdeJac {
 }
 
 /// G_{y(a)}, G_{y(b)}, G_p, G_λ, column-major with n + n_p rows.
-#[derive(Clone)]
+#[derive(Clone, Default)]
 pub(crate) struct BcJac {
     m: usize,
     pub ga: Vec<f64>,

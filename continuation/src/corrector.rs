@@ -13,8 +13,6 @@
 //!
 //! H^c of (C.29) with Jacobian (C.30); K^c of (C.32) with (C.33)-(C.34).
 
-use std::cell::RefCell;
-
 use bvp_core::{
     BcJacobian, BvpFunctions, BvpProblem, Dims, InitialGuess, Linearity, OdeJacobian, Solution,
     SolveError, Solver,
@@ -23,8 +21,10 @@ use bvp_core::{
 use crate::augment::{augmented_dims, strip, BcJac, OdeJac};
 use crate::inner_product::Tangent;
 use crate::predictor::Combination;
+use crate::scratch::Pool;
 use crate::tangent::dot;
 
+#[derive(Clone, Default)]
 struct Scratch {
     y: Vec<f64>,
     yd: Vec<f64>,
@@ -42,7 +42,7 @@ pub struct CorrectorProblem<'a, P: ?Sized> {
     dims: Dims,
     g: BcJac,
     g0: Vec<f64>,
-    scratch: RefCell<Scratch>,
+    scratch: Pool<Scratch>,
 }
 
 impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
@@ -66,7 +66,7 @@ impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
             dims,
             g,
             g0,
-            scratch: RefCell::new(Scratch {
+            scratch: Pool::new(Scratch {
                 y: vec![0.0; dims.n],
                 yd: vec![0.0; dims.n],
                 f: vec![0.0; dims.n],
@@ -89,7 +89,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for CorrectorProblem<'_, P> {
     }
     fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, out: &mut [f64]) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let sc = &mut *self.scratch.borrow_mut();
+        let sc = &mut *self.scratch.take();
         let lam = self.iterate.lambda;
         self.iterate.eval_into(s, &mut sc.y);
         self.iterate.eval_derivative_into(s, &mut sc.yd);
@@ -131,7 +131,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for CorrectorProblem<'_, P> {
 impl<P: BvpProblem + ?Sized> BvpProblem for CorrectorProblem<'_, P> {
     fn ode_jacobian(&self, s: f64, _x: &[f64], _q: &[f64], _mu: f64, mut jac: OdeJacobian<'_>) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let sc = &mut *self.scratch.borrow_mut();
+        let sc = &mut *self.scratch.take();
         self.iterate.eval_into(s, &mut sc.y);
         sc.jac
             .eval(self.problem, s, &sc.y, &self.params, self.iterate.lambda);

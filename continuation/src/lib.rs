@@ -40,6 +40,7 @@ pub mod inner_product;
 pub mod pac;
 pub mod predictor;
 mod progress;
+mod scratch;
 pub mod step_control;
 pub mod sweep;
 pub mod sweep_pac;

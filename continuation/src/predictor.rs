@@ -5,9 +5,9 @@
 //! own mesh and interpolant, so the corrector equations see y_k^c and its
 //! derivative exactly, with no re-interpolation error (the paper's interp1).
 
-use std::cell::RefCell;
-
 use bvp_core::{Dims, Scheme, Solution, SolveError, SolveStats};
+
+use crate::scratch::Pool;
 
 /// Σ cᵢ fᵢ over solution-like functions fᵢ (same sizes, same interval), plus
 /// the λ component.
@@ -17,7 +17,7 @@ pub struct Combination {
     /// λ component of the combination.
     pub lambda: f64,
     dims: Dims,
-    scratch: RefCell<Vec<f64>>,
+    scratch: Pool<Vec<f64>>,
 }
 
 impl Combination {
@@ -28,7 +28,7 @@ impl Combination {
             terms: vec![(c, f)],
             lambda,
             dims,
-            scratch: RefCell::new(vec![0.0; dims.n]),
+            scratch: Pool::new(vec![0.0; dims.n]),
         }
     }
 
@@ -52,7 +52,7 @@ impl Combination {
 
     /// Writes the combination's value at s.
     pub fn eval_into(&self, s: f64, out: &mut [f64]) {
-        let mut sc = self.scratch.borrow_mut();
+        let mut sc = self.scratch.take();
         out.fill(0.0);
         for (c, f) in &self.terms {
             f.eval_into(s, &mut sc);
@@ -62,7 +62,7 @@ impl Combination {
 
     /// Writes the combination's derivative at s.
     pub fn eval_derivative_into(&self, s: f64, out: &mut [f64]) {
-        let mut sc = self.scratch.borrow_mut();
+        let mut sc = self.scratch.take();
         out.fill(0.0);
         for (c, f) in &self.terms {
             f.eval_derivative_into(s, &mut sc);

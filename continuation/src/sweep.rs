@@ -15,8 +15,6 @@
 //! (C.35) is the same problem at the fixed σ of the tangent predictor
 //! (C.22), since y_1^c = y_j + σ v_j.
 
-use std::cell::RefCell;
-
 use bvp_core::{
     BcJacobian, BvpFunctions, BvpProblem, Dims, InitialGuess, OdeJacobian, Solution, SolveError,
     Solver,
@@ -25,8 +23,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::augment::{augmented_dims, lift, BcJac, OdeJac};
 use crate::inner_product::Tangent;
+use crate::scratch::Pool;
 use crate::tangent::dot;
 
+#[derive(Clone, Default)]
 struct Scratch {
     yj: Vec<f64>,
     v: Vec<f64>,
@@ -42,7 +42,7 @@ pub struct SweepProblem<'a, P: ?Sized> {
     tangent: &'a Tangent,
     dims: Dims,
     vv: f64,
-    scratch: RefCell<Scratch>,
+    scratch: Pool<Scratch>,
 }
 
 impl<'a, P: BvpProblem + ?Sized> SweepProblem<'a, P> {
@@ -56,7 +56,7 @@ impl<'a, P: BvpProblem + ?Sized> SweepProblem<'a, P> {
             tangent,
             dims,
             vv: dot(&tangent.v.params, &tangent.v.params),
-            scratch: RefCell::new(Scratch {
+            scratch: Pool::new(Scratch {
                 yj: vec![0.0; dims.n],
                 v: vec![0.0; dims.n],
                 jac: OdeJac::new(dims),
@@ -75,7 +75,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for SweepProblem<'_, P> {
     }
     fn ode(&self, s: f64, x: &[f64], q: &[f64], sigma: f64, f: &mut [f64]) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let sc = &mut *self.scratch.borrow_mut();
+        let sc = &mut *self.scratch.take();
         self.problem.ode(s, &x[..n], &q[..np], q[np], &mut f[..n]);
         self.base.eval_into(s, &mut sc.yj);
         self.tangent.v.eval_into(s, &mut sc.v);
@@ -103,7 +103,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for SweepProblem<'_, P> {
 impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
     fn ode_jacobian(&self, s: f64, x: &[f64], q: &[f64], _sigma: f64, mut jac: OdeJacobian<'_>) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let sc = &mut *self.scratch.borrow_mut();
+        let sc = &mut *self.scratch.take();
         sc.jac.eval(self.problem, s, &x[..n], &q[..np], q[np]);
         for i in 0..n {
             for k in 0..n {
@@ -126,7 +126,7 @@ impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
     fn bc_jacobian(&self, xa: &[f64], xb: &[f64], q: &[f64], _sigma: f64, mut jac: BcJacobian<'_>) {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
-        let sc = &mut *self.scratch.borrow_mut();
+        let sc = &mut *self.scratch.take();
         sc.bc
             .eval(self.problem, &xa[..n], &xb[..n], &q[..np], q[np]);
         for i in 0..m {

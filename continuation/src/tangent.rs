@@ -16,8 +16,6 @@
 //! not as components of x(a) and x(b), so the "special care" of (C.18)-(C.19)
 //! (one copy of τ only) holds by construction.
 
-use std::cell::RefCell;
-
 use bvp_core::{
     BcJacobian, BvpFunctions, BvpProblem, Dims, InitialGuess, Linearity, OdeJacobian, Solution,
     SolveError, Solver,
@@ -25,6 +23,7 @@ use bvp_core::{
 
 use crate::augment::{augmented_dims, strip, BcJac, OdeJac};
 use crate::inner_product::Tangent;
+use crate::scratch::Pool;
 
 /// Which constraint closes the tangent problem.
 #[derive(Clone, Copy, Debug)]
@@ -35,6 +34,7 @@ pub enum Normalization<'a> {
     Arclength,
 }
 
+#[derive(Clone, Default)]
 struct Scratch {
     y: Vec<f64>,
     u: Vec<f64>,
@@ -52,7 +52,7 @@ pub struct TangentProblem<'a, P: ?Sized> {
     normalization: Normalization<'a>,
     dims: Dims,
     g: BcJac,
-    scratch: RefCell<Scratch>,
+    scratch: Pool<Scratch>,
 }
 
 impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
@@ -76,7 +76,7 @@ impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
             normalization,
             dims,
             g,
-            scratch: RefCell::new(Scratch {
+            scratch: Pool::new(Scratch {
                 y: vec![0.0; dims.n],
                 u: vec![0.0; dims.n],
                 jac: OdeJac::new(dims),
@@ -100,7 +100,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
     }
     fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, f: &mut [f64]) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let sc = &mut *self.scratch.borrow_mut();
+        let sc = &mut *self.scratch.take();
         self.point.eval_into(s, &mut sc.y);
         sc.jac
             .eval(self.problem, s, &sc.y, &self.point.params, self.lambda);
@@ -150,7 +150,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
 impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
     fn ode_jacobian(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, mut jac: OdeJacobian<'_>) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let sc = &mut *self.scratch.borrow_mut();
+        let sc = &mut *self.scratch.take();
         self.point.eval_into(s, &mut sc.y);
         sc.jac
             .eval(self.problem, s, &sc.y, &self.point.params, self.lambda);

@@ -70,8 +70,9 @@ impl Default for NewtonOptions {
 /// ```
 ///
 /// with state x ∈ Rⁿ, control u ∈ Rᵐ and continuation parameter μ. Output
-/// slices have exactly the declared lengths.
-pub trait OptimalControlProblem {
+/// slices have exactly the declared lengths. `Sync`, since the BVP solver
+/// may evaluate several points at once on different threads.
+pub trait OptimalControlProblem: Sync {
     /// State dimension n.
     fn n_state(&self) -> usize;
 

@@ -97,7 +97,10 @@ pub struct IndirectProblem<P> {
     initial_time: Time,
     final_time: Time,
     work_len: usize,
-    last_error: Mutex<Option<OcpError>>,
+    /// The error met at the smallest s since the last take, with its s:
+    /// the solver evaluates points in parallel, so the first in time need
+    /// not be the first along the mesh.
+    last_error: Mutex<Option<(f64, OcpError)>>,
 }
 
 fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
@@ -238,9 +241,15 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
         self.method
     }
 
-    /// The first error met inside a solver callback since the last call.
+    /// The error met inside a solver callback since the last call, at the
+    /// smallest normalized time s if there were several (boundary
+    /// conditions count as s = 0).
     pub fn take_error(&self) -> Option<OcpError> {
-        self.last_error.lock().ok().and_then(|mut e| e.take())
+        self.last_error
+            .lock()
+            .ok()
+            .and_then(|mut e| e.take())
+            .map(|(_, e)| e)
     }
 
     /// The horizon (a, b): prescribed values, or read from the BVP
@@ -417,9 +426,11 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
         Ok(())
     }
 
-    fn record(&self, err: OcpError) {
+    fn record(&self, s: f64, err: OcpError) {
         if let Ok(mut slot) = self.last_error.lock() {
-            slot.get_or_insert(err);
+            if slot.as_ref().is_none_or(|(at, _)| s < *at) {
+                *slot = Some((s, err));
+            }
         }
     }
 
@@ -503,7 +514,7 @@ impl<P: OptimalControlProblem> BvpFunctions for IndirectProblem<P> {
         });
         if let Err(e) = result {
             f.fill(f64::NAN);
-            self.record(e);
+            self.record(s, e);
         }
     }
 
@@ -556,7 +567,7 @@ impl<P: OptimalControlProblem> BvpFunctions for IndirectProblem<P> {
         });
         if let Err(e) = result {
             g.fill(f64::NAN);
-            self.record(e);
+            self.record(0.0, e);
         }
     }
 }
@@ -597,7 +608,7 @@ impl<P: OptimalControlProblem> BvpProblem for IndirectProblem<P> {
             fill_nan(&mut jac.dy);
             fill_nan(&mut jac.dp);
             jac.dlambda.fill(f64::NAN);
-            self.record(e);
+            self.record(s, e);
         }
     }
 
@@ -678,7 +689,7 @@ impl<P: OptimalControlProblem> BvpProblem for IndirectProblem<P> {
             fill_nan(&mut jac.dyb);
             fill_nan(&mut jac.dp);
             jac.dlambda.fill(f64::NAN);
-            self.record(e);
+            self.record(0.0, e);
         }
     }
 
@@ -706,7 +717,7 @@ impl<P: OptimalControlProblem> BvpProblem for IndirectProblem<P> {
         });
         if let Err(e) = result {
             out.fill(f64::NAN);
-            self.record(e);
+            self.record(s, e);
         }
     }
 }

@@ -153,6 +153,15 @@ fn singular_huu_with_newton() {
         Some(OcpError::SingularHuu { t: 0.5, pivot: 0 })
     );
     assert_eq!(prob.take_error(), None);
+    // The solver may evaluate points on several threads in any order: of
+    // several failures the one at the smallest s is kept.
+    for s in [0.75, 0.25, 0.5] {
+        prob.ode(s, &[0.0, 0.0, 1.0, 1.0], &[0.0; 3], 0.0, &mut f);
+    }
+    assert_eq!(
+        prob.take_error(),
+        Some(OcpError::SingularHuu { t: 0.25, pivot: 0 })
+    );
 }
 
 #[test]

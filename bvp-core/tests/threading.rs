@@ -1,0 +1,119 @@
+//! The solver's passes give the same solution bit for bit on one thread
+//! and on the pool: every point and interval is computed by the same
+//! arithmetic wherever it runs, and no sum runs across them.
+
+use bvp_core::{
+    uniform_mesh, AutoDiff, BvpProblem, InitialGuess, Scheme, Solution, SolveError, SolverOptions,
+    Threading,
+};
+use bvp_testset::{BoundaryLayer, Eigenvalue, Troesch};
+
+/// Solves with every threading mode; all results must be identical.
+fn solve_all_ways<P: BvpProblem>(
+    problem: &P,
+    lambda: f64,
+    guess: &dyn Fn(f64, &mut [f64]),
+    params: Vec<f64>,
+    opts: &SolverOptions,
+) -> Vec<Result<Solution, SolveError>> {
+    [Threading::Sequential, Threading::Parallel, Threading::Auto]
+        .into_iter()
+        .map(|threading| {
+            let opts = SolverOptions {
+                threading,
+                ..opts.clone()
+            };
+            let guess = InitialGuess::Function {
+                mesh: uniform_mesh(0.0, 1.0, 10),
+                y: guess,
+                params: params.clone(),
+            };
+            bvp_core::solve(problem, lambda, guess, &opts)
+        })
+        .collect()
+}
+
+fn assert_identical(results: &[Result<Solution, SolveError>]) {
+    let (first, rest) = results.split_first().expect("three modes");
+    for other in rest {
+        match (first, other) {
+            (Ok(a), Ok(b)) => {
+                assert_eq!(a.mesh, b.mesh);
+                assert_eq!(a.y, b.y);
+                assert_eq!(a.params, b.params);
+                assert_eq!(a.interval_errors, b.interval_errors);
+                assert_eq!(a.max_error, b.max_error);
+                assert_eq!(a.stats.newton_iterations, b.stats.newton_iterations);
+            }
+            (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+            (a, b) => panic!("one mode solved, another failed: {a:?} vs {b:?}"),
+        }
+    }
+}
+
+#[test]
+fn nonlinear_problems_are_solved_identically_in_every_mode() {
+    for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+        let opts = SolverOptions::with_tolerance(scheme, 1e-8);
+        let results = solve_all_ways(
+            &AutoDiff::new(Troesch),
+            5.0,
+            &|s, y| {
+                y[0] = s;
+                y[1] = 1.0;
+            },
+            vec![],
+            &opts,
+        );
+        assert!(results[0].is_ok());
+        assert_identical(&results);
+        // An unknown parameter (the eigenvalue π²).
+        let results = solve_all_ways(
+            &AutoDiff::new(Eigenvalue),
+            0.0,
+            &|s, y| {
+                y[0] = (3.0 * s).sin() / 3.0;
+                y[1] = (3.0 * s).cos();
+            },
+            vec![9.0],
+            &opts,
+        );
+        assert!(results[0].is_ok());
+        assert_identical(&results);
+        // A thin layer: many mesh passes on large meshes.
+        let results = solve_all_ways(
+            &AutoDiff::new(BoundaryLayer),
+            1e-3,
+            &|s, y| {
+                y[0] = s;
+                y[1] = 1.0;
+            },
+            vec![],
+            &opts,
+        );
+        assert!(results[0].is_ok());
+        assert_identical(&results);
+    }
+}
+
+#[test]
+fn failures_are_reported_identically_in_every_mode() {
+    // Too few intervals allowed for the layer: the same MeshLimit error,
+    // with the same best solution, in every mode.
+    let opts = SolverOptions {
+        max_intervals: 40,
+        ..SolverOptions::with_tolerance(Scheme::Lobatto3, 1e-8)
+    };
+    let results = solve_all_ways(
+        &AutoDiff::new(BoundaryLayer),
+        1e-4,
+        &|s, y| {
+            y[0] = s;
+            y[1] = 1.0;
+        },
+        vec![],
+        &opts,
+    );
+    assert!(matches!(results[0], Err(SolveError::MeshLimit { .. })));
+    assert_identical(&results);
+}
