@@ -45,54 +45,46 @@ fn assert_identical(results: &[Result<Solution, SolveError>]) {
                 assert_eq!(a.max_error, b.max_error);
                 assert_eq!(a.stats.newton_iterations, b.stats.newton_iterations);
             }
-            (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+            (Err(a), Err(b)) => {
+                assert_eq!(a.to_string(), b.to_string());
+                if let (
+                    SolveError::MeshLimit { best: a, .. },
+                    SolveError::MeshLimit { best: b, .. },
+                ) = (a, b)
+                {
+                    assert_eq!((&a.mesh, &a.y), (&b.mesh, &b.y));
+                }
+            }
             (a, b) => panic!("one mode solved, another failed: {a:?} vs {b:?}"),
         }
     }
 }
 
+/// y = (s, 1), a guess for the problems whose solution rises from 0 to 1.
+fn ramp(s: f64, y: &mut [f64]) {
+    y[0] = s;
+    y[1] = 1.0;
+}
+
 #[test]
 fn nonlinear_problems_are_solved_identically_in_every_mode() {
+    let sine = |s: f64, y: &mut [f64]| {
+        y[0] = (3.0 * s).sin() / 3.0;
+        y[1] = (3.0 * s).cos();
+    };
     for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
         let opts = SolverOptions::with_tolerance(scheme, 1e-8);
-        let results = solve_all_ways(
-            &AutoDiff::new(Troesch),
-            5.0,
-            &|s, y| {
-                y[0] = s;
-                y[1] = 1.0;
-            },
-            vec![],
-            &opts,
-        );
-        assert!(results[0].is_ok());
-        assert_identical(&results);
-        // An unknown parameter (the eigenvalue π²).
-        let results = solve_all_ways(
-            &AutoDiff::new(Eigenvalue),
-            0.0,
-            &|s, y| {
-                y[0] = (3.0 * s).sin() / 3.0;
-                y[1] = (3.0 * s).cos();
-            },
-            vec![9.0],
-            &opts,
-        );
-        assert!(results[0].is_ok());
-        assert_identical(&results);
-        // A thin layer: many mesh passes on large meshes.
-        let results = solve_all_ways(
-            &AutoDiff::new(BoundaryLayer),
-            1e-3,
-            &|s, y| {
-                y[0] = s;
-                y[1] = 1.0;
-            },
-            vec![],
-            &opts,
-        );
-        assert!(results[0].is_ok());
-        assert_identical(&results);
+        let cases = [
+            solve_all_ways(&AutoDiff::new(Troesch), 5.0, &ramp, vec![], &opts),
+            // An unknown parameter (the eigenvalue π²).
+            solve_all_ways(&AutoDiff::new(Eigenvalue), 0.0, &sine, vec![9.0], &opts),
+            // A thin layer: many mesh passes on large meshes.
+            solve_all_ways(&AutoDiff::new(BoundaryLayer), 1e-3, &ramp, vec![], &opts),
+        ];
+        for results in &cases {
+            assert!(results[0].is_ok());
+            assert_identical(results);
+        }
     }
 }
 
@@ -104,16 +96,7 @@ fn failures_are_reported_identically_in_every_mode() {
         max_intervals: 40,
         ..SolverOptions::with_tolerance(Scheme::Lobatto3, 1e-8)
     };
-    let results = solve_all_ways(
-        &AutoDiff::new(BoundaryLayer),
-        1e-4,
-        &|s, y| {
-            y[0] = s;
-            y[1] = 1.0;
-        },
-        vec![],
-        &opts,
-    );
+    let results = solve_all_ways(&AutoDiff::new(BoundaryLayer), 1e-4, &ramp, vec![], &opts);
     assert!(matches!(results[0], Err(SolveError::MeshLimit { .. })));
     assert_identical(&results);
 }
