@@ -43,29 +43,101 @@ pub(crate) fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<()
 }
 
 /// Solves (P L U) x = b in place for `nrhs` column-major right-hand sides.
+///
+/// Four right-hand sides at a time share each pass over a column of L and
+/// U; every entry still receives its updates in the order of a solve one
+/// column at a time (and a zero multiplier still skips its column's
+/// update), so the result is the same bit for bit.
 pub(crate) fn lu_solve(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64], nrhs: usize) {
-    for r in 0..nrhs {
-        let x = &mut b[r * n..(r + 1) * n];
+    let b = &mut b[..n * nrhs];
+    for x in b.chunks_exact_mut(n) {
         for (k, p) in piv.iter().enumerate().take(n) {
             x.swap(k, *p);
         }
-        for k in 0..n {
-            let xk = x[k];
-            if xk != 0.0 {
-                for i in k + 1..n {
-                    x[i] -= lu[k * n + i] * xk;
-                }
-            }
+    }
+    let mut quads = b.chunks_exact_mut(4 * n);
+    for quad in &mut quads {
+        let (x0, rest) = quad.split_at_mut(n);
+        let (x1, rest) = rest.split_at_mut(n);
+        let (x2, x3) = rest.split_at_mut(n);
+        solve_four(lu, n, [x0, x1, x2, x3]);
+    }
+    for x in quads.into_remainder().chunks_exact_mut(n) {
+        solve_one(lu, n, x);
+    }
+}
+
+/// x ← U⁻¹ L⁻¹ x for one permuted right-hand side.
+fn solve_one(lu: &[f64], n: usize, x: &mut [f64]) {
+    for k in 0..n {
+        eliminate(&lu[k * n + k + 1..(k + 1) * n], x[k], &mut x[k + 1..]);
+    }
+    for k in (0..n).rev() {
+        x[k] /= lu[k * n + k];
+        let (head, tail) = x.split_at_mut(k);
+        eliminate(&lu[k * n..k * n + k], tail[0], head);
+    }
+}
+
+/// [`solve_one`] for four right-hand sides at once.
+fn solve_four(lu: &[f64], n: usize, x: [&mut [f64]; 4]) {
+    let [x0, x1, x2, x3] = x;
+    for k in 0..n {
+        let col = &lu[k * n + k + 1..(k + 1) * n];
+        let xk = [x0[k], x1[k], x2[k], x3[k]];
+        let (t0, t1, t2, t3) = (
+            &mut x0[k + 1..],
+            &mut x1[k + 1..],
+            &mut x2[k + 1..],
+            &mut x3[k + 1..],
+        );
+        eliminate_four(col, xk, [t0, t1, t2, t3]);
+    }
+    for k in (0..n).rev() {
+        let d = lu[k * n + k];
+        x0[k] /= d;
+        x1[k] /= d;
+        x2[k] /= d;
+        x3[k] /= d;
+        let col = &lu[k * n..k * n + k];
+        let xk = [x0[k], x1[k], x2[k], x3[k]];
+        eliminate_four(
+            col,
+            xk,
+            [&mut x0[..k], &mut x1[..k], &mut x2[..k], &mut x3[..k]],
+        );
+    }
+}
+
+/// x ← x − col·xk, skipped for xk = 0 (which would only flip signs of zeros).
+fn eliminate(col: &[f64], xk: f64, x: &mut [f64]) {
+    if xk != 0.0 {
+        for (xi, l) in x.iter_mut().zip(col) {
+            *xi -= l * xk;
         }
-        for k in (0..n).rev() {
-            x[k] /= lu[k * n + k];
-            let xk = x[k];
-            if xk != 0.0 {
-                for i in 0..k {
-                    x[i] -= lu[k * n + i] * xk;
-                }
-            }
+    }
+}
+
+/// [`eliminate`] on four right-hand sides, fused when no multiplier is zero.
+fn eliminate_four(col: &[f64], xk: [f64; 4], x: [&mut [f64]; 4]) {
+    let [x0, x1, x2, x3] = x;
+    if xk.iter().all(|&v| v != 0.0) {
+        let rows = x0
+            .iter_mut()
+            .zip(x1.iter_mut())
+            .zip(x2.iter_mut())
+            .zip(x3.iter_mut());
+        for ((((a, b), c), d), l) in rows.zip(col) {
+            *a -= l * xk[0];
+            *b -= l * xk[1];
+            *c -= l * xk[2];
+            *d -= l * xk[3];
         }
+    } else {
+        eliminate(col, xk[0], x0);
+        eliminate(col, xk[1], x1);
+        eliminate(col, xk[2], x2);
+        eliminate(col, xk[3], x3);
     }
 }
 
@@ -132,6 +204,34 @@ mod tests {
                 }
                 prop_assert!(residual <= 1e-12 * norm_a * norm_x.max(1.0), "residual {residual}");
             }
+        }
+    }
+
+    proptest! {
+        /// Blocking four right-hand sides changes no bit: each column
+        /// solved alone gives the same values, zeros in the right-hand
+        /// sides (the skipped updates) included.
+        #[test]
+        fn blocked_solve_equals_column_solves(n in 1usize..30, nrhs in 1usize..11, seed in 0u64..1000, zeros in 0usize..4) {
+            let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(7);
+            let mut next = || {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+            };
+            let mut lu: Vec<f64> = (0..n * n).map(|_| next()).collect();
+            let mut piv = vec![0; n];
+            prop_assume!(lu_factor(&mut lu, n, &mut piv).is_ok());
+            let mut b: Vec<f64> = (0..n * nrhs).map(|_| next()).collect();
+            for z in 0..zeros.min(n * nrhs) {
+                b[(z * 7) % (n * nrhs)] = 0.0;
+            }
+            let mut one_by_one = b.clone();
+            for x in one_by_one.chunks_exact_mut(n) {
+                lu_solve(&lu, n, &piv, x, 1);
+            }
+            lu_solve(&lu, n, &piv, &mut b, nrhs);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&b), bits(&one_by_one));
         }
     }
 
