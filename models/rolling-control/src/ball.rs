@@ -3,6 +3,7 @@
 
 use optimal_control::{OptimalControlProblem, Scalar, Time};
 use rolling_mechanics::ball::{Ball, BallState, SECTION_3_1_THETA_A};
+use rolling_mechanics::first_n;
 use serde::{Deserialize, Serialize};
 
 use crate::homotopy::{linear_weight, mu_of_weight, relu4, sigmoid};
@@ -152,10 +153,10 @@ pub struct BallObstacles {
 fn state<D: Scalar>(x: &[D]) -> BallState<D, MASSES> {
     let o = 2 * MASSES;
     BallState {
-        theta: std::array::from_fn(|i| x[i]),
-        theta_dot: std::array::from_fn(|i| x[MASSES + i]),
-        q: std::array::from_fn(|i| x[o + i]),
-        omega: std::array::from_fn(|i| x[o + 4 + i]),
+        theta: first_n(x),
+        theta_dot: first_n(&x[MASSES..]),
+        q: first_n(&x[o..]),
+        omega: first_n(&x[o + 4..]),
         z: [x[o + 7], x[o + 8]],
     }
 }
@@ -315,7 +316,7 @@ impl OptimalControlProblem for BallObstacles {
 
     /// f (3.9).
     fn dynamics<D: Scalar>(&self, _t: D, x: &[D], u: &[D], mu: D, f: &mut [D]) {
-        let us: [D; MASSES] = std::array::from_fn(|i| u[i]);
+        let us: [D; MASSES] = first_n(u);
         let torque = match self.spin(mu) {
             Some(w) => [D::from(0.0), D::from(0.0), w * u[MASSES]],
             None => [D::from(0.0); 3],

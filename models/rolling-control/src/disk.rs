@@ -3,6 +3,7 @@
 
 use optimal_control::{OptimalControlProblem, Scalar, Time};
 use rolling_mechanics::disk::{Disk, DiskState, SECTION_2_1_THETA_A};
+use rolling_mechanics::first_n;
 use serde::{Deserialize, Serialize};
 
 use crate::homotopy::{linear_weight, mu_of_weight, sigmoid};
@@ -105,8 +106,8 @@ impl DiskTracking {
 
 fn state<D: Scalar>(x: &[D]) -> DiskState<D, MASSES> {
     DiskState {
-        theta: std::array::from_fn(|i| x[i]),
-        theta_dot: std::array::from_fn(|i| x[MASSES + i]),
+        theta: first_n(x),
+        theta_dot: first_n(&x[MASSES..]),
         phi: x[2 * MASSES],
         phi_dot: x[2 * MASSES + 1],
     }
@@ -145,7 +146,7 @@ impl OptimalControlProblem for DiskTracking {
     /// f (2.9).
     fn dynamics<D: Scalar>(&self, _t: D, x: &[D], u: &[D], _mu: D, f: &mut [D]) {
         let xs = state(x);
-        let us: [D; MASSES] = std::array::from_fn(|i| u[i]);
+        let us: [D; MASSES] = first_n(u);
         let d = self.disk.dynamics(&xs, &us);
         f[..MASSES].copy_from_slice(&d.theta);
         f[MASSES..2 * MASSES].copy_from_slice(&d.theta_dot);

@@ -4,7 +4,7 @@ use crate::quaternion::{self, Quaternion};
 use crate::rail::{spherical_to_cartesian, CircularRail, Rail};
 use crate::vec3::{self, Mat3, Vec3};
 use crate::{check_length, finite, mass_points, positive, positive_masses, MassPoint, MassPoints};
-use crate::{MechanicsError, Scalar};
+use crate::{first_n, MechanicsError, Scalar};
 
 /// Table 3.4's initial rail coordinates `θ_a`, which put the system CM on the vertical through
 /// the GC (NOTES item 1).
@@ -37,10 +37,10 @@ impl<D: Scalar, const N: usize> BallState<D, N> {
         check_length(Self::DIM, x.len())?;
         let o = 2 * N;
         Ok(Self {
-            theta: std::array::from_fn(|i| x[i]),
-            theta_dot: std::array::from_fn(|i| x[N + i]),
-            q: std::array::from_fn(|i| x[o + i]),
-            omega: std::array::from_fn(|i| x[o + 4 + i]),
+            theta: first_n(x),
+            theta_dot: first_n(&x[N..]),
+            q: first_n(&x[o..]),
+            omega: first_n(&x[o + 4..]),
             z: [x[o + 7], x[o + 8]],
         })
     }

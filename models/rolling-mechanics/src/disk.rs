@@ -3,7 +3,7 @@
 use crate::rail::{CircularRail, Rail};
 use crate::vec3::{self, Vec3};
 use crate::{check_length, finite, mass_points, positive, positive_masses, MassPoints};
-use crate::{MechanicsError, Scalar};
+use crate::{first_n, MechanicsError, Scalar};
 
 /// Table 2.1's initial rail coordinates `θ_a`: all four masses directly below the GC.
 pub const SECTION_2_1_THETA_A: [f64; 4] = [-std::f64::consts::FRAC_PI_2; 4];
@@ -32,8 +32,8 @@ impl<D: Scalar, const N: usize> DiskState<D, N> {
     pub fn from_slice(x: &[D]) -> Result<Self, MechanicsError> {
         check_length(Self::DIM, x.len())?;
         Ok(Self {
-            theta: std::array::from_fn(|i| x[i]),
-            theta_dot: std::array::from_fn(|i| x[N + i]),
+            theta: first_n(x),
+            theta_dot: first_n(&x[N..]),
             phi: x[2 * N],
             phi_dot: x[2 * N + 1],
         })

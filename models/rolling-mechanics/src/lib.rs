@@ -117,6 +117,16 @@ pub enum MechanicsError {
     },
 }
 
+/// The first `N` values of `x` as an array, copied in place: an array of
+/// hyper-dual numbers is kilobytes, and `std::array::from_fn` moves each
+/// element several times on the way. Panics if `x` is shorter, as indexing
+/// it would.
+pub fn first_n<D: Scalar, const N: usize>(x: &[D]) -> [D; N] {
+    let mut a = [D::zero(); N];
+    a.copy_from_slice(&x[..N]);
+    a
+}
+
 /// Checks that a parameter is positive and finite.
 fn positive(what: &'static str, value: f64) -> Result<f64, MechanicsError> {
     if value.is_finite() && value > 0.0 {

@@ -106,12 +106,20 @@ impl Rail for CircularRail {
         let r = self.radius;
         let a = [0, 1, 2].map(|k| self.frame[k][0] * r);
         let b = [0, 1, 2].map(|k| self.frame[k][2] * r);
-        let along = |ca: D, cb: D| [0, 1, 2].map(|k| ca * a[k] + cb * b[k]);
+        // Written out: `map` over hyper-dual values moves each of them (224
+        // bytes and more) through its wrappers.
+        let along = |ca: D, cb: D| {
+            [
+                ca * a[0] + cb * b[0],
+                ca * a[1] + cb * b[1],
+                ca * a[2] + cb * b[2],
+            ]
+        };
         let zeta = along(c, s);
         RailPoint {
             zeta,
             dzeta: along(-s, c),
-            ddzeta: zeta.map(|z| -z),
+            ddzeta: [-zeta[0], -zeta[1], -zeta[2]],
         }
     }
 }
