@@ -111,14 +111,8 @@ fn check_chunks(
 }
 
 fn check_finite(values: &[f64], evaluation: Evaluation, s: f64) -> Result<(), SolveError> {
-    match values.iter().position(|v| !v.is_finite()) {
-        Some(component) => Err(SolveError::NonFinite {
-            evaluation,
-            s,
-            component,
-        }),
-        None => Ok(()),
-    }
+    let len = values.len().max(1);
+    check_chunks(values, len, values.len(), evaluation, |_| s)
 }
 
 /// Mesh, scheme and all per-point and per-interval buffers.
@@ -145,6 +139,7 @@ pub(crate) struct Collocation {
     dinv_rint: Vec<f64>,
     z: Vec<f64>,
     bc_block: Vec<f64>,
+    /// G_λ, which the solver does not use (λ is fixed).
     dlambda: Vec<f64>,
     rhs: Vec<f64>,
     pub system: LinearSystem,
@@ -180,7 +175,7 @@ impl Collocation {
             dinv_rint: Vec::new(),
             z: vec![0.0; width],
             bc_block: vec![0.0; dims.n_bc() * width],
-            dlambda: vec![0.0; dims.n_bc().max(n)],
+            dlambda: vec![0.0; dims.n_bc()],
             rhs: Vec::new(),
             system,
             mesh: Vec::new(),
@@ -427,8 +422,13 @@ impl Collocation {
         let nbc = n + np;
         let width = 2 * n + np;
         let mn = self.scheme.interior_stages() * n;
-        let (mesh, tab, dims) = (&self.mesh, &self.tab, self.dims);
-        let (node_jac, stage_jac) = (&self.node_jac, &self.stage_jac);
+        let mesh = &self.mesh;
+        let jacs = StageJacobians {
+            dims: self.dims,
+            tab: &self.tab,
+            node_jac: &self.node_jac,
+            stage_jac: &self.stage_jac,
+        };
         let (d_lu, d_piv, e, w) = (&mut self.d_lu, &mut self.d_piv, &mut self.e, &mut self.w);
         let blocks = self.system.interval_blocks_mut();
         let singular = self.gates.run(Pass::Condensation, |min_len| {
@@ -440,12 +440,6 @@ impl Collocation {
                 .with_min_len(min_len)
                 .enumerate()
                 .filter_map(|(k, ((((dmat, piv), emat), kint), block))| {
-                    let jacs = StageJacobians {
-                        dims,
-                        tab,
-                        node_jac,
-                        stage_jac,
-                    };
                     let h = mesh[k + 1] - mesh[k];
                     condense(&jacs, k, h, dmat, piv, emat, kint, block)
                         .err()
