@@ -162,6 +162,31 @@ pub(crate) fn gemm_acc(
         alpha,
         Par::Seq,
     );
+    clear_upper_simd_state();
+}
+
+/// Returns the AVX registers' upper halves to their initial (zero) state
+/// after a call into faer's matrix kernels.
+///
+/// faer's x86 matrix-multiply kernels (the assembly of its
+/// `private-gemm-x86` dependency, used from about 32 × 32 up on AVX-512
+/// machines) return without `vzeroupper`. Until something clears it, the
+/// dirty upper state makes every legacy-SSE instruction after it pay a
+/// transition penalty: measured on the development machine, glibc's
+/// `sincos` took 148 ns a call instead of 9, plain SSE arithmetic 13 %
+/// longer, and that slowed the problem evaluations that followed a
+/// condensation on the same thread. A no-op off x86-64 and on CPUs without
+/// AVX.
+#[inline]
+pub(crate) fn clear_upper_simd_state() {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU has AVX (checked above), the only requirement of
+        // `vzeroupper`; it zeroes bits 128 and up of ymm0-15 / zmm0-15 and
+        // keeps the low 128 bits, the only ones the SSE code of this
+        // workspace uses.
+        unsafe { std::arch::x86_64::_mm256_zeroupper() }
+    }
 }
 
 #[cfg(test)]
@@ -249,5 +274,34 @@ mod tests {
         let mut c = [10.0, 20.0];
         gemm_acc(&mut c, 2, 1, &a, 2, &b, -1.0);
         assert_eq!(c, [6.0, 14.0]);
+    }
+
+    /// After `gemm_acc` on blocks large enough for faer's assembly kernels,
+    /// the AVX upper state is back in its initial configuration: bits 2
+    /// (upper halves of ymm0-15) and 6 (upper halves of zmm0-15) of
+    /// XINUSE, read by `xgetbv` with ecx = 1, are clear.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn gemm_leaves_avx_upper_state_clean() {
+        use std::arch::x86_64::{__cpuid_count, _xgetbv};
+        if !std::arch::is_x86_feature_detected!("avx") {
+            eprintln!("skipped: no AVX, so no upper state to leave dirty");
+            return;
+        }
+        // cpuid leaf 0xD, sub-leaf 1, eax bit 2: xgetbv with ecx = 1.
+        let xgetbv1 = __cpuid_count(0xD, 1).eax & 0b100 != 0;
+        if !xgetbv1 {
+            eprintln!("skipped: xgetbv cannot read XINUSE on this CPU");
+            return;
+        }
+        let m = 64;
+        let a = vec![0.5; m * m];
+        let b = vec![0.25; m * m];
+        let mut c = vec![1.0; m * m];
+        gemm_acc(&mut c, m, m, &a, m, &b, -1.0);
+        assert!(c.iter().all(|&v| v == 1.0 - 0.125 * m as f64));
+        // SAFETY: XSAVE and xgetbv with ecx = 1 are supported (checked).
+        let in_use = unsafe { _xgetbv(1) };
+        assert_eq!(in_use & 0b100_0100, 0, "XINUSE = {in_use:#b}");
     }
 }

@@ -45,7 +45,7 @@ use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_unit_lower_triangular_in_place;
 use faer::{Accum, MatMut, MatRef, Par};
 
-use crate::dense::{lu_factor, lu_solve};
+use crate::dense::{clear_upper_simd_state, lu_factor, lu_solve};
 use crate::problem::Dims;
 
 /// Why a factorization failed.
@@ -300,6 +300,7 @@ impl LinearSystem {
             MatMut::from_column_major_slice_with_stride_mut(&mut rest[n..], ld - n, cols, ld);
         let l_below = MatRef::from_column_major_slice_with_stride(&panel[n..], ld - n, n, ld);
         matmul(r_bot, Accum::Add, l_below, u.as_ref(), -1.0, Par::Seq);
+        clear_upper_simd_state();
         Ok(())
     }
 
