@@ -301,9 +301,10 @@ mod tests {
         let b = vec![0.25; m * m];
         let mut c = vec![1.0; m * m];
         gemm_acc(&mut c, m, m, &a, m, &b, -1.0);
-        assert!(c.iter().all(|&v| v == 1.0 - 0.125 * m as f64));
+        // Read at once, before other code (vectorized in AVX builds) runs.
         // SAFETY: XSAVE and xgetbv with ecx = 1 are supported (checked).
         let in_use = unsafe { _xgetbv(1) };
+        assert!(c.iter().all(|&v| v == 1.0 - 0.125 * m as f64));
         assert_eq!(in_use & 0b100_0100, 0, "XINUSE = {in_use:#b}");
     }
 }
