@@ -236,11 +236,6 @@ impl Collocation {
         self.mesh.len() - 1
     }
 
-    /// s of stage j (0…s−1) of interval k.
-    pub fn stage_point(&self, k: usize, j: usize) -> f64 {
-        stage_point(&self.mesh, &self.tab, k, j)
-    }
-
     fn stage_value<'a>(&self, it: &'a Iterate, k: usize, j: usize) -> &'a [f64] {
         let n = self.dims.n;
         let s = self.tab.stages();
@@ -279,30 +274,19 @@ impl Collocation {
         let (n, big_n) = (self.dims.n, self.intervals());
         let s = self.tab.stages();
         let m = s - 2;
-        let (mesh, tab) = (&self.mesh, &self.tab);
+        let points = Points {
+            mesh: &self.mesh,
+            tab: &self.tab,
+            it,
+            n,
+        };
         let (node_f, stage_f) = (&mut self.node_f, &mut self.stage_f);
         self.gates.run(Pass::Residual, |min_len| {
-            node_f
-                .par_chunks_mut(n)
-                .with_min_len(min_len)
-                .enumerate()
-                .for_each(|(k, out)| {
-                    problem.ode(mesh[k], &it.y[k * n..(k + 1) * n], &it.params, lambda, out);
-                });
-            stage_f
-                .par_chunks_mut(n)
-                .with_min_len(min_len)
-                .enumerate()
-                .for_each(|(idx, out)| {
-                    let t = stage_point(mesh, tab, idx / m, idx % m + 1);
-                    let y = &it.stages[idx * n..(idx + 1) * n];
-                    problem.ode(t, y, &it.params, lambda, out);
-                });
+            points.evaluate(node_f, Some(stage_f), n, min_len, |t, y, out| {
+                problem.ode(t, y, &it.params, lambda, out);
+            });
         });
-        check_chunks(&self.node_f, n, n, Evaluation::Ode, |k| self.mesh[k])?;
-        check_chunks(&self.stage_f, n, n, Evaluation::Ode, |idx| {
-            self.stage_point(idx / m, idx % m + 1)
-        })?;
+        points.check(&self.node_f, Some(&self.stage_f), n, n, Evaluation::Ode)?;
         for k in 0..big_n {
             let h = self.mesh[k + 1] - self.mesh[k];
             let yk = &it.y[k * n..(k + 1) * n];
@@ -349,56 +333,39 @@ impl Collocation {
         nodes_only: bool,
     ) -> Result<(), SolveError> {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let m = self.tab.stages() - 2;
         let len = point_jacobian_len(self.dims);
-        let (mesh, tab) = (&self.mesh, &self.tab);
-        let (node_jac, stage_jac) = (&mut self.node_jac, &mut self.stage_jac);
-        let eval = |t: f64, y: &[f64], jac: &mut [f64]| {
-            jac.fill(0.0);
-            let (fy, rest) = jac.split_at_mut(n * n);
-            let (fp, dl) = rest.split_at_mut(n * np);
-            problem.ode_jacobian(
-                t,
-                y,
-                &it.params,
-                lambda,
-                OdeJacobian {
-                    dy: MatMut::from_column_major_slice_mut(fy, n, n),
-                    dp: MatMut::from_column_major_slice_mut(fp, n, np),
-                    dlambda: dl,
-                },
-            );
+        let points = Points {
+            mesh: &self.mesh,
+            tab: &self.tab,
+            it,
+            n,
         };
+        let node_jac = &mut self.node_jac;
+        let stage_jac = (!nodes_only).then_some(&mut self.stage_jac[..]);
         self.gates.run(Pass::Jacobians, |min_len| {
-            node_jac
-                .par_chunks_mut(len)
-                .with_min_len(min_len)
-                .enumerate()
-                .for_each(|(k, jac)| eval(mesh[k], &it.y[k * n..(k + 1) * n], jac));
-            if !nodes_only {
-                stage_jac
-                    .par_chunks_mut(len)
-                    .with_min_len(min_len)
-                    .enumerate()
-                    .for_each(|(idx, jac)| {
-                        let t = stage_point(mesh, tab, idx / m, idx % m + 1);
-                        eval(t, &it.stages[idx * n..(idx + 1) * n], jac);
-                    });
-            }
+            points.evaluate(node_jac, stage_jac, len, min_len, |t, y, jac| {
+                jac.fill(0.0);
+                let (fy, rest) = jac.split_at_mut(n * n);
+                let (fp, dl) = rest.split_at_mut(n * np);
+                problem.ode_jacobian(
+                    t,
+                    y,
+                    &it.params,
+                    lambda,
+                    OdeJacobian {
+                        dy: MatMut::from_column_major_slice_mut(fy, n, n),
+                        dp: MatMut::from_column_major_slice_mut(fp, n, np),
+                        dlambda: dl,
+                    },
+                );
+            });
         });
-        let checked = n * (n + np);
-        check_chunks(&self.node_jac, len, checked, Evaluation::OdeJacobian, |k| {
-            self.mesh[k]
-        })?;
-        if nodes_only {
-            return Ok(());
-        }
-        check_chunks(
-            &self.stage_jac,
+        points.check(
+            &self.node_jac,
+            (!nodes_only).then_some(&self.stage_jac[..]),
             len,
-            checked,
+            n * (n + np),
             Evaluation::OdeJacobian,
-            |idx| self.stage_point(idx / m, idx % m + 1),
         )
     }
 
@@ -546,6 +513,72 @@ fn stage_point(mesh: &[f64], tab: &Tableau, k: usize, j: usize) -> f64 {
         mesh[k + 1]
     } else {
         mesh[k] + tab.c[j] * h
+    }
+}
+
+/// The collocation points of an iterate, where the residual and Jacobian
+/// passes evaluate the problem.
+struct Points<'a> {
+    mesh: &'a [f64],
+    tab: &'a Tableau,
+    it: &'a Iterate,
+    n: usize,
+}
+
+impl Points<'_> {
+    /// s of interior stage point `idx` (interval-major, then stage).
+    fn stage_s(&self, idx: usize) -> f64 {
+        let m = self.tab.stages() - 2;
+        stage_point(self.mesh, self.tab, idx / m, idx % m + 1)
+    }
+
+    /// Runs `eval(s, y, out)` at every node, `out` the node's `len`-long
+    /// chunk of `node_out`, and at every interior stage into `stage_out`
+    /// when given; pool tasks take at least `min_len` points.
+    fn evaluate(
+        &self,
+        node_out: &mut [f64],
+        stage_out: Option<&mut [f64]>,
+        len: usize,
+        min_len: usize,
+        eval: impl Fn(f64, &[f64], &mut [f64]) + Sync,
+    ) {
+        let n = self.n;
+        node_out
+            .par_chunks_mut(len)
+            .with_min_len(min_len)
+            .enumerate()
+            .for_each(|(k, out)| eval(self.mesh[k], &self.it.y[k * n..(k + 1) * n], out));
+        if let Some(stage_out) = stage_out {
+            stage_out
+                .par_chunks_mut(len)
+                .with_min_len(min_len)
+                .enumerate()
+                .for_each(|(idx, out)| {
+                    eval(
+                        self.stage_s(idx),
+                        &self.it.stages[idx * n..(idx + 1) * n],
+                        out,
+                    );
+                });
+        }
+    }
+
+    /// The first non-finite value among the first `checked` entries of each
+    /// point's chunk, nodes before stages, as [`Self::evaluate`] laid them out.
+    fn check(
+        &self,
+        node: &[f64],
+        stage: Option<&[f64]>,
+        len: usize,
+        checked: usize,
+        evaluation: Evaluation,
+    ) -> Result<(), SolveError> {
+        check_chunks(node, len, checked, evaluation, |k| self.mesh[k])?;
+        match stage {
+            Some(stage) => check_chunks(stage, len, checked, evaluation, |idx| self.stage_s(idx)),
+            None => Ok(()),
+        }
     }
 }
 
