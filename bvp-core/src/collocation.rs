@@ -12,6 +12,7 @@ use faer::MatMut;
 use rayon::prelude::*;
 
 use crate::dense::{gemm_acc, lu_factor, lu_solve};
+use crate::determinant::Determinant;
 use crate::error::{Evaluation, SolveError};
 use crate::linear_solve::{resize_zeroed, LinearSolveError, LinearSystem};
 use crate::problem::{BcJacobian, BvpFunctions, BvpProblem, Dims, OdeJacobian};
@@ -443,6 +444,25 @@ impl Collocation {
         check_finite(&self.bc_block, Evaluation::BcJacobian, self.mesh[0])?;
         self.system.set_bc_block(&self.bc_block);
         self.system.factorize().map_err(|e| linear_error(e, big_n))
+    }
+
+    /// The determinant of the uncondensed collocation matrix last
+    /// factorized: the condensed matrix's times every interval's interior
+    /// block D's. Each D is I + O(h), so its sign is +1 on any mesh that
+    /// resolves the problem; it is multiplied in all the same, since a coarse
+    /// mesh need not.
+    pub fn determinant(&self) -> Option<Determinant> {
+        let mn = self.scheme.interior_stages() * self.dims.n;
+        let mut det = self.system.determinant()?;
+        for (lu, piv) in self
+            .d_lu
+            .chunks_exact(mn * mn)
+            .zip(self.d_piv.chunks_exact(mn))
+            .take(self.intervals())
+        {
+            det.times_lu(lu, mn, piv);
+        }
+        Some(det)
     }
 
     /// Solves J δ = −R with the current factorization, recovering the

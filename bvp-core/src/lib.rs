@@ -11,6 +11,7 @@ pub mod autodiff;
 mod check;
 mod collocation;
 mod dense;
+mod determinant;
 pub mod error;
 mod error_estimate;
 mod finite_diff;
@@ -30,6 +31,7 @@ pub mod threading;
 
 pub use autodiff::{AdFunctions, AutoDiff};
 pub use check::{check_jacobians, CheckPoint, JacobianEntry, JacobianReport};
+pub use determinant::Determinant;
 pub use error::{Evaluation, NewtonFailure, NewtonRecord, SolveError};
 pub use finite_diff::FiniteDiff;
 pub use guess::{uniform_mesh, InitialGuess};

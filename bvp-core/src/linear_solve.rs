@@ -46,6 +46,7 @@ use faer::linalg::triangular_solve::solve_unit_lower_triangular_in_place;
 use faer::{Accum, MatMut, MatRef, Par};
 
 use crate::dense::{clear_upper_simd_state, lu_factor, lu_solve};
+use crate::determinant::Determinant;
 use crate::problem::Dims;
 
 /// Why a factorization failed.
@@ -81,6 +82,8 @@ pub(crate) struct LinearSystem {
     last_piv: Vec<usize>,
     /// Right-hand side of the front during the solve.
     front_rhs: Vec<f64>,
+    /// Determinant of the last factorization.
+    determinant: Determinant,
     factorized: bool,
 }
 
@@ -130,6 +133,7 @@ impl LinearSystem {
             last_lu: zeros(Some(m * m), "final block")?,
             last_piv: zeros(Some(m), "final pivots")?,
             front_rhs: zeros(Some(ld), "front right-hand side")?,
+            determinant: Determinant::ONE,
             factorized: false,
         };
         system.resize(intervals)?;
@@ -265,10 +269,12 @@ impl LinearSystem {
             }
             piv[j] = p;
             if p != j {
+                self.determinant.negate();
                 for col in panel.chunks_exact_mut(ld) {
                     col.swap(j, p);
                 }
             }
+            self.determinant.times(panel[j * ld + j]);
             let (head, tail) = panel.split_at_mut((j + 1) * ld);
             let lcol = &mut head[j * ld..];
             let inv = 1.0 / lcol[j];
@@ -307,6 +313,7 @@ impl LinearSystem {
     /// GEPP of the stored blocks.
     pub fn factorize(&mut self) -> Result<(), LinearSolveError> {
         self.factorized = false;
+        self.determinant = Determinant::ONE;
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
         let ld = n + m;
@@ -327,8 +334,22 @@ impl LinearSystem {
                 "zero or non-finite pivot in the final [y_N | p] block, column {col} of {m}"
             ))
         })?;
+        self.determinant.times_lu(&self.last_lu, m, &self.last_piv);
+        // Moving the n_p parameter columns from the end to just after y_0
+        // passes them over the N n columns of y_1, …, y_N.
+        if (np * n * self.intervals) % 2 == 1 {
+            self.determinant.negate();
+        }
         self.factorized = true;
         Ok(())
+    }
+
+    /// The determinant of the last successful factorization, with the
+    /// unknowns in the order y_0, p, y_1, …, y_N and the rows in the order
+    /// (boundary rows, interval rows): in that order, refining the mesh of a
+    /// regular problem does not change its sign.
+    pub fn determinant(&self) -> Option<Determinant> {
+        self.factorized.then_some(self.determinant)
     }
 
     /// Solves the factorized system in place: `rhs` comes in row order

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::determinant::Determinant;
 use crate::error::SolveError;
 use crate::interpolant::{hermite_weights, locate, IntervalData};
 use crate::problem::Dims;
@@ -40,6 +41,12 @@ pub struct Solution {
     pub max_error: f64,
     /// Max norm of the boundary residual G.
     pub bc_residual: f64,
+    /// Determinant of the last Newton matrix factorized on the solution's
+    /// mesh (at the final iterate, or under Jacobian reuse at an iterate a
+    /// few contractions before it); `None` where no factorization belongs to
+    /// the solution (a function built by hand or combined from others).
+    #[serde(default)]
+    pub newton_determinant: Option<Determinant>,
     /// Work done to compute it.
     pub stats: SolveStats,
 }
@@ -192,6 +199,7 @@ mod tests {
             params,
             max_error: 0.0,
             bc_residual: 0.0,
+            newton_determinant: None,
             stats: SolveStats::default(),
         }
     }

@@ -418,6 +418,7 @@ impl Solver {
             interval_errors: est.local,
             max_error: est.max_local,
             bc_residual,
+            newton_determinant: colloc.determinant(),
             stats: SolveStats::default(),
         };
         let max_local = solution.max_error;

@@ -153,6 +153,7 @@ pub(crate) fn strip(aug: &Solution, d: Dims, lambda: Option<f64>) -> (Solution, 
         interval_errors: aug.interval_errors.clone(),
         max_error: aug.max_error,
         bc_residual: aug.bc_residual,
+        newton_determinant: aug.newton_determinant,
         stats,
     };
     (sol, extra)
@@ -184,6 +185,7 @@ pub(crate) fn lift(sol: &Solution, extra: f64) -> Solution {
         interval_errors: sol.interval_errors.clone(),
         max_error: sol.max_error,
         bc_residual: sol.bc_residual,
+        newton_determinant: None,
         stats: sol.stats.clone(),
     }
 }

@@ -59,6 +59,7 @@ fn function(
         params: p,
         max_error: 0.0,
         bc_residual: 0.0,
+        newton_determinant: None,
         stats: SolveStats::default(),
     }
 }
