@@ -2,7 +2,7 @@
 
 /// Six-point Gauss–Legendre nodes on [0, 1]; exact for degree 11, enough for
 /// products of two quintic interpolants and for the defect integrals.
-pub(crate) const GAUSS6_NODES: [f64; 6] = [
+pub const GAUSS6_NODES: [f64; 6] = [
     0.5 - 0.5 * 0.932_469_514_203_152,
     0.5 - 0.5 * 0.661_209_386_466_264_5,
     0.5 - 0.5 * 0.238_619_186_083_196_9,
@@ -12,7 +12,7 @@ pub(crate) const GAUSS6_NODES: [f64; 6] = [
 ];
 
 /// Weights matching [`GAUSS6_NODES`]; they sum to 1.
-pub(crate) const GAUSS6_WEIGHTS: [f64; 6] = [
+pub const GAUSS6_WEIGHTS: [f64; 6] = [
     0.5 * 0.171_324_492_379_170_4,
     0.5 * 0.360_761_573_048_138_6,
     0.5 * 0.467_913_934_572_691,

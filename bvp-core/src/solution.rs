@@ -52,6 +52,81 @@ pub struct Solution {
 }
 
 impl Solution {
+    /// Checks that the solution is well formed for a problem of sizes
+    /// `dims`: the same sizes, a finite strictly increasing mesh of at
+    /// least two nodes, arrays of the lengths the mesh implies, finite
+    /// values. Everything that reads a solution it did not compute itself
+    /// (a guess, a start, a file) calls it first.
+    pub fn validate(&self, dims: Dims) -> Result<(), SolveError> {
+        if self.dims != dims {
+            return Err(SolveError::DimensionMismatch {
+                what: "solution sizes n + n_p",
+                expected: dims.n + dims.n_params,
+                got: self.dims.n + self.dims.n_params,
+            });
+        }
+        let nodes = self.mesh.len();
+        if nodes < 2 {
+            return Err(SolveError::InvalidMesh(format!(
+                "a solution needs at least 2 mesh nodes, got {nodes}"
+            )));
+        }
+        if let Some(k) = self
+            .mesh
+            .windows(2)
+            .position(|w| !(w[0].is_finite() && w[1].is_finite() && w[0] < w[1]))
+        {
+            return Err(SolveError::InvalidMesh(format!(
+                "mesh nodes {k} and {} ({} and {}) are not finite and increasing",
+                k + 1,
+                self.mesh[k],
+                self.mesh[k + 1]
+            )));
+        }
+        let values = nodes * dims.n;
+        let check_len = |what: &'static str, len: usize, expected: usize| {
+            if len == expected {
+                Ok(())
+            } else {
+                Err(SolveError::DimensionMismatch {
+                    what,
+                    expected,
+                    got: len,
+                })
+            }
+        };
+        check_len("solution values y", self.y.len(), values)?;
+        check_len("solution derivatives y'", self.yp.len(), values)?;
+        if !self.ypp.is_empty() {
+            check_len("solution second derivatives y''", self.ypp.len(), values)?;
+        }
+        check_len("solution parameters p", self.params.len(), dims.n_params)?;
+        check_len(
+            "solution interval errors",
+            self.interval_errors.len(),
+            nodes - 1,
+        )?;
+        let finite = |what: &'static str, v: &[f64]| match v.iter().position(|x| !x.is_finite()) {
+            None => Ok(()),
+            Some(i) => Err(SolveError::InvalidMesh(format!(
+                "{what}: entry {i} is {}",
+                v[i]
+            ))),
+        };
+        finite("solution values y", &self.y)?;
+        finite("solution derivatives y'", &self.yp)?;
+        finite("solution second derivatives y''", &self.ypp)?;
+        finite("solution parameters p", &self.params)?;
+        if !self.lambda.is_finite() {
+            return Err(SolveError::InvalidOption {
+                name: "solution λ",
+                value: self.lambda,
+                reason: "must be finite",
+            });
+        }
+        Ok(())
+    }
+
     /// Number of mesh intervals N.
     pub fn n_intervals(&self) -> usize {
         self.mesh.len() - 1

@@ -7,6 +7,8 @@ use std::path::Path;
 use bvp_core::Solution;
 use serde::{Deserialize, Serialize};
 
+use crate::sweep::SweepStop;
+
 /// What a point is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum PointKind {
@@ -17,6 +19,40 @@ pub enum PointKind {
     Fold,
     /// A point at a user-given λ (AUTO's UZ).
     User,
+}
+
+/// How a point was reached: the continuity measurements of its step,
+/// and what the bordered Newton matrix says at the point.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StepDiagnostics {
+    /// Largest distance ratio ‖x − x_pred‖ / ‖x_pred − x_from‖ of the
+    /// step's accepted solves (`None` at the first point).
+    pub distance_ratio: Option<f64>,
+    /// Largest angle the path turned over one accepted solve of the step,
+    /// degrees: for Algorithm 1 between the tangents at both ends, for
+    /// Algorithm 2 between successive secants of the sweep.
+    pub angle_degrees: Option<f64>,
+    /// Angle between the oriented unit tangents at the step's two ends,
+    /// degrees.
+    pub tangent_angle_degrees: Option<f64>,
+    /// Converged solves of the step rejected by the continuity checks.
+    pub rejected: usize,
+    /// The step's last rejection or failed solve, if any.
+    pub last_failure: Option<String>,
+    /// Sign of det[H_x; tᵀ] at the point with its oriented tangent t
+    /// (see [`crate::Tangent::determinant_sign`]).
+    pub determinant_sign: Option<i8>,
+    /// Why the sweep of the step ended (Algorithm 2).
+    pub sweep_stop: Option<SweepStop>,
+    /// dσ/ds at the sweep's end: 1 on a straight path, 0 at a turning point
+    /// in σ (Algorithm 2).
+    pub sweep_end_cosine: Option<f64>,
+    /// Whether the sweep's end point passed the solver's verification
+    /// (Algorithm 2 with verification on).
+    pub verified: Option<bool>,
+    /// Pairs (σ before, σ after) of consecutive sweep samples between which
+    /// the sign of (D.14)'s Newton determinant changed.
+    pub determinant_changes: Vec<[f64; 2]>,
 }
 
 /// One point of the branch.
@@ -32,7 +68,7 @@ pub struct BranchPoint {
     /// Steplength σ of the step that produced it (0 for the first point; for
     /// special points, σ along the step's tangent from the preceding point).
     pub sigma: f64,
-    /// τ of the oriented unit tangent at the point (NaN until computed).
+    /// τ of the oriented unit tangent at the point.
     pub tau: f64,
     /// The solution (y, p) on its own mesh; `solution.lambda` = λ.
     pub solution: Solution,
@@ -46,6 +82,9 @@ pub struct BranchPoint {
     pub monitors: Vec<f64>,
     /// Wall time from the start of the run when the point was accepted, s.
     pub seconds: f64,
+    /// The continuity measurements of the step that produced it.
+    #[serde(default)]
+    pub diagnostics: StepDiagnostics,
 }
 
 /// A traced branch.
@@ -63,6 +102,25 @@ impl Branch {
     /// The folds found.
     pub fn folds(&self) -> impl Iterator<Item = &BranchPoint> {
         self.special.iter().filter(|p| p.kind == PointKind::Fold)
+    }
+
+    /// Pairs of consecutive regular points (indices) between which the sign
+    /// of det[H_x; tᵀ] changed: a singular point of the bordered problem,
+    /// such as a branch point, lies between them (at a turning point τ
+    /// changes sign and this one does not).
+    pub fn determinant_changes(&self) -> Vec<(usize, usize)> {
+        self.points
+            .windows(2)
+            .filter_map(|w| {
+                match (
+                    w[0].diagnostics.determinant_sign,
+                    w[1].diagnostics.determinant_sign,
+                ) {
+                    (Some(a), Some(b)) if a != b => Some((w[0].index, w[1].index)),
+                    _ => None,
+                }
+            })
+            .collect()
     }
 
     /// The user points found.
@@ -98,10 +156,11 @@ impl Branch {
     }
 
     /// CSV summary, one row per point along the branch: kind, index, λ, σ,
-    /// τ, Newton iterations, sub-steps, mesh intervals, seconds, monitors.
+    /// τ, Newton iterations, sub-steps, mesh intervals, seconds, the step
+    /// diagnostics, monitors.
     pub fn to_csv(&self) -> String {
         let mut out = String::from(
-            "kind,index,lambda,sigma,tau,newton_iterations,substeps,mesh_intervals,seconds",
+            "kind,index,lambda,sigma,tau,newton_iterations,substeps,mesh_intervals,seconds,distance_ratio,angle_degrees,tangent_angle_degrees,rejected,determinant_sign,sweep_stop",
         );
         for name in &self.monitor_names {
             out.push(',');
@@ -125,6 +184,18 @@ impl Branch {
                 p.substeps,
                 p.mesh_intervals,
                 p.seconds
+            );
+            let dg = &p.diagnostics;
+            let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:e}"));
+            let _ = write!(
+                out,
+                ",{},{},{},{},{},{}",
+                opt(dg.distance_ratio),
+                opt(dg.angle_degrees),
+                opt(dg.tangent_angle_degrees),
+                dg.rejected,
+                dg.determinant_sign.map_or(String::new(), |s| s.to_string()),
+                dg.sweep_stop.map_or(String::new(), |s| format!("{s:?}")),
             );
             for m in &p.monitors {
                 let _ = write!(out, ",{m:e}");

@@ -7,9 +7,11 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::branch::Branch;
+use crate::continuity::ContinuityOptions;
 use crate::error::ContinuationError;
 use crate::inner_product::Tangent;
 use crate::pac::PacOptions;
+use crate::step_control::WorkBudget;
 use crate::sweep_pac::SweepPacOptions;
 
 /// The algorithm's state between steps.
@@ -46,6 +48,12 @@ pub struct Checkpoint {
     pub user_points: Vec<f64>,
     /// Whether folds are located.
     pub locate_folds: bool,
+    /// The continuity checks.
+    #[serde(default)]
+    pub continuity: ContinuityOptions,
+    /// The work budget per step.
+    #[serde(default)]
+    pub budget: WorkBudget,
     /// Algorithm state.
     pub state: State,
     /// The branch so far.

@@ -173,6 +173,13 @@ impl<P: BvpProblem + ?Sized> BvpProblem for CorrectorProblem<'_, P> {
 
 /// One Newton correction: solves (C.24) about `iterate` from the zero guess
 /// and returns (δy with δp, δλ).
+///
+/// The correction only has to be accurate relative to the iterate it
+/// corrects: its absolute tolerance is at least rtol times the iterate's
+/// root-mean-square size. With the solver's own atol (1e-3·rtol from
+/// `SolverOptions::with_tolerance`) the small corrections of the last
+/// iterations would be resolved to their own digits, on meshes many times
+/// finer than the point's.
 pub fn newton_correction<P: BvpProblem + ?Sized>(
     problem: &P,
     iterate: &Combination,
@@ -182,14 +189,26 @@ pub fn newton_correction<P: BvpProblem + ?Sized>(
     let cp = CorrectorProblem::new(problem, iterate, tangent);
     let d = problem.dims();
     let zero = |_s: f64, out: &mut [f64]| out.fill(0.0);
+    let mesh = iterate.finest_mesh().to_vec();
+    let mut value = vec![0.0; d.n];
+    let mut squares = 0.0;
+    for s in &mesh {
+        iterate.eval_into(*s, &mut value);
+        squares += value.iter().map(|v| v * v).sum::<f64>();
+    }
+    let size = (squares / (mesh.len() * d.n) as f64).sqrt();
+    let saved = solver.options().atol;
+    let floor = solver.options().rtol * size;
+    solver.options_mut().atol = saved.max(floor);
     let sol = solver.solve(
         &cp,
         iterate.lambda,
         InitialGuess::Function {
-            mesh: iterate.finest_mesh().to_vec(),
+            mesh,
             y: &zero,
             params: vec![0.0; d.n_params + 1],
         },
-    )?;
-    Ok(strip(&sol, d, Some(0.0)))
+    );
+    solver.options_mut().atol = saved;
+    Ok(strip(&sol?, d, Some(0.0)))
 }

@@ -4,16 +4,18 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use bvp_core::{BvpProblem, Solution, Solver, SolverOptions};
+use bvp_core::{BvpProblem, InitialGuess, Solution, Solver, SolverOptions};
 use serde::{Deserialize, Serialize};
 
-use crate::branch::{Branch, BranchPoint, PointKind};
+use crate::branch::{Branch, BranchPoint, PointKind, StepDiagnostics};
 use crate::checkpoint::{Checkpoint, State};
+use crate::continuity::{ContinuityOptions, Guard};
 use crate::error::ContinuationError;
 use crate::events::{locate, Target};
 use crate::inner_product::Tangent;
 use crate::progress::Progress;
-use crate::sweep::Sample;
+use crate::step_control::WorkBudget;
+use crate::sweep::{Sample, StepRules};
 
 /// Direction of the first step, the paper's d.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -76,6 +78,9 @@ pub struct Continuation<'a, P: ?Sized> {
     monitors: Vec<(String, Monitor<'a>)>,
     pub(crate) user_points: Vec<f64>,
     pub(crate) locate_folds: bool,
+    pub(crate) continuity: ContinuityOptions,
+    pub(crate) budget: WorkBudget,
+    guards: Vec<Guard<'a>>,
     quiet: bool,
     checkpoint: Option<PathBuf>,
 }
@@ -89,7 +94,8 @@ pub(crate) struct Run {
 
 impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
     /// A run on `problem` whose BVP solves use `solver_options`. Defaults:
-    /// no monitors, no user points, folds located, progress on stderr, no
+    /// no monitors, no user points, folds located, the continuity checks
+    /// and work budget at their defaults, no guards, progress on stderr, no
     /// checkpoint.
     pub fn new(problem: &'a P, solver_options: SolverOptions) -> Self {
         Self {
@@ -98,9 +104,86 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
             monitors: Vec::new(),
             user_points: Vec::new(),
             locate_folds: true,
+            continuity: ContinuityOptions::default(),
+            budget: WorkBudget::default(),
+            guards: Vec::new(),
             quiet: false,
             checkpoint: None,
         }
+    }
+
+    /// The continuity checks every accepted point must pass (default
+    /// [`ContinuityOptions::default`]).
+    pub fn continuity(mut self, options: ContinuityOptions) -> Self {
+        self.continuity = options;
+        self
+    }
+
+    /// The work one step may spend (default [`WorkBudget::default`]).
+    pub fn budget(mut self, budget: WorkBudget) -> Self {
+        self.budget = budget;
+        self
+    }
+
+    /// Rejects any step (and sweep sub-step) over which `quantity` changes
+    /// by more than `max_change`: a quantity that cannot jump along a
+    /// branch. Applies while the continuity checks are enabled.
+    pub fn guard(
+        mut self,
+        name: &str,
+        max_change: f64,
+        quantity: impl Fn(&Solution) -> f64 + 'a,
+    ) -> Self {
+        self.guards.push(Guard {
+            name: name.to_string(),
+            quantity: Box::new(quantity),
+            max_change,
+        });
+        self
+    }
+
+    /// What every solve of a step is held to.
+    pub(crate) fn rules(&self) -> StepRules<'_, 'a> {
+        StepRules {
+            continuity: &self.continuity,
+            guards: &self.guards,
+            budget: &self.budget,
+        }
+    }
+
+    /// The start checked: a start whose defect or boundary residual exceeds
+    /// the solver's tolerances is re-solved from itself (it may be a guess,
+    /// or a solution of a neighbouring λ); one that cannot be re-solved is
+    /// refused.
+    pub(crate) fn checked_start(
+        &self,
+        start: &Solution,
+        run: &mut Run,
+    ) -> Result<Solution, ContinuationError> {
+        let invalid = |reason: String| ContinuationError::InvalidStart { reason };
+        let res = bvp_core::residuals(self.problem, start, &self.solver_options)
+            .map_err(|e| invalid(e.to_string()))?;
+        let mut start = start.clone();
+        if !res.within(&self.solver_options) {
+            run.progress.note(
+                "start",
+                &format!(
+                    "the start is not a solution to the tolerances (defect {:.3e}, boundary residual {:.3e}): re-solving it",
+                    res.max_defect, res.bc_residual
+                ),
+            );
+            start = run
+                .solver
+                .solve(self.problem, start.lambda, InitialGuess::Solution(&start))
+                .map_err(|e| {
+                    invalid(format!(
+                        "defect {:.3e} and boundary residual {:.3e} exceed the tolerances, and re-solving failed: {e}",
+                        res.max_defect, res.bc_residual
+                    ))
+                })?;
+        }
+        start.stats.mesh_history.clear();
+        Ok(start)
     }
 
     /// Records `f(solution)` at every point under `name`.
@@ -166,6 +249,7 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
         tau: f64,
         newton_iterations: usize,
         substeps: usize,
+        diagnostics: StepDiagnostics,
     ) -> BranchPoint {
         let mut solution = solution;
         solution.stats.mesh_history.clear();
@@ -181,6 +265,7 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
             newton_iterations,
             substeps,
             seconds: run.progress.elapsed(),
+            diagnostics,
         }
     }
 
@@ -225,6 +310,7 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
                 tangent,
                 samples,
                 target,
+                &self.rules(),
                 &mut run.solver,
                 sigma_tol,
                 value_tol,
@@ -246,6 +332,10 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
                         loc.tau,
                         loc.newton_iterations,
                         loc.evaluations,
+                        StepDiagnostics {
+                            determinant_sign: loc.determinant_sign,
+                            ..StepDiagnostics::default()
+                        },
                     );
                     run.progress.note(
                         algorithm,
@@ -278,6 +368,8 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
                 solver: self.solver_options.clone(),
                 user_points: self.user_points.clone(),
                 locate_folds: self.locate_folds,
+                continuity: self.continuity.clone(),
+                budget: self.budget.clone(),
                 state,
                 branch: run.branch.clone(),
             }
@@ -287,9 +379,9 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
     }
 
     /// Continues the run saved in the checkpoint at `path` with the same
-    /// algorithm and options (monitors, quiet mode and the checkpoint path
-    /// of `self` apply; solver options, user points and fold location come
-    /// from the file).
+    /// algorithm and options (monitors, guards, quiet mode and the
+    /// checkpoint path of `self` apply; solver options, user points, fold
+    /// location, continuity checks and work budget come from the file).
     pub fn resume(&self, path: impl AsRef<Path>) -> Result<Branch, ContinuationError> {
         let cp = Checkpoint::read(path.as_ref())?;
         let mut me = Continuation {
@@ -298,6 +390,9 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
             monitors: Vec::new(),
             user_points: cp.user_points.clone(),
             locate_folds: cp.locate_folds,
+            continuity: cp.continuity.clone(),
+            budget: cp.budget.clone(),
+            guards: Vec::new(),
             quiet: self.quiet,
             checkpoint: self.checkpoint.clone(),
         };
@@ -305,6 +400,15 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
             .monitors
             .iter()
             .map(|(n, f)| (n.clone(), Box::new(|s: &Solution| f(s)) as Monitor<'_>))
+            .collect();
+        me.guards = self
+            .guards
+            .iter()
+            .map(|g| Guard {
+                name: g.name.clone(),
+                quantity: Box::new(|s: &Solution| (g.quantity)(s)),
+                max_change: g.max_change,
+            })
             .collect();
         let run = me.start_run(Some(cp.branch));
         match cp.state {

@@ -19,8 +19,15 @@ pub enum ContinuationError {
         /// What is required.
         reason: &'static str,
     },
-    /// Algorithm 1 reduced σ below σ_min (line 35).
-    #[error("step {step}: unable to trace the branch because the tangent steplength is too small: σ = {sigma:.3e} < σ_min = {sigma_min:.3e} (the branch so far is attached)")]
+    /// The start is not a solution and could not be made one.
+    #[error("invalid start: {reason}")]
+    InvalidStart {
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// Algorithm 1 reduced σ below σ_min (line 35), or a step spent its
+    /// solve budget.
+    #[error("step {step}: unable to trace the branch because the tangent steplength is too small: σ = {sigma:.3e} < σ_min = {sigma_min:.3e}; last failure: {last_failure} (the branch so far is attached)")]
     StepTooSmall {
         /// Step j that failed.
         step: usize,
@@ -28,6 +35,9 @@ pub enum ContinuationError {
         sigma: f64,
         /// σ_min.
         sigma_min: f64,
+        /// Why the last attempt failed (a solver error or a continuity
+        /// rejection).
+        last_failure: String,
         /// Points computed before the failure.
         branch: Box<Branch>,
     },

@@ -13,8 +13,9 @@
 use bvp_core::{BvpProblem, InitialGuess, Solution, SolveError, Solver};
 
 use crate::augment::strip;
-use crate::inner_product::Tangent;
-use crate::sweep::{solve_at, Sample};
+use crate::continuity::{Rejection, StepGeometry};
+use crate::inner_product::{combination_norm, PointView, Tangent};
+use crate::sweep::{solve_at, Sample, StepFailure, StepRules};
 use crate::tangent::pseudo_arclength_tangent;
 
 /// How many solves an [`approach`] to a σ or a λ may take.
@@ -35,20 +36,22 @@ pub(crate) struct Located {
     pub point: Solution,
     pub lambda: f64,
     pub tau: f64,
+    pub determinant_sign: Option<i8>,
     pub newton_iterations: usize,
     pub evaluations: usize,
 }
 
-struct Ctx<'a, P: ?Sized> {
+struct Ctx<'a, 'r, 'g, P: ?Sized> {
     problem: &'a P,
     base: &'a Solution,
     tangent: &'a Tangent,
+    rules: &'a StepRules<'r, 'g>,
     solver: &'a mut Solver,
     samples: Vec<Sample>,
     iterations: usize,
 }
 
-impl<P: BvpProblem + ?Sized> Ctx<'_, P> {
+impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
     fn value(&mut self, target: Target, sol: &Solution) -> Result<(f64, f64), SolveError> {
         let d = self.problem.dims();
         let (point, lambda) = strip(sol, d, None);
@@ -61,12 +64,12 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, P> {
         })
     }
 
-    /// Solves (D.14) at σ. When Newton fails from the samples' prediction
-    /// (the sweep's sub-steps can be far apart where the branch bends fast),
-    /// σ is approached from the nearest sample below in steps that halve
-    /// after a failure, each converged one becoming a sample that improves
-    /// the next prediction ([`approach`], at most [`APPROACH_ATTEMPTS`]
-    /// solves).
+    /// Solves (D.14) at σ, checked for continuity with the samples around
+    /// it. When that fails from the samples' prediction (the sweep's
+    /// sub-steps can be far apart where the branch bends fast), σ is
+    /// approached from the nearest sample below in steps that halve after a
+    /// failure, each accepted one becoming a sample that improves the next
+    /// prediction ([`approach`], at most [`APPROACH_ATTEMPTS`] solves).
     fn solve(&mut self, sigma: f64) -> Result<Solution, SolveError> {
         let first = match self.solve_once(sigma) {
             Ok(sol) => return Ok(sol),
@@ -79,21 +82,22 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, P> {
             .filter(|&s| s < sigma)
             .fold(f64::NEG_INFINITY, f64::max);
         if !below.is_finite() {
-            return Err(first);
+            return Err(into_solve_error(first));
         }
         approach(below, sigma, APPROACH_ATTEMPTS, |at| {
             self.solve_once(at).ok()
         })
-        .ok_or(first)
+        .ok_or_else(|| into_solve_error(first))
     }
 
-    fn solve_once(&mut self, sigma: f64) -> Result<Solution, SolveError> {
-        let sol = solve_at(
+    fn solve_once(&mut self, sigma: f64) -> Result<Solution, StepFailure> {
+        let (sol, _) = solve_at(
             self.problem,
             self.base,
             self.tangent,
             &self.samples,
             sigma,
+            self.rules,
             self.solver,
         )?;
         self.iterations += sol.stats.newton_iterations;
@@ -109,6 +113,23 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, P> {
     }
 }
 
+/// A rejection reported where a solver error is expected: the location
+/// gives up on that σ as if the solve had failed.
+fn into_solve_error(f: StepFailure) -> SolveError {
+    match f {
+        StepFailure::Solve(e) => e,
+        StepFailure::Rejected(r) => SolveError::InvalidOption {
+            name: "continuity of an event solve",
+            value: f64::NAN,
+            reason: match r {
+                Rejection::Distance { .. } => "the solution lies too far from its predictor",
+                Rejection::Angle { .. } => "the path turned too much",
+                Rejection::Guard { .. } => "a guarded quantity jumped",
+            },
+        },
+    }
+}
+
 /// Locates `target` between samples `lo` and `hi` of the step (indices into
 /// `samples`, σ increasing) whose values have opposite signs (or are found
 /// to); returns None when no sign change is found.
@@ -119,6 +140,7 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
     tangent: &Tangent,
     samples: &[Sample],
     target: Target,
+    rules: &StepRules<'_, '_>,
     solver: &mut Solver,
     sigma_tol: f64,
     value_tol: f64,
@@ -130,6 +152,7 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         problem,
         base,
         tangent,
+        rules,
         solver,
         samples: samples.to_vec(),
         iterations: 0,
@@ -192,7 +215,7 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
     }
     let evaluations = ctx.samples.len() - samples.len();
     let mut iterations = ctx.iterations;
-    let Some((sigma, sol, g, lambda)) = found else {
+    let Some((sigma, sol, _, lambda)) = found else {
         return Ok(None);
     };
     let (mut point, _) = strip(&sol, problem.dims(), None);
@@ -202,23 +225,66 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         // solves along σ, whose meshes differ from one evaluation to the
         // next; the user asked for λ = λ_u exactly, so finish with a solve
         // of the problem itself at λ_u from it (τ ≠ 0 here, so λ is a
-        // valid local parameter).
+        // valid local parameter), kept only if it moved by less than the
+        // distance limit times the spacing of the samples around it.
+        let spacing = nearest_spacing(&ctx.samples, sigma)?;
         if let Some(exact) = march(problem, ctx.solver, point.clone(), l, &mut iterations) {
-            point = exact;
-            lambda = l;
+            let moved = combination_norm(&[
+                (1.0, PointView::new(&exact, l)),
+                (-1.0, PointView::new(&point, lambda)),
+            ])?;
+            let noise = ctx.rules.noise(ctx.solver, &sol)?;
+            let geometry = StepGeometry {
+                distance_ratio: (moved - noise).max(0.0) / spacing,
+                angle_degrees: 0.0,
+            };
+            if geometry.verdict(ctx.rules.continuity).is_ok() {
+                point = exact;
+                lambda = l;
+            }
         }
     }
+    // The unit tangent at the located point, oriented along the step's: its
+    // τ (zero at a fold, to the location's accuracy) and the sign of the
+    // bordered determinant.
+    let mut at = point.clone();
+    at.lambda = lambda;
+    let mut t = pseudo_arclength_tangent(problem, &at, tangent, ctx.solver)?;
+    let kappa = t.norm()?;
+    t.scale(1.0 / kappa);
     Ok(Some(Located {
         sigma,
         point,
         lambda,
-        tau: match target {
-            Target::Fold => g,
-            Target::Lambda(_) => f64::NAN,
-        },
+        tau: t.tau,
+        determinant_sign: t.determinant_sign,
         newton_iterations: iterations,
         evaluations,
     }))
+}
+
+/// The distance from the sample at `sigma` to its nearest neighbour among
+/// `samples` (σ increasing).
+fn nearest_spacing(samples: &[Sample], sigma: f64) -> Result<f64, SolveError> {
+    let k = samples
+        .iter()
+        .position(|s| s.sigma == sigma)
+        .unwrap_or_else(|| {
+            samples
+                .partition_point(|s| s.sigma < sigma)
+                .min(samples.len() - 1)
+        });
+    let mut best = f64::INFINITY;
+    for j in [k.wrapping_sub(1), k + 1] {
+        if let Some(other) = samples.get(j) {
+            let d = combination_norm(&[
+                (1.0, PointView::augmented(&samples[k].solution)),
+                (-1.0, PointView::augmented(&other.solution)),
+            ])?;
+            best = best.min(d);
+        }
+    }
+    Ok(best)
 }
 
 /// Steps from `from` to `target`: the step starts at half the distance and
@@ -287,7 +353,7 @@ fn march<P: BvpProblem + ?Sized>(
 
 /// Illinois regula falsi on g(σ) with g(a)·g(b) < 0.
 fn illinois<P: BvpProblem + ?Sized>(
-    ctx: &mut Ctx<'_, P>,
+    ctx: &mut Ctx<'_, '_, '_, P>,
     target: Target,
     (mut a, mut ga): (f64, f64),
     (mut b, mut gb): (f64, f64),

@@ -4,19 +4,155 @@
 //! The unknown constants p count as constant functions over [a, b], so
 //! ⟨(y, p, λ), (ỹ, p̃, λ̃)⟩ = ∫ₐᵇ y·ỹ ds + (b − a) p·p̃ + λλ̃. With n_p = 0
 //! this is exactly (C.3), and the steplengths σ mean what they mean in the
-//! paper (NOTES item 9: the vector ordering and scaling are the user's).
+//! paper: the vector ordering and scaling are the user's.
+//!
+//! Points and tangents live on meshes of their own. Inner products of
+//! linear combinations of them ([`combination_dot`]) integrate the
+//! piecewise polynomials exactly, by Gauss–Legendre quadrature on every
+//! interval of the union of all meshes involved, and take the differences
+//! pointwise, so that the distance between two nearby points does not lose
+//! its digits to cancellation.
 
 use bvp_core::{Solution, SolveError};
 use serde::{Deserialize, Serialize};
 
-/// ⟨(y, λ), (z, μ)⟩ of (C.3) with parameters: `y.dot(z) + λμ`.
+use bvp_core::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
+
+/// A point (y, p, λ) or a tangent (v, v_p, τ) as a view into a solution-like
+/// function: its first `n` components and first `n_params` parameters,
+/// and the λ component given separately (the augmented problems carry λ
+/// as their last parameter and an extra component w, which a view leaves
+/// out).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct PointView<'a> {
+    function: &'a Solution,
+    n: usize,
+    n_params: usize,
+    lambda: f64,
+}
+
+impl<'a> PointView<'a> {
+    /// The user-sized function `f` with λ component `lambda`.
+    pub fn new(f: &'a Solution, lambda: f64) -> Self {
+        Self {
+            function: f,
+            n: f.dims.n,
+            n_params: f.dims.n_params,
+            lambda,
+        }
+    }
+
+    /// The user part of an augmented solution ([y, w], [p, λ]).
+    pub fn augmented(aug: &'a Solution) -> Self {
+        let n_params = aug.dims.n_params.saturating_sub(1);
+        Self {
+            function: aug,
+            n: aug.dims.n.saturating_sub(1),
+            n_params,
+            lambda: aug.params.get(n_params).copied().unwrap_or(f64::NAN),
+        }
+    }
+
+    /// The tangent `t`.
+    pub fn tangent(t: &'a Tangent) -> Self {
+        Self::new(&t.v, t.tau)
+    }
+}
+
+/// ⟨Σ aᵢ uᵢ, Σ bⱼ vⱼ⟩ of (C.3) with parameters, exact for the
+/// interpolants. All views must have the same sizes and interval.
+pub(crate) fn combination_dot(
+    a: &[(f64, PointView<'_>)],
+    b: &[(f64, PointView<'_>)],
+) -> Result<f64, SolveError> {
+    let Some((_, first)) = a.first().or(b.first()) else {
+        return Ok(0.0);
+    };
+    let (n, n_params) = (first.n, first.n_params);
+    let (lo, hi) = first.function.interval();
+    let scale = (hi - lo).abs().max(1.0);
+    let mut nodes: Vec<f64> = Vec::new();
+    for (_, v) in a.iter().chain(b) {
+        if v.n != n || v.n_params != n_params {
+            return Err(SolveError::DimensionMismatch {
+                what: "points in an inner product (n + n_p)",
+                expected: n + n_params,
+                got: v.n + v.n_params,
+            });
+        }
+        let (va, vb) = v.function.interval();
+        if (va - lo).abs() > 1e-12 * scale || (vb - hi).abs() > 1e-12 * scale {
+            return Err(SolveError::InvalidInterval { a: va, b: vb });
+        }
+        if let Some(bad) = v.function.mesh.iter().find(|s| !s.is_finite()) {
+            return Err(SolveError::InvalidMesh(format!(
+                "mesh node {bad} in an inner product"
+            )));
+        }
+        nodes.extend_from_slice(&v.function.mesh);
+    }
+    nodes.sort_by(f64::total_cmp);
+    nodes.dedup();
+    let widest = a
+        .iter()
+        .chain(b)
+        .map(|(_, v)| v.function.dims.n)
+        .max()
+        .unwrap_or(n);
+    let mut values = vec![0.0; widest];
+    let mut u = vec![0.0; n];
+    let mut w = vec![0.0; n];
+    let mut integral = 0.0;
+    let mut add_into = |terms: &[(f64, PointView<'_>)], s: f64, out: &mut [f64]| {
+        out.fill(0.0);
+        for (c, v) in terms {
+            let buf = &mut values[..v.function.dims.n];
+            v.function.eval_into(s, buf);
+            for (o, x) in out.iter_mut().zip(buf.iter()) {
+                *o += c * x;
+            }
+        }
+    };
+    for pair in nodes.windows(2) {
+        let h = pair[1] - pair[0];
+        if h <= 0.0 {
+            continue;
+        }
+        for (x, wq) in GAUSS6_NODES.iter().zip(GAUSS6_WEIGHTS) {
+            let s = pair[0] + x * h;
+            add_into(a, s, &mut u);
+            add_into(b, s, &mut w);
+            integral += wq * h * u.iter().zip(&w).map(|(p, q)| p * q).sum::<f64>();
+        }
+    }
+    let combine = |terms: &[(f64, PointView<'_>)], k: usize| -> f64 {
+        terms.iter().map(|(c, v)| c * v.function.params[k]).sum()
+    };
+    let mut params = 0.0;
+    for k in 0..n_params {
+        params += combine(a, k) * combine(b, k);
+    }
+    let la: f64 = a.iter().map(|(c, v)| c * v.lambda).sum();
+    let lb: f64 = b.iter().map(|(c, v)| c * v.lambda).sum();
+    Ok(integral + (hi - lo) * params + la * lb)
+}
+
+/// The norm (C.4) of Σ aᵢ uᵢ.
+pub(crate) fn combination_norm(a: &[(f64, PointView<'_>)]) -> Result<f64, SolveError> {
+    Ok(combination_dot(a, a)?.max(0.0).sqrt())
+}
+
+/// ⟨(y, λ), (z, μ)⟩ of (C.3) with parameters.
 pub fn point_dot(y: &Solution, lambda: f64, z: &Solution, mu: f64) -> Result<f64, SolveError> {
-    Ok(y.dot(z)? + lambda * mu)
+    combination_dot(
+        &[(1.0, PointView::new(y, lambda))],
+        &[(1.0, PointView::new(z, mu))],
+    )
 }
 
 /// The norm (C.4) of (y, λ).
 pub fn point_norm(y: &Solution, lambda: f64) -> Result<f64, SolveError> {
-    Ok(point_dot(y, lambda, y, lambda)?.max(0.0).sqrt())
+    combination_norm(&[(1.0, PointView::new(y, lambda))])
 }
 
 /// Multiplies a solution-like function (values, derivatives, parameters) by
@@ -40,6 +176,7 @@ pub fn zero_like(like: &Solution) -> Solution {
     z.max_error = 0.0;
     z.bc_residual = 0.0;
     z.interval_errors.iter_mut().for_each(|e| *e = 0.0);
+    z.newton_determinant = None;
     z.stats = Default::default();
     z
 }
@@ -53,6 +190,13 @@ pub struct Tangent {
     pub v: Solution,
     /// τ = dλ/dν.
     pub tau: f64,
+    /// Sign of the bordered determinant det[H_x; tᵀ] of the problem at the
+    /// point, bordered by this tangent (AUTO's branch-point test function:
+    /// it keeps its sign along a branch through turning points and changes
+    /// it at simple branch points); `None` where it was not computed. It
+    /// follows the tangent's orientation.
+    #[serde(default)]
+    pub determinant_sign: Option<i8>,
 }
 
 impl Tangent {
@@ -61,6 +205,7 @@ impl Tangent {
         Self {
             v: zero_like(point),
             tau: 1.0,
+            determinant_sign: None,
         }
     }
 
@@ -78,5 +223,67 @@ impl Tangent {
     pub fn scale(&mut self, c: f64) {
         scale_solution(&mut self.v, c);
         self.tau *= c;
+        if c < 0.0 {
+            self.determinant_sign = self.determinant_sign.map(|s| -s);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use bvp_core::{Dims, Scheme, SolveStats};
+
+    /// y = slope·s + offset on `mesh` (one component, one parameter).
+    fn line(mesh: Vec<f64>, slope: f64, offset: f64, p: f64) -> Solution {
+        Solution {
+            scheme: Scheme::Lobatto3,
+            dims: Dims { n: 1, n_params: 1 },
+            lambda: 0.0,
+            interval_errors: vec![0.0; mesh.len() - 1],
+            y: mesh.iter().map(|s| slope * s + offset).collect(),
+            yp: vec![slope; mesh.len()],
+            mesh,
+            ypp: vec![],
+            params: vec![p],
+            max_error: 0.0,
+            bc_residual: 0.0,
+            newton_determinant: None,
+            stats: SolveStats::default(),
+        }
+    }
+
+    #[test]
+    fn dot_is_exact_across_meshes() {
+        let u = line(vec![0.0, 0.3, 1.0, 2.0], 1.0, 0.0, 2.0);
+        let v = line(vec![0.0, 0.5, 0.7, 1.5, 2.0], 3.0, 0.0, 0.5);
+        // ∫₀² 3 s² ds + 2 · (2 · 0.5) + λλ̃ = 8 + 2 + 0.7 · 2.
+        let d = point_dot(&u, 0.7, &v, 2.0).unwrap_or(f64::NAN);
+        assert!((d - 11.4).abs() < 1e-13, "{d}");
+    }
+
+    /// The distance between two points 1e-9 apart keeps its digits, which
+    /// ⟨u, u⟩ − 2⟨u, v⟩ + ⟨v, v⟩ would lose.
+    #[test]
+    fn distance_has_no_cancellation() {
+        let u = line(vec![0.0, 0.4, 1.0], 0.0, 1e4, 0.0);
+        let v = line(vec![0.0, 0.5, 1.0], 0.0, 1e4 + 1e-9, 0.0);
+        let d = combination_norm(&[
+            (1.0, PointView::new(&u, 0.0)),
+            (-1.0, PointView::new(&v, 0.0)),
+        ])
+        .unwrap_or(f64::NAN);
+        // The difference of the stored values, to the rounding of the
+        // interpolants at |y| = 1e4 (about 1e-12); the expanded form would
+        // leave an error of √(1e8 ε) ≈ 1e-4.
+        let exact = (1e4 + 1e-9) - 1e4;
+        assert!((d - exact).abs() < 1e-11, "{d} vs {exact}");
+    }
+
+    #[test]
+    fn non_finite_mesh_is_an_error() {
+        let mut u = line(vec![0.0, 0.5, 1.0], 1.0, 0.0, 0.0);
+        u.mesh[1] = f64::NAN;
+        assert!(point_norm(&u, 0.0).is_err());
     }
 }

@@ -74,7 +74,15 @@ fn fixtures() -> (AutoDiff<Test>, Solution, Tangent) {
         |s| [0.2, 1.0 / (1.0 + s)],
         vec![-0.4],
     );
-    (p, point, Tangent { v, tau: 0.6 })
+    (
+        p,
+        point,
+        Tangent {
+            v,
+            tau: 0.6,
+            determinant_sign: None,
+        },
+    )
 }
 
 /// (s, x, x(a), x(b), constants).

@@ -32,6 +32,7 @@
 mod augment;
 pub mod branch;
 pub mod checkpoint;
+pub mod continuity;
 pub mod corrector;
 mod driver;
 pub mod error;
@@ -46,16 +47,17 @@ pub mod sweep;
 pub mod sweep_pac;
 pub mod tangent;
 
-pub use branch::{Branch, BranchPoint, PointKind};
+pub use branch::{Branch, BranchPoint, PointKind, StepDiagnostics};
 pub use checkpoint::{Checkpoint, State};
+pub use continuity::{ContinuityOptions, Guard, Rejection, StepGeometry};
 pub use corrector::{newton_correction, CorrectorProblem};
 pub use driver::{Continuation, Direction};
 pub use error::ContinuationError;
 pub use inner_product::{point_dot, point_norm, Tangent};
 pub use pac::PacOptions;
 pub use predictor::Combination;
-pub use step_control::StepControl;
-pub use sweep::{sweep, SubSolverOptions, SweepProblem, SweepResult, SweepStop};
+pub use step_control::{StepControl, WorkBudget};
+pub use sweep::{SubSolverOptions, SweepDiagnostics, SweepProblem, SweepStop};
 pub use sweep_pac::SweepPacOptions;
 pub use tangent::{pseudo_arclength_tangent, unit_tangent, Normalization, TangentProblem};
 

@@ -3,19 +3,20 @@
 //! (C.24) with the convergence test (C.25), steplength control
 //! (C.26)-(C.27), optional polish (C.35).
 
-use bvp_core::{BvpProblem, InitialGuess, Solution, SolveError};
+use bvp_core::{BvpProblem, InitialGuess, Solution, SolveError, Solver};
 use serde::{Deserialize, Serialize};
 
 use crate::augment::{lift, strip};
-use crate::branch::{Branch, PointKind};
+use crate::branch::{Branch, PointKind, StepDiagnostics};
 use crate::checkpoint::State;
+use crate::continuity::{After, StepGeometry};
 use crate::corrector::newton_correction;
 use crate::driver::{outside, positive, Continuation, Direction, Run};
 use crate::error::ContinuationError;
-use crate::inner_product::{point_norm, Tangent};
+use crate::inner_product::{point_norm, PointView, Tangent};
 use crate::predictor::Combination;
 use crate::step_control::StepControl;
-use crate::sweep::{Sample, SweepProblem};
+use crate::sweep::{with_mesh_cap, Sample, SweepProblem};
 use crate::tangent::pseudo_arclength_tangent;
 
 /// Options of Algorithm 1, with the paper's values as defaults.
@@ -138,14 +139,27 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
     pub fn pac(&self, start: &Solution, options: &PacOptions) -> Result<Branch, ContinuationError> {
         options.validate()?;
         let mut run = self.start_run(None);
-        let mut start = start.clone();
-        start.stats.mesh_history.clear();
+        let start = self.checked_start(start, &mut run)?;
         // Line 4: (v₀, τ₀) = (0, 1) forces τ₁ = 1 before normalization.
         let t0 = Tangent::initial(&start);
         let dir = options.direction;
         let t = normalized_tangent(self.problem, &start, &t0, |tau| dir.sign(tau), &mut run)
             .map_err(|e| solver_err(1, "tangent (C.12) at the first point", &run, e))?;
-        let first = self.make_point(&run, PointKind::Regular, 0, start, 0.0, t.tau, 0, 0);
+        let diagnostics = StepDiagnostics {
+            determinant_sign: t.determinant_sign,
+            ..StepDiagnostics::default()
+        };
+        let first = self.make_point(
+            &run,
+            PointKind::Regular,
+            0,
+            start,
+            0.0,
+            t.tau,
+            0,
+            0,
+            diagnostics,
+        );
         run.progress.point(
             "pac",
             0,
@@ -174,7 +188,6 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
         sigma: f64,
         mut t: Tangent,
     ) -> Result<Branch, ContinuationError> {
-        let d = self.problem.dims();
         let mut ctl = StepControl {
             step: sigma,
             min: options.sigma_min,
@@ -195,85 +208,67 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
                 Some(p) => p.solution.clone(),
                 None => break,
             };
-            let mut iterations = 0;
-            let (point, samples, used_sigma, corrections) = loop {
-                let sigma = ctl.step;
-                // Line 14, the tangent predictor (C.22).
-                let mut iterate = Combination::predictor(&base, base.lambda, &t, sigma);
-                let norm1 = iterate.norm().unwrap_or(f64::NAN);
-                let mut converged = None;
-                for k in 1..=options.max_corrections {
-                    match newton_correction(self.problem, &iterate, &t, &mut run.solver) {
-                        Ok((dy, dl)) => {
-                            iterations += dy.stats.newton_iterations;
-                            let dn = point_norm(&dy, dl).unwrap_or(f64::INFINITY);
-                            iterate.push(1.0, dy, dl);
-                            // (C.25).
-                            if dn / norm1 < options.gamma {
-                                converged = Some(k);
-                                break;
-                            }
-                        }
-                        Err(_) => break,
-                    }
-                }
-                let accepted = match converged {
-                    Some(k) if options.polish => self
-                        .polish(&base, &t, &iterate, sigma, &mut run)
-                        .ok()
-                        .map(|(p, s)| {
-                            iterations += s.solution.stats.newton_iterations;
-                            (p, s, k)
-                        }),
-                    Some(k) => {
-                        let mut p = iterate.materialize(iterate.finest_mesh());
-                        p.lambda = iterate.lambda;
-                        let s = Sample {
-                            sigma,
-                            solution: lift(&p, p.lambda),
-                        };
-                        Some((p, s, k))
-                    }
-                    None => None,
-                };
-                match accepted {
-                    Some((p, s, k)) => {
-                        if k <= options.k_fast {
-                            ctl.increase();
-                        }
-                        let base_sample = Sample {
-                            sigma: 0.0,
-                            solution: lift(&base, base.lambda),
-                        };
-                        break (p, vec![base_sample, s], sigma, k);
-                    }
+            let mut step = StepWork::default();
+            let accepted = loop {
+                match self.attempt(&base, &t, ctl.step, options, &mut run, &mut step) {
+                    Some(a) => break a,
                     None => {
-                        if !ctl.reduce() {
+                        let budget = step.solves >= self.budget.max_solves;
+                        if budget || !ctl.reduce() {
+                            let mut last_failure = step.last_failure.unwrap_or_default();
+                            if budget {
+                                last_failure = format!(
+                                    "the step's budget of {} solves is spent; {last_failure}",
+                                    self.budget.max_solves
+                                );
+                            }
                             return Err(ContinuationError::StepTooSmall {
                                 step: j,
                                 sigma: ctl.step,
                                 sigma_min: options.sigma_min,
+                                last_failure,
                                 branch: Box::new(run.branch),
                             });
                         }
                     }
                 }
             };
-            // Line 6 of the next step: its tangent from t_j; (C.11) makes
-            // ⟨t_j, t_{j+1}⟩ > 0, so no sign choice is needed.
-            let next = normalized_tangent(self.problem, &point, &t, |_| 1.0, &mut run)
-                .map_err(|e| solver_err(j + 1, "tangent (C.12)", &run, e))?;
-            self.segment_events(&mut run, j - 1, &base, &t, &samples, next.tau, "pac");
-            let _ = d;
+            if accepted.corrections <= options.k_fast {
+                ctl.increase();
+            }
+            let base_sample = Sample {
+                sigma: 0.0,
+                solution: lift(&base, base.lambda),
+            };
+            let samples = vec![base_sample, accepted.sample];
+            self.segment_events(
+                &mut run,
+                j - 1,
+                &base,
+                &t,
+                &samples,
+                accepted.next.tau,
+                "pac",
+            );
+            let diagnostics = StepDiagnostics {
+                distance_ratio: Some(accepted.geometry.distance_ratio),
+                angle_degrees: Some(accepted.geometry.angle_degrees),
+                tangent_angle_degrees: Some(accepted.geometry.angle_degrees),
+                rejected: step.rejected,
+                last_failure: step.last_failure,
+                determinant_sign: accepted.next.determinant_sign,
+                ..StepDiagnostics::default()
+            };
             let bp = self.make_point(
                 &run,
                 PointKind::Regular,
                 j,
-                point,
-                used_sigma,
-                next.tau,
-                iterations,
-                corrections,
+                accepted.point,
+                accepted.sigma,
+                accepted.next.tau,
+                step.iterations,
+                accepted.corrections,
+                diagnostics,
             );
             run.progress.point(
                 "pac",
@@ -285,7 +280,7 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
                 bp.mesh_intervals,
             );
             run.branch.points.push(bp);
-            t = next;
+            t = accepted.next;
             self.save(
                 &run,
                 State::Pac {
@@ -298,6 +293,121 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
         Ok(run.branch)
     }
 
+    /// One try of lines 14-31 at steplength σ: the tangent predictor
+    /// (C.22), at most K Newton corrections (C.24) with the test (C.25),
+    /// the polish (C.35), the tangent (C.12) at the new point, and the
+    /// continuity checks of the step. Every solve is held to the work
+    /// budget's mesh cap and counted in `work`; a failure or rejection is
+    /// recorded there and gives None.
+    fn attempt(
+        &self,
+        base: &Solution,
+        t: &Tangent,
+        sigma: f64,
+        options: &PacOptions,
+        run: &mut Run,
+        work: &mut StepWork,
+    ) -> Option<Accepted> {
+        let rules = self.rules();
+        let cap = rules.mesh_cap(base.n_intervals(), run.solver.options().max_intervals);
+        // Line 14, the tangent predictor (C.22).
+        let mut iterate = Combination::predictor(base, base.lambda, t, sigma);
+        let norm1 = match iterate.norm() {
+            Ok(v) => v,
+            Err(e) => return work.failed(e),
+        };
+        let mut converged = None;
+        for k in 1..=options.max_corrections {
+            work.solves += 1;
+            let correction = with_mesh_cap(&mut run.solver, cap, |solver| {
+                newton_correction(self.problem, &iterate, t, solver)
+            });
+            match correction {
+                Ok((dy, dl)) => {
+                    work.iterations += dy.stats.newton_iterations;
+                    let dn = match point_norm(&dy, dl) {
+                        Ok(v) => v,
+                        Err(e) => return work.failed(e),
+                    };
+                    iterate.push(1.0, dy, dl);
+                    // (C.25).
+                    if dn / norm1 < options.gamma {
+                        converged = Some(k);
+                        break;
+                    }
+                }
+                Err(e) => return work.failed(e),
+            }
+        }
+        let Some(corrections) = converged else {
+            return work.failed(format!(
+                "the corrector (C.24) did not meet (C.25) in K = {} corrections",
+                options.max_corrections
+            ));
+        };
+        let (point, sample) = if options.polish {
+            work.solves += 1;
+            let polished = with_mesh_cap(&mut run.solver, cap, |solver| {
+                self.polish(base, t, &iterate, sigma, solver)
+            });
+            match polished {
+                Ok((p, s)) => {
+                    work.iterations += s.solution.stats.newton_iterations;
+                    (p, s)
+                }
+                Err(e) => return work.failed(e),
+            }
+        } else {
+            let mut p = iterate.materialize(iterate.finest_mesh());
+            p.lambda = iterate.lambda;
+            let s = Sample {
+                sigma,
+                solution: lift(&p, p.lambda),
+            };
+            (p, s)
+        };
+        // Line 6 of the next step: its tangent from t_j; (C.11) makes
+        // ⟨t_j, t_{j+1}⟩ > 0, so no sign choice is needed.
+        work.solves += 1;
+        let next = match normalized_tangent(self.problem, &point, t, |_| 1.0, run) {
+            Ok(next) => next,
+            Err(e) => return work.failed(e),
+        };
+        let predictor = [
+            (1.0, PointView::new(base, base.lambda)),
+            (sigma, PointView::tangent(t)),
+        ];
+        let noise = match rules.noise(&run.solver, &sample.solution) {
+            Ok(v) => v,
+            Err(e) => return work.failed(e),
+        };
+        let geometry = match StepGeometry::measure(
+            PointView::new(base, base.lambda),
+            &predictor,
+            PointView::new(&point, point.lambda),
+            After::Tangent(PointView::tangent(&next)),
+            noise,
+        ) {
+            Ok(g) => g,
+            Err(e) => return work.failed(e),
+        };
+        if let Err(r) = geometry
+            .verdict(rules.continuity)
+            .and_then(|()| rules.guards_pass(base, &point))
+        {
+            work.rejected += 1;
+            return work.failed(format!("σ = {sigma:.4e}: {r}"));
+        }
+        Some(Accepted {
+            point,
+            sample,
+            next,
+            sigma,
+            corrections,
+            geometry,
+        })
+    }
+
     /// Polish (C.35): the sweep problem at the predictor's σ, from the
     /// converged corrector.
     fn polish(
@@ -306,7 +416,7 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
         t: &Tangent,
         iterate: &Combination,
         sigma: f64,
-        run: &mut Run,
+        solver: &mut Solver,
     ) -> Result<(Solution, Sample), SolveError> {
         let d = self.problem.dims();
         let sp = SweepProblem::new(self.problem, base, t);
@@ -317,7 +427,7 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
         };
         let mut params = iterate.params();
         params.push(iterate.lambda);
-        let aug = run.solver.solve(
+        let aug = solver.solve(
             &sp,
             sigma,
             InitialGuess::Function {
@@ -335,4 +445,31 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
             },
         ))
     }
+}
+
+/// What one step of Algorithm 1 has spent over its tries.
+#[derive(Default)]
+struct StepWork {
+    solves: usize,
+    iterations: usize,
+    rejected: usize,
+    last_failure: Option<String>,
+}
+
+impl StepWork {
+    /// Records why a try failed.
+    fn failed<T>(&mut self, why: impl std::fmt::Display) -> Option<T> {
+        self.last_failure = Some(why.to_string());
+        None
+    }
+}
+
+/// An accepted try.
+struct Accepted {
+    point: Solution,
+    sample: Sample,
+    next: Tangent,
+    sigma: f64,
+    corrections: usize,
+    geometry: StepGeometry,
 }

@@ -7,6 +7,7 @@
 
 use bvp_core::{Dims, Scheme, Solution, SolveError, SolveStats};
 
+use crate::inner_product::{combination_dot, PointView};
 use crate::scratch::Pool;
 
 /// Σ cᵢ fᵢ over solution-like functions fᵢ (same sizes, same interval), plus
@@ -79,15 +80,15 @@ impl Combination {
         p
     }
 
-    /// The norm (C.4) of (y, λ), exact: Σᵢⱼ cᵢcⱼ⟨fᵢ, fⱼ⟩ + λ².
+    /// The norm (C.4) of (y, λ), exact for the terms' interpolants.
     pub fn norm(&self) -> Result<f64, SolveError> {
-        let mut acc = self.lambda * self.lambda;
-        for (ci, fi) in &self.terms {
-            for (cj, fj) in &self.terms {
-                acc += ci * cj * fi.dot(fj)?;
-            }
-        }
-        Ok(acc.max(0.0).sqrt())
+        let terms: Vec<(f64, PointView<'_>)> = self
+            .terms
+            .iter()
+            .map(|(c, f)| (*c, PointView::new(f, 0.0)))
+            .collect();
+        let functions = combination_dot(&terms, &terms)?;
+        Ok((functions + self.lambda * self.lambda).max(0.0).sqrt())
     }
 
     /// The finest mesh among the terms.

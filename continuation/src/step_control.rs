@@ -31,3 +31,31 @@ impl StepControl {
         self.step = (self.increase * self.step).min(self.max);
     }
 }
+
+/// The work one step may spend before it is shortened: a failing step
+/// otherwise refines its meshes up to the solver's limit (50 000 intervals
+/// by default) before giving up.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct WorkBudget {
+    /// Largest mesh of a solve, as a multiple of the intervals of the point
+    /// it is predicted from (for a sweep sub-step, the sample before it).
+    /// Default 4: the meshes of the paper runs grow by at most 3× from one
+    /// point to the next.
+    pub mesh_growth: f64,
+    /// The mesh cap is never below this many intervals. Default 200.
+    pub min_intervals: usize,
+    /// Largest number of BVP solves in one step of Algorithm 1 (Newton
+    /// corrections, polishes and tangents over all its steplength
+    /// reductions); reaching it stops the run. Default 100.
+    pub max_solves: usize,
+}
+
+impl Default for WorkBudget {
+    fn default() -> Self {
+        Self {
+            mesh_growth: 4.0,
+            min_intervals: 200,
+            max_solves: 100,
+        }
+    }
+}

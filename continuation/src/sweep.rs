@@ -21,9 +21,11 @@ use bvp_core::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::augment::{augmented_dims, lift, BcJac, OdeJac};
-use crate::inner_product::Tangent;
+use crate::augment::{augmented_dims, lift, strip, BcJac, OdeJac};
+use crate::continuity::{After, ContinuityOptions, Guard, Rejection, StepGeometry};
+use crate::inner_product::{combination_norm, PointView, Tangent};
 use crate::scratch::Pool;
+use crate::step_control::WorkBudget;
 use crate::tangent::dot;
 
 #[derive(Clone, Default)]
@@ -154,11 +156,11 @@ pub struct SubSolverOptions {
     /// start from the last accepted Δσ of the previous one. Default 0.1.
     pub initial_fraction: f64,
     /// Δσ floor as a fraction of σ_max(j): below it the sweep stops with its
-    /// last converged point (a turning point in σ). Default 1e-6.
+    /// last accepted point. Default 1e-6.
     pub min_fraction: f64,
     /// Δσ growth after an easy sub-step (see `fast_jacobians`). Default 2.
     pub grow: f64,
-    /// Δσ reduction after a failed sub-step. Default 0.5.
+    /// Δσ reduction after a failed or rejected sub-step. Default 0.5.
     pub shrink: f64,
     /// A sub-step is easy when Newton on its first mesh needed at most this
     /// many Jacobian evaluations: the secant predictor was close enough for
@@ -167,7 +169,7 @@ pub struct SubSolverOptions {
     /// mesh refinement adds iterations that say nothing about Δσ. Default 1.
     pub fast_jacobians: usize,
     /// Largest number of sub-steps (accepted or not) in one sweep; reaching
-    /// it ends the sweep at its last converged point. Default 400.
+    /// it ends the sweep at its last accepted point. Default 400.
     pub max_substeps: usize,
 }
 
@@ -189,7 +191,11 @@ impl Default for SubSolverOptions {
 pub enum SweepStop {
     /// σ reached σ_max(j).
     SigmaMax,
-    /// Δσ fell below its floor: no solution just beyond (turning point in σ).
+    /// A turning point in σ of (D.14): the path turned back in σ (its
+    /// cosine with the tangent fell below
+    /// [`ContinuityOptions::fold_cosine`]), where ACDCC halts.
+    SigmaFold,
+    /// Δσ fell below its floor: no accepted solution just beyond.
     StepFloor,
     /// The Newton matrix became singular.
     Singular,
@@ -206,135 +212,384 @@ pub struct Sample {
     pub solution: Solution,
 }
 
+/// What a step's solves are held to: the continuity checks, the user's
+/// guards and the work budget.
+pub(crate) struct StepRules<'r, 'a> {
+    pub continuity: &'r ContinuityOptions,
+    pub guards: &'r [Guard<'a>],
+    pub budget: &'r WorkBudget,
+}
+
+impl StepRules<'_, '_> {
+    /// The mesh cap of a solve predicted from a point on `intervals`.
+    pub fn mesh_cap(&self, intervals: usize, solver_cap: usize) -> usize {
+        let grown = (self.budget.mesh_growth * intervals as f64).ceil() as usize;
+        grown.max(self.budget.min_intervals).min(solver_cap)
+    }
+
+    /// The distance below which two solves of `solver` near the point
+    /// `near` (augmented) cannot be told apart: ten times the tolerance
+    /// atol + rtol·|x| in the (C.4) norm.
+    pub fn noise(&self, solver: &Solver, near: &Solution) -> Result<f64, SolveError> {
+        let (a, b) = near.interval();
+        let size = combination_norm(&[(1.0, PointView::augmented(near))])?;
+        let o = solver.options();
+        Ok(10.0 * (o.rtol * size + o.atol * (b - a).sqrt()))
+    }
+
+    /// The guards' verdict on the step from `before` to `after` (user
+    /// solutions).
+    pub fn guards_pass(&self, before: &Solution, after: &Solution) -> Result<(), Rejection> {
+        if !self.continuity.enabled {
+            return Ok(());
+        }
+        self.guards.iter().try_for_each(|g| g.check(before, after))
+    }
+}
+
+/// Why a solve of a step did not give the next point.
+#[derive(Debug)]
+pub(crate) enum StepFailure {
+    /// The BVP solve failed.
+    Solve(SolveError),
+    /// It converged, but not to a continuation of the path.
+    Rejected(Rejection),
+}
+
+impl std::fmt::Display for StepFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepFailure::Solve(e) => write!(f, "{e}"),
+            StepFailure::Rejected(r) => write!(f, "rejected: {r}"),
+        }
+    }
+}
+
+/// The diagnostics of one sweep.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SweepDiagnostics {
+    /// Largest distance ratio of the accepted sub-steps.
+    pub max_distance_ratio: f64,
+    /// Largest angle between successive secants of the accepted sub-steps,
+    /// degrees.
+    pub max_angle_degrees: f64,
+    /// Sub-steps that converged but failed the continuity checks.
+    pub rejected: usize,
+    /// The last rejection or solver failure, if any.
+    pub last_failure: Option<String>,
+    /// The cosine of the last sub-step's chord with the sweep's tangent
+    /// (dσ/ds there; 1 for a straight path, 0 at a turning point in σ).
+    pub end_cosine: Option<f64>,
+    /// Pairs of consecutive samples (σ before, σ after) between which the
+    /// sign of the Newton determinant of (D.14) changed: a singular point
+    /// of the bordered problem, such as a branch point, lies between.
+    pub determinant_changes: Vec<[f64; 2]>,
+    /// Whether the end point's mesh-halving verification succeeded (None
+    /// when the solver does not verify).
+    pub verified: Option<bool>,
+}
+
 /// The result of one sweep.
 #[derive(Clone, Debug)]
 pub struct SweepResult {
-    /// Converged sub-steps in increasing σ, starting with σ = 0 (the point
+    /// Accepted sub-steps in increasing σ, starting with σ = 0 (the point
     /// y_j itself); the last one is the next branch point.
     pub samples: Vec<Sample>,
     /// Why it stopped.
     pub stop: SweepStop,
-    /// Sub-steps tried (accepted and rejected).
+    /// Sub-steps tried (accepted, rejected and failed).
     pub substeps: usize,
     /// Newton iterations of all sub-solves.
     pub newton_iterations: usize,
     /// Last accepted Δσ (carried into the next sweep).
     pub last_step: f64,
-    /// The last solver error, if the sweep ended on one.
-    pub last_error: Option<String>,
+    /// The continuity measurements.
+    pub diagnostics: SweepDiagnostics,
 }
 
 /// Mesh, function and parameters of an initial guess.
 pub(crate) type Guess<'s> = (Vec<f64>, Box<dyn Fn(f64, &mut [f64]) + 's>, Vec<f64>);
 
-/// A warm start for the sweep problem at `sigma`: the sample nearest in σ,
-/// moved along the secant of its neighbours (or along the tangent when only
-/// one sample is known).
-pub(crate) fn predict<'s>(samples: &'s [Sample], tangent: &'s Tangent, sigma: f64) -> Guess<'s> {
-    let mut i = 0;
-    for (k, smp) in samples.iter().enumerate() {
-        if (smp.sigma - sigma).abs() < (samples[i].sigma - sigma).abs() {
-            i = k;
+/// The predictor of a solve of (D.14) at some σ: the sample nearest in σ,
+/// moved along the secant of its neighbours (or along the tangent when
+/// only one sample is known).
+pub(crate) enum Prediction<'s> {
+    /// x_near + r (x_near − x_other).
+    Secant {
+        near: &'s Sample,
+        other: &'s Sample,
+        r: f64,
+    },
+    /// x_near + d t.
+    Tangent {
+        near: &'s Sample,
+        tangent: &'s Tangent,
+        d: f64,
+    },
+}
+
+impl<'s> Prediction<'s> {
+    /// The predictor at `sigma` from `samples`.
+    pub fn new(samples: &'s [Sample], tangent: &'s Tangent, sigma: f64) -> Self {
+        let mut i = 0;
+        for (k, smp) in samples.iter().enumerate() {
+            if (smp.sigma - sigma).abs() < (samples[i].sigma - sigma).abs() {
+                i = k;
+            }
+        }
+        let near = &samples[i];
+        let other = if i > 0 {
+            Some(&samples[i - 1])
+        } else {
+            samples.get(1)
+        };
+        match other {
+            Some(o) if (o.sigma - near.sigma).abs() > 0.0 => Prediction::Secant {
+                near,
+                other: o,
+                r: (sigma - near.sigma) / (near.sigma - o.sigma),
+            },
+            _ => Prediction::Tangent {
+                near,
+                tangent,
+                d: sigma - near.sigma,
+            },
         }
     }
-    let near = &samples[i];
-    let n = tangent.v.dims.n;
-    let mesh = near.solution.mesh.clone();
-    let other = if i > 0 {
-        Some(&samples[i - 1])
-    } else {
-        samples.get(1)
-    };
-    match other {
-        Some(o) if (o.sigma - near.sigma).abs() > 0.0 => {
-            let r = (sigma - near.sigma) / (near.sigma - o.sigma);
-            let na = n + 1;
-            let params: Vec<f64> = near
-                .solution
-                .params
-                .iter()
-                .zip(&o.solution.params)
-                .map(|(a, b)| a + r * (a - b))
-                .collect();
-            let f = move |s: f64, out: &mut [f64]| {
-                let mut tmp = [0.0f64; 64];
-                near.solution.eval_into(s, out);
-                if na <= tmp.len() {
-                    o.solution.eval_into(s, &mut tmp[..na]);
-                    for k in 0..na {
-                        out[k] += r * (out[k] - tmp[k]);
-                    }
-                } else {
-                    let b = o.solution.eval(s);
-                    for k in 0..na {
-                        out[k] += r * (out[k] - b[k]);
-                    }
-                }
-            };
-            (mesh, Box::new(f), params)
+
+    /// The sample the prediction starts from.
+    pub fn near(&self) -> &'s Sample {
+        match self {
+            Prediction::Secant { near, .. } | Prediction::Tangent { near, .. } => near,
         }
-        _ => {
-            let d = sigma - near.sigma;
-            let mut params = near.solution.params.clone();
-            for (p, v) in params.iter_mut().zip(&tangent.v.params) {
-                *p += d * v;
-            }
-            if let Some(l) = params.last_mut() {
-                *l += d * tangent.tau;
-            }
-            let f = move |s: f64, out: &mut [f64]| {
-                near.solution.eval_into(s, out);
-                let mut tmp = [0.0f64; 64];
-                if n <= tmp.len() {
-                    tangent.v.eval_into(s, &mut tmp[..n]);
-                    for k in 0..n {
-                        out[k] += d * tmp[k];
+    }
+
+    /// The length of the chord whose secant the prediction extrapolates (0
+    /// for the tangent).
+    pub fn previous_chord(&self) -> Result<f64, SolveError> {
+        match self {
+            Prediction::Secant { near, other, .. } => combination_norm(&[
+                (1.0, PointView::augmented(&near.solution)),
+                (-1.0, PointView::augmented(&other.solution)),
+            ]),
+            Prediction::Tangent { .. } => Ok(0.0),
+        }
+    }
+
+    /// The predictor as a combination of user-space points.
+    pub fn terms(&self) -> Vec<(f64, PointView<'s>)> {
+        match self {
+            Prediction::Secant { near, other, r } => vec![
+                (1.0 + r, PointView::augmented(&near.solution)),
+                (-r, PointView::augmented(&other.solution)),
+            ],
+            Prediction::Tangent { near, tangent, d } => vec![
+                (1.0, PointView::augmented(&near.solution)),
+                (*d, PointView::tangent(tangent)),
+            ],
+        }
+    }
+
+    /// The predictor as an initial guess of (D.14), on the near sample's
+    /// mesh.
+    pub fn guess(&self) -> Guess<'s> {
+        match *self {
+            Prediction::Secant { near, other, r } => {
+                let na = near.solution.dims.n;
+                let params: Vec<f64> = near
+                    .solution
+                    .params
+                    .iter()
+                    .zip(&other.solution.params)
+                    .map(|(a, b)| a + r * (a - b))
+                    .collect();
+                let f = move |s: f64, out: &mut [f64]| {
+                    let mut tmp = [0.0f64; 64];
+                    near.solution.eval_into(s, out);
+                    if na <= tmp.len() {
+                        other.solution.eval_into(s, &mut tmp[..na]);
+                        for k in 0..na {
+                            out[k] += r * (out[k] - tmp[k]);
+                        }
+                    } else {
+                        let b = other.solution.eval(s);
+                        for k in 0..na {
+                            out[k] += r * (out[k] - b[k]);
+                        }
                     }
-                } else {
-                    let v = tangent.v.eval(s);
-                    for k in 0..n {
-                        out[k] += d * v[k];
-                    }
+                };
+                (near.solution.mesh.clone(), Box::new(f), params)
+            }
+            Prediction::Tangent { near, tangent, d } => {
+                let n = tangent.v.dims.n;
+                let mut params = near.solution.params.clone();
+                for (p, v) in params.iter_mut().zip(&tangent.v.params) {
+                    *p += d * v;
                 }
-            };
-            (mesh, Box::new(f), params)
+                if let Some(l) = params.last_mut() {
+                    *l += d * tangent.tau;
+                }
+                let f = move |s: f64, out: &mut [f64]| {
+                    near.solution.eval_into(s, out);
+                    let mut tmp = [0.0f64; 64];
+                    if n <= tmp.len() {
+                        tangent.v.eval_into(s, &mut tmp[..n]);
+                        for k in 0..n {
+                            out[k] += d * tmp[k];
+                        }
+                    } else {
+                        let v = tangent.v.eval(s);
+                        for k in 0..n {
+                            out[k] += d * v[k];
+                        }
+                    }
+                };
+                (near.solution.mesh.clone(), Box::new(f), params)
+            }
         }
     }
 }
 
-/// Solves (D.14) at one σ from the samples' prediction.
+/// Runs `solve` with the solver's mesh limited to `cap` intervals.
+pub(crate) fn with_mesh_cap<T>(
+    solver: &mut Solver,
+    cap: usize,
+    solve: impl FnOnce(&mut Solver) -> T,
+) -> T {
+    let saved = solver.options().max_intervals;
+    solver.options_mut().max_intervals = cap;
+    let out = solve(solver);
+    solver.options_mut().max_intervals = saved;
+    out
+}
+
+/// Solves (D.14) at one σ from the samples' prediction and checks that the
+/// solution continues the sampled path: its distance from the predictor,
+/// the turn of the secant, and the guards.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn solve_at<P: BvpProblem + ?Sized>(
     problem: &P,
     base: &Solution,
     tangent: &Tangent,
     samples: &[Sample],
     sigma: f64,
+    rules: &StepRules<'_, '_>,
     solver: &mut Solver,
-) -> Result<Solution, SolveError> {
+) -> Result<(Solution, StepGeometry), StepFailure> {
     let sp = SweepProblem::new(problem, base, tangent);
-    let (mesh, f, params) = predict(samples, tangent, sigma);
-    solver.solve(
-        &sp,
-        sigma,
-        InitialGuess::Function {
-            mesh,
-            y: &*f,
-            params,
-        },
+    let prediction = Prediction::new(samples, tangent, sigma);
+    let near = prediction.near();
+    let (mesh, f, params) = prediction.guess();
+    let cap = rules.mesh_cap(near.solution.n_intervals(), solver.options().max_intervals);
+    let sol = with_mesh_cap(solver, cap, |solver| {
+        solver.solve(
+            &sp,
+            sigma,
+            InitialGuess::Function {
+                mesh,
+                y: &*f,
+                params,
+            },
+        )
+    })
+    .map_err(StepFailure::Solve)?;
+    let noise = rules
+        .noise(solver, &near.solution)
+        .map_err(StepFailure::Solve)?;
+    let previous = prediction.previous_chord().map_err(StepFailure::Solve)?;
+    let geometry = StepGeometry::measure(
+        PointView::augmented(&near.solution),
+        &prediction.terms(),
+        PointView::augmented(&sol),
+        After::Chord { previous },
+        noise,
     )
+    .map_err(StepFailure::Solve)?;
+    geometry
+        .verdict(rules.continuity)
+        .map_err(StepFailure::Rejected)?;
+    if !rules.guards.is_empty() {
+        let d = problem.dims();
+        let (before, _) = strip(&near.solution, d, None);
+        let (after, _) = strip(&sol, d, None);
+        rules
+            .guards_pass(&before, &after)
+            .map_err(StepFailure::Rejected)?;
+    }
+    Ok((sol, geometry))
+}
+
+/// Re-solves the last of `pair` with the solver's verification on, from
+/// itself, and checks that the verified solution moved by no more than the
+/// distance limit times the last chord.
+fn verify_end<P: BvpProblem + ?Sized>(
+    problem: &P,
+    base: &Solution,
+    tangent: &Tangent,
+    pair: &[Sample],
+    rules: &StepRules<'_, '_>,
+    solver: &mut Solver,
+) -> Result<Solution, StepFailure> {
+    let (prev, end) = (&pair[0], &pair[1]);
+    let sp = SweepProblem::new(problem, base, tangent);
+    let cap = rules.mesh_cap(end.solution.n_intervals(), solver.options().max_intervals);
+    let sol = with_mesh_cap(solver, cap, |solver| {
+        solver.solve(&sp, end.sigma, InitialGuess::Solution(&end.solution))
+    })
+    .map_err(StepFailure::Solve)?;
+    let moved = [
+        (1.0, PointView::augmented(&sol)),
+        (-1.0, PointView::augmented(&end.solution)),
+    ];
+    let chord = [
+        (1.0, PointView::augmented(&end.solution)),
+        (-1.0, PointView::augmented(&prev.solution)),
+    ];
+    let noise = rules
+        .noise(solver, &end.solution)
+        .map_err(StepFailure::Solve)?;
+    let moved = combination_norm(&moved).map_err(StepFailure::Solve)?;
+    let geometry = StepGeometry {
+        distance_ratio: (moved - noise).max(0.0)
+            / combination_norm(&chord).map_err(StepFailure::Solve)?,
+        angle_degrees: 0.0,
+    };
+    geometry
+        .verdict(rules.continuity)
+        .map_err(StepFailure::Rejected)?;
+    Ok(sol)
+}
+
+/// dσ/ds over the chord from `a` to `b`: (σ_b − σ_a)/‖x_b − x_a‖.
+fn chord_cosine(a: &Sample, b: &Sample) -> Result<f64, SolveError> {
+    let chord = [
+        (1.0, PointView::augmented(&b.solution)),
+        (-1.0, PointView::augmented(&a.solution)),
+    ];
+    Ok((b.sigma - a.sigma) / combination_norm(&chord)?)
+}
+
+/// The sign of the Newton determinant of a sample's solve, if known.
+fn determinant_sign(s: &Sample) -> Option<i8> {
+    s.solution.newton_determinant.map(|d| d.sign)
 }
 
 /// Sweeps σ from 0 towards `sigma_max` (line 14 of Algorithm 2): adaptive
-/// Δσ, each sub-step warm-started from the previous ones and re-meshed by
-/// the BVP solver, stopping cleanly at the last converged point when σ_max
-/// is reached, Δσ falls below its floor or the Newton matrix is singular.
-pub fn sweep<P: BvpProblem + ?Sized>(
+/// Δσ, each sub-step warm-started from the previous ones, re-meshed by the
+/// BVP solver within the work budget and accepted only if it continues the
+/// path ([`solve_at`]); it stops at the last accepted point when σ_max is
+/// reached, when the path turns back in σ (a turning point of (D.14), where
+/// ACDCC halts), when Δσ falls below its floor or the Newton matrix is
+/// singular.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn sweep<P: BvpProblem + ?Sized>(
     problem: &P,
     base: &Solution,
     tangent: &Tangent,
     sigma_max: f64,
     first_step: f64,
     options: &SubSolverOptions,
+    rules: &StepRules<'_, '_>,
     solver: &mut Solver,
 ) -> SweepResult {
     let mut samples = vec![Sample {
@@ -346,7 +601,7 @@ pub fn sweep<P: BvpProblem + ?Sized>(
     let mut last_step = step;
     let mut substeps = 0;
     let mut newton_iterations = 0;
-    let mut last_error = None;
+    let mut diagnostics = SweepDiagnostics::default();
     // Sub-steps only carry the sweep along; their accuracy is never
     // reported, so they skip the mesh-halving verification, and the point
     // the sweep ends on is verified once at the end.
@@ -366,10 +621,14 @@ pub fn sweep<P: BvpProblem + ?Sized>(
         // most recent pair is the best local model.
         let k = samples.len();
         let recent = &samples[k.saturating_sub(2)..];
-        match solve_at(problem, base, tangent, recent, target, solver) {
-            Ok(sol) => {
+        match solve_at(problem, base, tangent, recent, target, rules, solver) {
+            Ok((sol, geometry)) => {
                 newton_iterations += sol.stats.newton_iterations;
                 last_step = target - sigma;
+                diagnostics.max_distance_ratio =
+                    diagnostics.max_distance_ratio.max(geometry.distance_ratio);
+                diagnostics.max_angle_degrees =
+                    diagnostics.max_angle_degrees.max(geometry.angle_degrees);
                 let fast = sol
                     .stats
                     .mesh_history
@@ -379,13 +638,32 @@ pub fn sweep<P: BvpProblem + ?Sized>(
                     sigma: target,
                     solution: sol,
                 });
+                let (a, b) = (&samples[k - 1], &samples[k]);
+                if let (Some(da), Some(db)) = (determinant_sign(a), determinant_sign(b)) {
+                    if da != db && k > 1 {
+                        diagnostics.determinant_changes.push([a.sigma, b.sigma]);
+                    }
+                }
+                let cosine = chord_cosine(a, b).ok();
+                diagnostics.end_cosine = cosine;
+                if rules.continuity.enabled
+                    && cosine.is_some_and(|c| c < rules.continuity.fold_cosine)
+                {
+                    break SweepStop::SigmaFold;
+                }
                 if fast {
                     step = (step * options.grow).min(sigma_max);
                 }
             }
-            Err(e) => {
-                let singular = matches!(e, SolveError::SingularJacobian { .. });
-                last_error = Some(e.to_string());
+            Err(failure) => {
+                if let StepFailure::Rejected(_) = failure {
+                    diagnostics.rejected += 1;
+                }
+                let singular = matches!(
+                    failure,
+                    StepFailure::Solve(SolveError::SingularJacobian { .. })
+                );
+                diagnostics.last_failure = Some(failure.to_string());
                 if singular && samples.len() > 1 {
                     break SweepStop::Singular;
                 }
@@ -399,14 +677,18 @@ pub fn sweep<P: BvpProblem + ?Sized>(
     solver.options_mut().verify = verify;
     if verify && samples.len() > 1 {
         let k = samples.len();
-        let sigma = samples[k - 1].sigma;
-        match solve_at(problem, base, tangent, &samples[k - 1..], sigma, solver) {
+        let ok = match verify_end(problem, base, tangent, &samples[k - 2..], rules, solver) {
             Ok(sol) => {
                 newton_iterations += sol.stats.newton_iterations;
                 samples[k - 1].solution = sol;
+                true
             }
-            Err(e) => last_error = Some(format!("verification of the end point: {e}")),
-        }
+            Err(e) => {
+                diagnostics.last_failure = Some(format!("verification of the end point: {e}"));
+                false
+            }
+        };
+        diagnostics.verified = Some(ok);
     }
     SweepResult {
         samples,
@@ -414,6 +696,6 @@ pub fn sweep<P: BvpProblem + ?Sized>(
         substeps,
         newton_iterations,
         last_step,
-        last_error,
+        diagnostics,
     }
 }

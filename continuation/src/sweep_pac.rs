@@ -5,11 +5,11 @@ use bvp_core::{BvpProblem, Solution, SolveError};
 use serde::{Deserialize, Serialize};
 
 use crate::augment::strip;
-use crate::branch::{Branch, PointKind};
+use crate::branch::{Branch, PointKind, StepDiagnostics};
 use crate::checkpoint::State;
 use crate::driver::{outside, positive, Continuation, Direction, Run};
 use crate::error::ContinuationError;
-use crate::inner_product::Tangent;
+use crate::inner_product::{combination_dot, PointView, Tangent};
 use crate::sweep::{sweep, SubSolverOptions};
 use crate::tangent::unit_tangent;
 
@@ -77,14 +77,27 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
             });
         }
         let mut run = self.start_run(None);
-        let mut start = start.clone();
-        start.stats.mesh_history.clear();
+        let start = self.checked_start(start, &mut run)?;
         // Line 4 for j = 1, then lines 5-9: κ = d, flipped for d = ±2 when
         // τ₁ < 0.
         let mut t = unit_tangent(self.problem, &start, None, &mut run.solver)
             .map_err(|e| solver_err(1, "tangent (D.2) at the first point", &run, e))?;
         t.scale(options.direction.sign(t.tau));
-        let first = self.make_point(&run, PointKind::Regular, 0, start, 0.0, t.tau, 0, 0);
+        let diagnostics = StepDiagnostics {
+            determinant_sign: t.determinant_sign,
+            ..StepDiagnostics::default()
+        };
+        let first = self.make_point(
+            &run,
+            PointKind::Regular,
+            0,
+            start,
+            0.0,
+            t.tau,
+            0,
+            0,
+            diagnostics,
+        );
         let steps = options.sigma_max.len();
         run.progress.point(
             "sweep",
@@ -137,6 +150,7 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
                 sigma_max,
                 substep,
                 &options.sub,
+                &self.rules(),
                 &mut run.solver,
             );
             let last = match res.samples.last() {
@@ -145,7 +159,8 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
                     return Err(ContinuationError::SweepStuck {
                         step: j,
                         reason: res
-                            .last_error
+                            .diagnostics
+                            .last_failure
                             .unwrap_or_else(|| "no sub-step converged".into()),
                         branch: Box::new(run.branch),
                     })
@@ -154,17 +169,49 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
             substep = res.last_step;
             let (point, lambda) = strip(&last.solution, d, None);
             // Line 4 for the next step, and lines 11-13: orient by (D.11).
+            // Where the sweep halted at a turning point in σ, ⟨t_j, t_{j+1}⟩
+            // is small and its sign is checked against the direction the
+            // path was moving in, the last chord of the sweep.
             let mut next = unit_tangent(self.problem, &point, Some(&t), &mut run.solver)
                 .map_err(|e| solver_err(j + 1, "tangent (D.2)", &run, e))?;
             let kappa = t
                 .dot(&next)
                 .map_err(|e| solver_err(j + 1, "tangent direction (D.11)", &run, e))?;
-            if kappa < 0.0 {
+            let k = res.samples.len();
+            let chord = [
+                (1.0, PointView::augmented(&res.samples[k - 1].solution)),
+                (-1.0, PointView::augmented(&res.samples[k - 2].solution)),
+            ];
+            let along = combination_dot(&chord, &[(1.0, PointView::tangent(&next))])
+                .map_err(|e| solver_err(j + 1, "tangent direction (D.11)", &run, e))?;
+            if (kappa < 0.0) != (along < 0.0) {
+                run.progress.note(
+                    "sweep",
+                    &format!(
+                        "step {j}: (D.11) κ = {kappa:.3e} and the sweep's last chord disagree on the tangent's orientation; the chord's is taken"
+                    ),
+                );
+            }
+            if along < 0.0 {
                 next.scale(-1.0);
             }
+            let tangent_angle = kappa.abs().min(1.0).acos().to_degrees();
             self.segment_events(&mut run, j - 1, &base, &t, &res.samples, next.tau, "sweep");
             let mut point = point;
             point.lambda = lambda;
+            let sd = &res.diagnostics;
+            let diagnostics = StepDiagnostics {
+                distance_ratio: Some(sd.max_distance_ratio),
+                angle_degrees: Some(sd.max_angle_degrees),
+                tangent_angle_degrees: Some(tangent_angle),
+                rejected: sd.rejected,
+                last_failure: sd.last_failure.clone(),
+                determinant_sign: next.determinant_sign,
+                sweep_stop: Some(res.stop),
+                sweep_end_cosine: sd.end_cosine,
+                verified: sd.verified,
+                determinant_changes: sd.determinant_changes.clone(),
+            };
             let bp = self.make_point(
                 &run,
                 PointKind::Regular,
@@ -174,6 +221,7 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
                 next.tau,
                 res.newton_iterations,
                 res.substeps,
+                diagnostics,
             );
             run.progress.point(
                 "sweep",

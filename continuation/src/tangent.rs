@@ -243,14 +243,14 @@ fn w_guess(point: &Solution, normalization: &Normalization<'_>, start: &Tangent)
 
 /// Solves a tangent problem from `start` (its v, v_p, τ; w from
 /// [`w_guess`]) on the mesh of the point and returns the tangent, not
-/// normalized.
+/// normalized, with the sign of its Newton matrix's determinant.
 fn solve_tangent<P: BvpProblem + ?Sized>(
     problem: &P,
     point: &Solution,
     normalization: Normalization<'_>,
     start: &Tangent,
     solver: &mut Solver,
-) -> Result<(Tangent, usize), SolveError> {
+) -> Result<(Tangent, Option<i8>), SolveError> {
     let w = w_guess(point, &normalization, start);
     let tp = TangentProblem::new(problem, point, normalization);
     let n = problem.dims().n;
@@ -284,29 +284,56 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
     );
     *solver.options_mut() = saved;
     let sol = sol?;
-    let iterations = sol.stats.newton_iterations;
+    let sign = sol.newton_determinant.map(|d| d.sign);
     let (v, tau) = strip(&sol, problem.dims(), Some(point.lambda));
-    Ok((Tangent { v, tau }, iterations))
+    Ok((
+        Tangent {
+            v,
+            tau,
+            determinant_sign: None,
+        },
+        sign,
+    ))
 }
 
 /// Tangent (C.12) at `point` from the previous unit tangent `prev`, with
 /// (C.11) ⟨prev, t⟩ = 1; the guess is `prev` itself (the problem is linear,
 /// so the guess only fixes the starting mesh). Not normalized: apply
-/// (C.20)-(C.21) with [`Tangent::norm`] and [`Tangent::scale`].
+/// (C.20)-(C.21) with [`Tangent::norm`] and [`Tangent::scale`]. Its
+/// determinant sign is that of (C.12)'s matrix, [H_x; prevᵀ], which has the
+/// sign of [H_x; tᵀ] since ⟨prev, t⟩ > 0.
 pub fn pseudo_arclength_tangent<P: BvpProblem + ?Sized>(
     problem: &P,
     point: &Solution,
     prev: &Tangent,
     solver: &mut Solver,
 ) -> Result<Tangent, SolveError> {
-    solve_tangent(
+    let (mut t, sign) = solve_tangent(
         problem,
         point,
         Normalization::PseudoArclength(prev),
         prev,
         solver,
-    )
-    .map(|r| r.0)
+    )?;
+    t.determinant_sign = sign;
+    Ok(t)
+}
+
+/// The tangent (C.12) bordered by `border`, normalized by (C.20).
+fn normalized_pseudo_arclength<P: BvpProblem + ?Sized>(
+    problem: &P,
+    point: &Solution,
+    border: &Tangent,
+    solver: &mut Solver,
+) -> Option<Tangent> {
+    let mut t = pseudo_arclength_tangent(problem, point, border, solver).ok()?;
+    match t.norm() {
+        Ok(kappa) if kappa.is_finite() && kappa > 0.0 => {
+            t.scale(1.0 / kappa);
+            Some(t)
+        }
+        _ => None,
+    }
 }
 
 /// Unit tangent (D.2) at `point` (line 4 of Algorithm 2).
@@ -315,36 +342,38 @@ pub fn pseudo_arclength_tangent<P: BvpProblem + ?Sized>(
 /// with τ = 1, whose norm is huge when λ is badly scaled against y (a weight
 /// homotopy moving λ by 1e-4 per unit change of y): the quadratic norm
 /// constraint is then far off and the damped iteration crawls or fails.
-/// The linear (C.12) with (v₀, τ₀) = (0, 1) gives that same direction in
-/// one factorization; normalized by (C.20) it is a start from which Newton
-/// on (D.2) converges at once, and the answer if Newton still fails. At a
-/// fold that linear problem is singular, and the start is (0, 1) as in the
-/// paper; if Newton fails from there and `fallback` is given, it is retried
-/// from the previous unit tangent. The sign is whatever Newton converged
-/// to: orient it with (D.10)-(D.11).
+/// The linear (C.12), bordered by the previous unit tangent `previous`
+/// (or by (v₀, τ₀) = (0, 1) at the first point, or when that fails), gives
+/// the tangent's direction in one factorization; normalized by (C.20) it is
+/// a start from which Newton on (D.2) converges at once, and the answer if
+/// Newton still fails. If both linear problems are singular, Newton starts
+/// from (0, 1) as in the paper, and then from `previous`. The sign is
+/// whatever Newton converged to: orient it with (D.10)-(D.11). Its
+/// determinant sign is carried over from the linear problem it started
+/// from (`None` when it started from neither).
 pub fn unit_tangent<P: BvpProblem + ?Sized>(
     problem: &P,
     point: &Solution,
-    fallback: Option<&Tangent>,
+    previous: Option<&Tangent>,
     solver: &mut Solver,
 ) -> Result<Tangent, SolveError> {
     let initial = Tangent::initial(point);
-    let normalized = pseudo_arclength_tangent(problem, point, &initial, solver)
-        .ok()
-        .and_then(|mut t| match t.norm() {
-            Ok(kappa) if kappa.is_finite() && kappa > 0.0 => {
-                t.scale(1.0 / kappa);
-                Some(t)
-            }
-            _ => None,
-        });
+    let normalized = previous
+        .and_then(|prev| normalized_pseudo_arclength(problem, point, prev, solver))
+        .or_else(|| normalized_pseudo_arclength(problem, point, &initial, solver));
     let start = normalized.as_ref().unwrap_or(&initial);
     match solve_tangent(problem, point, Normalization::Arclength, start, solver) {
-        Ok((t, _)) => Ok(t),
+        Ok((mut t, _)) => {
+            t.determinant_sign = match start.determinant_sign {
+                Some(s) => start.dot(&t).ok().map(|k| if k < 0.0 { -s } else { s }),
+                None => None,
+            };
+            Ok(t)
+        }
         // The normalized (C.12) tangent solves (D.2) up to the quadrature of
         // its norm; it stands in when Newton on (D.2) fails from it (seen
         // where the linearized BVP is nearly singular at rest states).
-        Err(e) => match (normalized, fallback) {
+        Err(e) => match (normalized, previous) {
             (Some(t), _) => Ok(t),
             (None, Some(prev)) => {
                 solve_tangent(problem, point, Normalization::Arclength, prev, solver).map(|r| r.0)

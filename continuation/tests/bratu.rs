@@ -25,7 +25,7 @@ fn check_branch(branch: &Branch, label: &str) -> (f64, f64) {
         fold.lambda, err, fold.tau
     );
     assert!(
-        err < 1e-7 * LAMBDA_C,
+        err < 1e-10,
         "{label}: fold at {} (error {err:e})",
         fold.lambda
     );

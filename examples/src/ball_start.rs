@@ -6,7 +6,7 @@ use bvp_core::SolverOptions;
 use optimal_control::IndirectProblem;
 use rolling_control::{BallHomotopy, BallObstacles, Obstacle};
 
-use crate::pipeline::{continue_to_one, displacement_start, RunError, Start};
+use crate::pipeline::{continue_to_one, displacement_start, RunError, RunSettings, Start};
 
 /// γ of Table 3.6, the starting control weight of both ball scenarios.
 pub const GAMMA: f64 = 10.0;
@@ -72,19 +72,22 @@ impl StartPath {
 pub fn start(
     path: StartPath,
     obstacle: Obstacle,
-    options: &SolverOptions,
-    quiet: bool,
+    settings: &RunSettings,
 ) -> Result<Start, RunError> {
+    let options = &settings.solver;
     let tight = SolverOptions::with_tolerance(options.scheme, START_RTOL);
-    let options = &if options.rtol > START_RTOL {
-        SolverOptions {
-            rtol: tight.rtol,
-            atol: tight.atol,
-            bc_tol: tight.bc_tol,
-            ..options.clone()
-        }
-    } else {
-        options.clone()
+    let settings = &RunSettings {
+        solver: if options.rtol > START_RTOL {
+            SolverOptions {
+                rtol: tight.rtol,
+                atol: tight.atol,
+                bc_tol: tight.bc_tol,
+                ..options.clone()
+            }
+        } else {
+            options.clone()
+        },
+        ..settings.clone()
     };
     let (first, second, handover, what) = match path {
         StartPath::SpinAssisted => (
@@ -132,7 +135,7 @@ pub fn start(
         x[..3].copy_from_slice(&theta);
         x[6] = 1.0;
     };
-    let moved = displacement_start(&first, &rest, options, quiet)?;
+    let moved = displacement_start(&first, &rest, settings)?;
     eprintln!(
         "start: displacement {} reached z_b in {:.1} s ({} points)",
         what.0,
@@ -144,7 +147,7 @@ pub fn start(
     let second = model(obstacle, second)?;
     let mut from = moved.solution;
     from.lambda = handover;
-    let mut start = continue_to_one(&second, &from, options, quiet)?;
+    let mut start = continue_to_one(&second, &from, settings)?;
     eprintln!(
         "start: {} in {:.1} s ({} points)",
         what.1,

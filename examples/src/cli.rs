@@ -2,7 +2,10 @@
 
 use std::path::PathBuf;
 
-use bvp_core::Scheme;
+use bvp_core::{Scheme, SolverOptions};
+use continuation::ContinuityOptions;
+
+use crate::pipeline::RunSettings;
 
 /// Flags of `rolling-disk` and `rolling-ball`.
 #[derive(Clone, Debug)]
@@ -24,6 +27,9 @@ pub struct Args {
     /// Number of steps of the scenario's last continuation round; default
     /// the paper's (see [`schedule`]).
     pub steps: Option<usize>,
+    /// Accept every converged solve, as the paper's algorithms are written
+    /// (`--no-continuity-checks`); default false.
+    pub unchecked: bool,
 }
 
 /// The paper's steplength schedule σ_max cut or extended to `steps` steps,
@@ -54,7 +60,7 @@ pub fn parse(binary: &str, scenarios: &[&str], starts: &[&str]) -> Result<Args, 
 
 fn usage(binary: &str, scenarios: &[&str], starts: &[&str]) -> String {
     format!(
-        "usage: {binary} [--scenario {}] [--start {}] [--out DIR] [--rtol TOL] [--order 4|6] [--steps N] [--quiet]",
+        "usage: {binary} [--scenario {}] [--start {}] [--out DIR] [--rtol TOL] [--order 4|6] [--steps N] [--no-continuity-checks] [--quiet]",
         scenarios.join("|"),
         starts.join("|")
     )
@@ -72,6 +78,7 @@ pub fn parse_from(
     let mut start = starts.first().map(|s| s.to_string()).unwrap_or_default();
     let (mut out, mut rtol, mut scheme, mut quiet) = (None, None, Scheme::Lobatto4, false);
     let mut steps = None;
+    let mut unchecked = false;
     let mut args = args.peekable();
     while let Some(flag) = args.next() {
         let mut value = |name: &str| {
@@ -119,6 +126,7 @@ pub fn parse_from(
                 }
             }
             "--quiet" => quiet = true,
+            "--no-continuity-checks" => unchecked = true,
             "--help" | "-h" => return Err(fail(String::new())),
             other => return Err(fail(format!("unknown flag {other}"))),
         }
@@ -132,7 +140,24 @@ pub fn parse_from(
         scheme,
         quiet,
         steps,
+        unchecked,
     })
+}
+
+impl Args {
+    /// The run settings of these flags, with the solver's `options`.
+    pub fn settings(&self, options: SolverOptions, masses: usize) -> RunSettings {
+        RunSettings {
+            solver: options,
+            continuity: if self.unchecked {
+                ContinuityOptions::off()
+            } else {
+                ContinuityOptions::default()
+            },
+            masses,
+            quiet: self.quiet,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -184,6 +209,7 @@ mod tests {
                 "--steps",
                 "7",
                 "--quiet",
+                "--no-continuity-checks",
             ]),
         )
         .unwrap_or_else(|e| panic!("{e}"));
@@ -199,6 +225,7 @@ mod tests {
         );
         assert_eq!(a.out, PathBuf::from("out/b"));
         assert_eq!(a.steps, Some(7));
+        assert!(a.unchecked);
     }
 
     #[test]

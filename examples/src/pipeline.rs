@@ -4,9 +4,56 @@
 
 use std::time::Instant;
 
-use bvp_core::{uniform_mesh, Solution, SolveError, Solver, SolverOptions};
-use continuation::{Branch, Continuation, ContinuationError, Direction, SweepPacOptions};
+use bvp_core::{uniform_mesh, BvpProblem, Solution, SolveError, Solver, SolverOptions};
+use continuation::{
+    Branch, Continuation, ContinuationError, ContinuityOptions, Direction, SweepPacOptions,
+};
 use optimal_control::{IndirectProblem, OcpError, OptimalControlProblem};
+
+/// Largest change of a mass's final rail angle θ_i(b) over one step or
+/// sweep sub-step: a neighbouring extremal on which that mass makes one
+/// more revolution differs by about 2π, and on the paper's branches no
+/// accepted sub-step moves an angle by more than about 1 rad.
+pub const RAIL_ANGLE_GUARD: f64 = std::f64::consts::FRAC_PI_2;
+
+/// What every solve and continuation of a scenario runs with.
+#[derive(Clone, Debug)]
+pub struct RunSettings {
+    /// The BVP solver's options.
+    pub solver: SolverOptions,
+    /// The continuity checks of every continuation.
+    pub continuity: ContinuityOptions,
+    /// The robot's number of moving masses: their final rail angles θ_i(b),
+    /// the state's first components at s = 1, are recorded as monitors of
+    /// every branch and guarded by [`RAIL_ANGLE_GUARD`].
+    pub masses: usize,
+    /// No progress lines.
+    pub quiet: bool,
+}
+
+impl RunSettings {
+    /// A continuation of `problem` with these settings.
+    pub fn continuation<'a, P: BvpProblem>(&self, problem: &'a P) -> Continuation<'a, P> {
+        let mut c = Continuation::new(problem, self.solver.clone())
+            .continuity(self.continuity.clone())
+            .quiet(self.quiet);
+        for i in 0..self.masses {
+            let name = format!("theta_{}(b)", i + 1);
+            c = c.monitor(&name, move |s| final_value(s, i)).guard(
+                &name,
+                RAIL_ANGLE_GUARD,
+                move |s| final_value(s, i),
+            );
+        }
+        c
+    }
+}
+
+/// Component `i` of a solution at s = b.
+fn final_value(s: &Solution, i: usize) -> f64 {
+    let last = s.n_intervals();
+    s.node(last)[i]
+}
 
 /// Failures of a run, each with what was computed so far where there is
 /// any.
@@ -53,13 +100,12 @@ pub struct Start {
 pub fn displacement_start<P: OptimalControlProblem>(
     problem: &IndirectProblem<P>,
     rest: &dyn Fn(f64, &mut [f64]),
-    options: &SolverOptions,
-    quiet: bool,
+    settings: &RunSettings,
 ) -> Result<Start, RunError> {
     let begin = Instant::now();
     let guess = problem.guess_from_states(&uniform_mesh(0.0, 1.0, 20), rest)?;
-    let at_rest = bvp_core::solve(problem, 0.0, guess.to_initial_guess(), options)?;
-    let mut start = continue_to_one(problem, &at_rest, options, quiet)?;
+    let at_rest = bvp_core::solve(problem, 0.0, guess.to_initial_guess(), &settings.solver)?;
+    let mut start = continue_to_one(problem, &at_rest, settings)?;
     start.seconds = begin.elapsed().as_secs_f64();
     Ok(start)
 }
@@ -69,19 +115,16 @@ pub fn displacement_start<P: OptimalControlProblem>(
 pub fn continue_to_one<P: OptimalControlProblem>(
     problem: &IndirectProblem<P>,
     from: &Solution,
-    options: &SolverOptions,
-    quiet: bool,
+    settings: &RunSettings,
 ) -> Result<Start, RunError> {
     let begin = Instant::now();
     // The arclength to μ = 1 is about 1/τ₁ in the (C.4) norm (costates and
     // multipliers can grow by orders of magnitude): each of the 40 sweeps
     // may go twice that far.
-    let mut solver = Solver::new(options.clone());
+    let mut solver = Solver::new(settings.solver.clone());
     let tangent = continuation::unit_tangent(problem, from, None, &mut solver)?;
     let reach = 2.0 / tangent.tau.abs().max(1e-12);
-    let cont = Continuation::new(problem, options.clone())
-        .user_points(vec![1.0])
-        .quiet(quiet);
+    let cont = settings.continuation(problem).user_points(vec![1.0]);
     let mut sweep = SweepPacOptions::new(vec![reach; 40]);
     sweep.direction = Direction::IncreasingLambda;
     sweep.lambda_bounds = Some([-0.5, 1.0]);
@@ -114,13 +157,10 @@ pub fn paper_continuation<P: OptimalControlProblem>(
     sigma_max: Vec<f64>,
     direction: Direction,
     located: Vec<f64>,
-    options: &SolverOptions,
-    quiet: bool,
+    settings: &RunSettings,
 ) -> Result<(Branch, f64), RunError> {
     let begin = Instant::now();
-    let cont = Continuation::new(problem, options.clone())
-        .user_points(located)
-        .quiet(quiet);
+    let cont = settings.continuation(problem).user_points(located);
     let mut sweep = SweepPacOptions::new(sigma_max);
     sweep.direction = direction;
     let branch = cont.sweep_pac(start, &sweep)?;

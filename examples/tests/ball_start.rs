@@ -5,12 +5,20 @@
 use bvp_core::{InitialGuess, Scheme, SolverOptions};
 use contbvp_examples::ball::characterize;
 use contbvp_examples::ball_start::{model, start, StartPath, GAMMA};
+use contbvp_examples::pipeline::RunSettings;
+use continuation::ContinuityOptions;
 use rolling_control::{BallHomotopy, Obstacle};
 
 #[test]
 fn spin_assisted_start_reaches_an_extremal_of_the_papers_problem() {
     let options = SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-6);
-    let reached = start(StartPath::SpinAssisted, Obstacle::Sigmoid, &options, true)
+    let settings = RunSettings {
+        solver: options.clone(),
+        continuity: ContinuityOptions::default(),
+        masses: rolling_control::ball::MASSES,
+        quiet: true,
+    };
+    let reached = start(StartPath::SpinAssisted, Obstacle::Sigmoid, &settings)
         .unwrap_or_else(|e| panic!("{e}"));
     assert!((reached.solution.lambda - 1.0).abs() < 1e-12);
     // At w = 0 the four-control problem is the paper's: the three-control

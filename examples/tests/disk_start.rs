@@ -6,7 +6,8 @@
 
 use bvp_core::{Scheme, SolverOptions};
 use contbvp_examples::disk::characterize;
-use contbvp_examples::pipeline::displacement_start;
+use contbvp_examples::pipeline::{displacement_start, RunSettings};
+use continuation::ContinuityOptions;
 use optimal_control::IndirectProblem;
 use rolling_control::disk::{DiskHomotopy, DiskTracking};
 use rolling_mechanics::disk::SECTION_2_1_THETA_A;
@@ -21,8 +22,13 @@ fn displacement_homotopy_reaches_the_papers_start() {
         x[..4].copy_from_slice(&SECTION_2_1_THETA_A);
     };
     let options = SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-6);
-    let start =
-        displacement_start(&problem, &rest, &options, true).unwrap_or_else(|e| panic!("{e}"));
+    let settings = RunSettings {
+        solver: options.clone(),
+        continuity: ContinuityOptions::default(),
+        masses: rolling_control::disk::MASSES,
+        quiet: true,
+    };
+    let start = displacement_start(&problem, &rest, &settings).unwrap_or_else(|e| panic!("{e}"));
     assert!((start.solution.lambda - 1.0).abs() < 1e-12);
     let c = characterize(&problem, &start.solution).unwrap_or_else(|e| panic!("{e}"));
     let paper = 0.07799;

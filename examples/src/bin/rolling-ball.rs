@@ -18,7 +18,7 @@ use bvp_core::{Solution, SolverOptions};
 use contbvp_examples::ball::{characterize, plot_solution, trajectory};
 use contbvp_examples::ball_start::{model, start, StartPath, GAMMA};
 use contbvp_examples::cli;
-use contbvp_examples::pipeline::{paper_continuation, RunError};
+use contbvp_examples::pipeline::{paper_continuation, RunError, RunSettings};
 use contbvp_examples::report::{print_comparison, work_line, Comparison, Summary};
 use contbvp_examples::scenario::{
     branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer,
@@ -59,8 +59,7 @@ fn round(
     weight: &dyn Fn(f64) -> f64,
     weight_name: &str,
     start_seconds: f64,
-    options: &SolverOptions,
-    quiet: bool,
+    settings: &RunSettings,
 ) -> Result<Round, RunError> {
     std::fs::create_dir_all(dir)?;
     let outcome = paper_continuation(
@@ -69,8 +68,7 @@ fn round(
         sigma_max,
         Direction::DecreasingLambda,
         located,
-        options,
-        quiet,
+        settings,
     );
     let (branch, seconds, failure) = branch_or_partial(outcome)?;
     let characterize = |sol: &Solution| characterize(problem, sol);
@@ -120,10 +118,11 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let args = cli::parse("rolling-ball", &["sigmoid", "relu"], &StartPath::NAMES)?;
     let path = StartPath::parse(&args.start).ok_or("unknown start")?;
     let options = SolverOptions::with_tolerance(args.scheme, args.rtol.unwrap_or(1e-6));
+    let settings = args.settings(options, rolling_control::ball::MASSES);
     std::fs::create_dir_all(&args.out)?;
     let height = |mu: f64| height_of_mu(mu);
     if args.scenario == "sigmoid" {
-        let start = start(path, Obstacle::Sigmoid, &options, args.quiet)?;
+        let start = start(path, Obstacle::Sigmoid, &settings)?;
         let problem = model(Obstacle::Sigmoid, BallHomotopy::Heights { gamma: GAMMA })?;
         // At μ = 0.95 (h = 0) the heights problem is the displacement
         // problem at full displacement: the same TPBVP, the same solution.
@@ -139,8 +138,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             &height,
             "h",
             start.seconds,
-            &options,
-            args.quiet,
+            &settings,
         )?;
         let s = &r.summary;
         let mut rows = vec![
@@ -189,7 +187,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         });
         print_comparison("rolling ball, sigmoid obstacles (Section 3.2)", &rows);
     } else {
-        let start = start(path, Obstacle::Relu4, &options, args.quiet)?;
+        let start = start(path, Obstacle::Relu4, &settings)?;
         let heights = model(Obstacle::Relu4, BallHomotopy::Heights { gamma: GAMMA })?;
         let mut first = start.solution;
         first.lambda = 0.95;
@@ -203,8 +201,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             &height,
             "h",
             start.seconds,
-            &options,
-            args.quiet,
+            &settings,
         )?;
         // The second round runs at h = 7.846e8 as in the paper when the
         // first round passed it (located exactly), else at the largest h of
@@ -241,8 +238,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             &gamma,
             "γ",
             start.seconds,
-            &options,
-            args.quiet,
+            &settings,
         )?;
         let (s1, s2) = (&r1.summary, &r2.summary);
         let mut rows = vec![

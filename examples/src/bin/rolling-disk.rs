@@ -40,6 +40,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let args = cli::parse("rolling-disk", &["tracking", "turning-points"], &["rest"])?;
     let rtol = args.rtol.unwrap_or(1e-8);
     let options = SolverOptions::with_tolerance(args.scheme, rtol);
+    let settings = args.settings(options, rolling_control::disk::MASSES);
     std::fs::create_dir_all(&args.out)?;
 
     let start_problem = IndirectProblem::new(
@@ -50,7 +51,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         x.fill(0.0);
         x[..4].copy_from_slice(&SECTION_2_1_THETA_A);
     };
-    let start = displacement_start(&start_problem, &rest, &options, args.quiet)?;
+    let start = displacement_start(&start_problem, &rest, &settings)?;
     eprintln!(
         "start: displacement homotopy from rest reached z_b = 1 in {:.1} s ({} points)",
         start.seconds,
@@ -77,8 +78,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         schedule,
         Direction::DecreasingLambda,
         vec![mu_of_alpha(ALPHA_REPORTED)],
-        &options,
-        args.quiet,
+        &settings,
     );
     let (branch, seconds, failure) = branch_or_partial(outcome)?;
     let characterize = |sol: &bvp_core::Solution| characterize(&problem, sol);

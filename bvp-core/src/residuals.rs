@@ -1,0 +1,94 @@
+//! How well a given function satisfies a BVP: the defect of its interpolant
+//! and its boundary residual, measured as the solver measures its own
+//! solutions (a start handed to continuation need not come from the solver).
+
+use crate::error::{Evaluation, SolveError};
+use crate::options::SolverOptions;
+use crate::problem::BvpProblem;
+use crate::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
+use crate::solution::Solution;
+
+/// The residuals of a function S with respect to a BVP.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Residuals {
+    /// Largest scaled defect indicator h·RMS(S' − F(s, S)) / (atol + rtol·|y|)
+    /// of an interval (1 = the tolerance), the solver's residual control.
+    pub max_defect: f64,
+    /// Max norm of G(S(a), S(b), p, λ).
+    pub bc_residual: f64,
+}
+
+impl Residuals {
+    /// Whether both residuals are within the tolerances of `options`.
+    pub fn within(&self, options: &SolverOptions) -> bool {
+        self.max_defect <= 1.0 && self.bc_residual <= options.bc_tol
+    }
+}
+
+/// The residuals of `solution` (its interpolant and parameters) for
+/// `problem` at its λ, scaled by the tolerances of `options`. Errors when
+/// the solution's sizes, mesh or values are malformed, or when F or G gives
+/// a non-finite value.
+pub fn residuals<P: BvpProblem + ?Sized>(
+    problem: &P,
+    solution: &Solution,
+    options: &SolverOptions,
+) -> Result<Residuals, SolveError> {
+    let dims = problem.dims();
+    solution.validate(dims)?;
+    let n = dims.n;
+    let lambda = solution.lambda;
+    let mut value = vec![0.0; n];
+    let mut slope = vec![0.0; n];
+    let mut f = vec![0.0; n];
+    let mut mean_square = vec![0.0; n];
+    let mut max_defect = 0.0f64;
+    for k in 0..solution.n_intervals() {
+        let (s0, s1) = (solution.mesh[k], solution.mesh[k + 1]);
+        let h = s1 - s0;
+        mean_square.fill(0.0);
+        for (theta, wq) in GAUSS6_NODES.iter().zip(GAUSS6_WEIGHTS) {
+            let s = s0 + theta * h;
+            solution.eval_into(s, &mut value);
+            solution.eval_derivative_into(s, &mut slope);
+            problem.ode(s, &value, &solution.params, lambda, &mut f);
+            if let Some(component) = f.iter().position(|v| !v.is_finite()) {
+                return Err(SolveError::NonFinite {
+                    evaluation: Evaluation::Ode,
+                    s,
+                    component,
+                });
+            }
+            for i in 0..n {
+                let d = slope[i] - f[i];
+                mean_square[i] += wq * d * d;
+            }
+        }
+        let (y0, y1) = (solution.node(k), solution.node(k + 1));
+        for i in 0..n {
+            let scale = options.atol + options.rtol * y0[i].abs().max(y1[i].abs());
+            max_defect = max_defect.max(h * mean_square[i].sqrt() / scale);
+        }
+    }
+    let mut g = vec![0.0; dims.n_bc()];
+    let last = solution.n_intervals();
+    problem.bc(
+        solution.node(0),
+        solution.node(last),
+        &solution.params,
+        lambda,
+        &mut g,
+    );
+    if let Some(component) = g.iter().position(|v| !v.is_finite()) {
+        return Err(SolveError::NonFinite {
+            evaluation: Evaluation::Bc,
+            s: solution.mesh[0],
+            component,
+        });
+    }
+    let bc_residual = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    Ok(Residuals {
+        max_defect,
+        bc_residual,
+    })
+}
