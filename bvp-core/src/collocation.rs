@@ -446,6 +446,69 @@ impl Collocation {
         self.system.factorize().map_err(|e| linear_error(e, big_n))
     }
 
+    /// ∂x/∂λ of the discrete solution: one solve with the last
+    /// factorization, J δ = −∂R/∂λ, whose right-hand side comes from the
+    /// F_λ and G_λ of the last Jacobian. Under Jacobian reuse both belong
+    /// to an iterate a few contractions before the final one, which moves
+    /// the derivative by about as much as those last corrections moved the
+    /// solution.
+    pub fn lambda_derivative(&mut self, it: &Iterate) -> Result<Iterate, SolveError> {
+        let (n, np, big_n) = (self.dims.n, self.dims.n_params, self.intervals());
+        let s = self.tab.stages();
+        let m = s - 2;
+        let len = point_jacobian_len(self.dims);
+        let mut rhs = Residual::new(self.dims, big_n, self.scheme);
+        rhs.bc.copy_from_slice(&self.dlambda[..n + np]);
+        let jacs = StageJacobians {
+            dims: self.dims,
+            tab: &self.tab,
+            node_jac: &self.node_jac,
+            stage_jac: &self.stage_jac,
+        };
+        for k in 0..big_n {
+            let h = self.mesh[k + 1] - self.mesh[k];
+            for j in 1..s {
+                let out = if j == s - 1 {
+                    &mut rhs.node[k * n..(k + 1) * n]
+                } else {
+                    let o = (k * m + j - 1) * n;
+                    &mut rhs.interior[o..o + n]
+                };
+                for l in 0..s {
+                    let coef = h * self.tab.a(j, l);
+                    if coef != 0.0 {
+                        let fl = &jacs.chunk(k, l)[len - n..];
+                        for i in 0..n {
+                            out[i] -= coef * fl[i];
+                        }
+                    }
+                }
+            }
+        }
+        let mut delta = it.zeros_like();
+        self.solve(&rhs, &mut delta)?;
+        Ok(delta)
+    }
+
+    /// d/ds of ∂y/∂λ at node k: F_y ∂y/∂λ + F_p ∂p/∂λ + F_λ, with the
+    /// node's last Jacobian.
+    pub fn lambda_derivative_slope(&self, k: usize, dy: &[f64], dp: &[f64], out: &mut [f64]) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let len = point_jacobian_len(self.dims);
+        let jac = &self.node_jac[k * len..(k + 1) * len];
+        out.copy_from_slice(&jac[n * (n + np)..]);
+        for c in 0..n {
+            for i in 0..n {
+                out[i] += jac[c * n + i] * dy[c];
+            }
+        }
+        for c in 0..np {
+            for i in 0..n {
+                out[i] += jac[n * n + c * n + i] * dp[c];
+            }
+        }
+    }
+
     /// The determinant of the uncondensed collocation matrix last
     /// factorized: the condensed matrix's times every interval's interior
     /// block D's. Each D is I + O(h), so its sign is +1 on any mesh that
@@ -611,9 +674,8 @@ struct StageJacobians<'a> {
 }
 
 impl StageJacobians<'_> {
-    /// (F_y, F_p) at stage j of interval k.
-    fn of(&self, k: usize, j: usize) -> (&[f64], &[f64]) {
-        let (n, np) = (self.dims.n, self.dims.n_params);
+    /// [F_y | F_p | F_λ] at stage j of interval k.
+    fn chunk(&self, k: usize, j: usize) -> &[f64] {
         let len = point_jacobian_len(self.dims);
         let s = self.tab.stages();
         let (buf, idx) = if j == 0 {
@@ -623,7 +685,13 @@ impl StageJacobians<'_> {
         } else {
             (self.stage_jac, k * (s - 2) + j - 1)
         };
-        let jac = &buf[idx * len..(idx + 1) * len];
+        &buf[idx * len..(idx + 1) * len]
+    }
+
+    /// (F_y, F_p) at stage j of interval k.
+    fn of(&self, k: usize, j: usize) -> (&[f64], &[f64]) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let jac = self.chunk(k, j);
         (&jac[..n * n], &jac[n * n..n * (n + np)])
     }
 }

@@ -79,6 +79,12 @@ pub struct SolverOptions {
     pub verify: bool,
     /// Fraction of the tolerance the mesh selection aims at. Default 0.5.
     pub safety: f64,
+    /// Also compute ∂(y, p)/∂λ of the solution
+    /// ([`crate::Solution::parameter_derivative`]): one more solve with the
+    /// last factorization, for continuation's predictors and continuity
+    /// checks. Default false.
+    #[serde(default)]
+    pub parameter_derivative: bool,
     /// How the passes over the collocation points and mesh intervals use
     /// threads; the solution is the same bit for bit in every mode.
     /// Default [`Threading::Auto`].
@@ -100,6 +106,7 @@ impl Default for SolverOptions {
             adapt_mesh: true,
             verify: true,
             safety: 0.5,
+            parameter_derivative: false,
             threading: Threading::default(),
             newton: NewtonOptions::default(),
         }

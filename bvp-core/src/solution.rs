@@ -47,6 +47,12 @@ pub struct Solution {
     /// the solution (a function built by hand or combined from others).
     #[serde(default)]
     pub newton_determinant: Option<Determinant>,
+    /// ∂(y, p)/∂λ on the same mesh, with a cubic Hermite interpolant, when
+    /// the solver was asked for it
+    /// ([`crate::SolverOptions::parameter_derivative`]); not written to
+    /// files.
+    #[serde(skip)]
+    pub parameter_derivative: Option<Box<Solution>>,
     /// Work done to compute it.
     pub stats: SolveStats,
 }
@@ -275,6 +281,7 @@ mod tests {
             max_error: 0.0,
             bc_residual: 0.0,
             newton_determinant: None,
+            parameter_derivative: None,
             stats: SolveStats::default(),
         }
     }

@@ -402,6 +402,11 @@ impl Solver {
             Vec::new()
         };
         let est = estimate(problem, colloc, x, &ypp, lambda, opts)?;
+        let parameter_derivative = if opts.parameter_derivative {
+            Some(Box::new(lambda_derivative(colloc, x, lambda)?))
+        } else {
+            None
+        };
         let bc_residual = res.bc_norm();
         let bc_ok = bc_residual <= opts.bc_tol;
         record.max_local_error = Some(est.max_local);
@@ -419,6 +424,7 @@ impl Solver {
             max_error: est.max_local,
             bc_residual,
             newton_determinant: colloc.determinant(),
+            parameter_derivative,
             stats: SolveStats::default(),
         };
         let max_local = solution.max_error;
@@ -428,6 +434,39 @@ impl Solver {
             bc_ok,
         })
     }
+}
+
+/// ∂(y, p)/∂λ of the converged iterate `x` as a solution-like function on
+/// the workspace's mesh (cubic Hermite: the second derivatives of the
+/// quintic are not at hand).
+fn lambda_derivative(
+    colloc: &mut Collocation,
+    x: &Iterate,
+    lambda: f64,
+) -> Result<Solution, SolveError> {
+    let dims = colloc.dims;
+    let n = dims.n;
+    let delta = colloc.lambda_derivative(x)?;
+    let mut yp = vec![0.0; delta.y.len()];
+    for (k, out) in yp.chunks_exact_mut(n).enumerate() {
+        colloc.lambda_derivative_slope(k, &delta.y[k * n..(k + 1) * n], &delta.params, out);
+    }
+    Ok(Solution {
+        scheme: crate::scheme::Scheme::Lobatto3,
+        dims,
+        lambda,
+        mesh: colloc.mesh.clone(),
+        y: delta.y,
+        yp,
+        ypp: Vec::new(),
+        params: delta.params,
+        interval_errors: vec![0.0; colloc.intervals()],
+        max_error: 0.0,
+        bc_residual: 0.0,
+        newton_determinant: None,
+        parameter_derivative: None,
+        stats: SolveStats::default(),
+    })
 }
 
 fn resample(sol: &Solution, mesh: &[f64], scheme: crate::scheme::Scheme) -> Iterate {

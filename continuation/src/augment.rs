@@ -154,6 +154,7 @@ pub(crate) fn strip(aug: &Solution, d: Dims, lambda: Option<f64>) -> (Solution, 
         max_error: aug.max_error,
         bc_residual: aug.bc_residual,
         newton_determinant: aug.newton_determinant,
+        parameter_derivative: None,
         stats,
     };
     (sol, extra)
@@ -186,6 +187,7 @@ pub(crate) fn lift(sol: &Solution, extra: f64) -> Solution {
         max_error: sol.max_error,
         bc_residual: sol.bc_residual,
         newton_determinant: None,
+        parameter_derivative: None,
         stats: sol.stats.clone(),
     }
 }

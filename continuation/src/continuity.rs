@@ -132,12 +132,17 @@ impl fmt::Display for Rejection {
 /// direction it was predicted along is measured.
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum After<'a> {
-    /// The tangent at the new point (Algorithm 1): the angle between the
-    /// tangents at both ends is the path's turn.
-    Tangent(PointView<'a>),
-    /// The chord from the point the step started at to the new one, the
-    /// step predicted along the secant of a previous chord of length
-    /// `previous` (0 when it was predicted along the tangent).
+    /// The path's tangent at the new point, `scale` times `direction`
+    /// (any length; the scale's sign orients it along the step).
+    Tangent {
+        /// Multiplies `direction`.
+        scale: f64,
+        /// The tangent's direction.
+        direction: PointView<'a>,
+    },
+    /// Only the chord from the point the step started at to the new one is
+    /// known; the step was predicted along the secant of a previous chord
+    /// of length `previous` (0 when it was predicted along the tangent).
     Chord {
         /// Length of the previous chord.
         previous: f64,
@@ -147,20 +152,23 @@ pub(crate) enum After<'a> {
 impl StepGeometry {
     /// Measures the step from `from` to `point` whose predictor is the
     /// combination `predictor` (which includes `from` with its coefficient).
-    /// The direction before the step is x_pred − x_from.
+    /// The direction before the step is x_pred − x_from, the path's tangent
+    /// at `from` when the predictor follows it.
     ///
-    /// The angle is the turn of the path's tangent over the step. With the
-    /// new tangent it is measured directly. From chords it is estimated:
-    /// on a path of curvature κ, the secant of a chord of length a and the
-    /// next chord, of length b, meet at θ = κ(a + b)/2, while the tangent
-    /// turns by κb over the second, so the turn is 2θ b/(a + b) (2θ after a
-    /// tangent predictor, a = 0). The secant's own direction lags the path
-    /// by κa/2, which would otherwise keep a short step's angle from ever
-    /// falling below the previous step's.
+    /// The angle is the path's turn over the step. With the tangents at
+    /// both ends it is the angle from the first tangent to the chord plus
+    /// the angle from the chord to the second: on a smooth arc both are
+    /// half the turn, while a point on a neighbouring branch that happens
+    /// to lie where the predictor pointed has a tangent of its own, at a
+    /// large angle to the chord that reached it. Without the second tangent
+    /// it is estimated from chords: on a path of curvature κ, the secant of
+    /// a chord of length a and the next chord, of length b, meet at
+    /// θ = κ(a + b)/2, while the tangent turns by κb over the second, so
+    /// the turn is 2θ b/(a + b) (2θ after a tangent predictor, a = 0).
     ///
     /// `noise` is the distance below which two solves cannot be told apart
     /// (their tolerances): it is taken off the predictor's miss, and a chord
-    /// shorter than ten times it has no measurable direction (angle 0).
+    /// shorter than ten times it has no direction of its own.
     pub(crate) fn measure(
         from: PointView<'_>,
         predictor: &[(f64, PointView<'_>)],
@@ -174,17 +182,18 @@ impl StepGeometry {
         before.push((-1.0, from));
         let miss_norm = combination_norm(&miss)?;
         let before_norm = combination_norm(&before)?;
+        let chord = [(1.0, point), (-1.0, from)];
+        let chord_norm = combination_norm(&chord)?;
+        let resolved = chord_norm > 10.0 * noise && before_norm > 10.0 * noise;
         let angle_degrees = match after {
-            After::Tangent(t) => angle(&before, &[(1.0, t)])?,
-            After::Chord { previous } => {
-                let chord = [(1.0, point), (-1.0, from)];
-                let b = combination_norm(&chord)?;
-                if b > 10.0 * noise && before_norm > 10.0 * noise {
-                    2.0 * angle(&before, &chord)? * b / (previous + b)
-                } else {
-                    0.0
-                }
+            After::Tangent { scale, direction } if resolved => {
+                angle(&before, &chord)? + angle(&chord, &[(scale, direction)])?
             }
+            After::Tangent { scale, direction } => angle(&before, &[(scale, direction)])?,
+            After::Chord { previous } if resolved => {
+                2.0 * angle(&before, &chord)? * chord_norm / (previous + chord_norm)
+            }
+            After::Chord { .. } => 0.0,
         };
         Ok(Self {
             distance_ratio: (miss_norm - noise).max(0.0) / before_norm,
@@ -280,6 +289,7 @@ mod tests {
             max_error: 0.0,
             bc_residual: 0.0,
             newton_determinant: None,
+            parameter_derivative: None,
             stats: SolveStats::default(),
         }
     }
@@ -302,7 +312,10 @@ mod tests {
             view(&from),
             &predictor,
             view(&on),
-            After::Tangent(view(&after)),
+            After::Tangent {
+                scale: 1.0,
+                direction: view(&after),
+            },
             0.0,
         ) {
             Ok(g) => g,
@@ -339,8 +352,10 @@ mod tests {
         }
 
         /// A step that lands on a parallel copy of a straight path, offset
-        /// by d across it, is rejected once d exceeds the distance limit
-        /// times the steplength, and by nothing else.
+        /// by d = kσ across it, with the same tangent there: the chord
+        /// leaves the tangent at atan k and meets the new one at atan k
+        /// again, so the path would have turned by 2 atan k, and the step
+        /// is rejected once that or k itself exceeds its limit.
         #[test]
         fn jumps_to_a_parallel_branch_are_rejected(sigma in 0.01f64..10.0, k in 0.0f64..3.0) {
             let d = k * sigma;
@@ -348,14 +363,17 @@ mod tests {
             let t = point([1.0, 0.0]);
             let landed = point([sigma, d]);
             let predictor = [(1.0, view(&from)), (sigma, view(&t))];
-            let g = match StepGeometry::measure(view(&from), &predictor, view(&landed), After::Tangent(view(&t)), 0.0) {
+            let g = match StepGeometry::measure(view(&from), &predictor, view(&landed), After::Tangent { scale: 1.0, direction: view(&t) }, 0.0) {
                 Ok(g) => g,
                 Err(e) => panic!("{e}"),
             };
+            let turn = 2.0 * k.atan().to_degrees();
             prop_assert!((g.distance_ratio - k).abs() < 1e-9);
-            prop_assert!(g.angle_degrees.abs() < 1e-6);
+            prop_assert!((g.angle_degrees - turn).abs() < 1e-7, "{g:?} vs {turn}");
             let options = ContinuityOptions::default();
-            prop_assert_eq!(g.verdict(&options).is_err(), k > options.max_distance_ratio);
+            let limit = k > options.max_distance_ratio || turn > options.max_angle_degrees;
+            prop_assume!((turn - options.max_angle_degrees).abs() > 1e-6);
+            prop_assert_eq!(g.verdict(&options).is_err(), limit);
             prop_assert!(g.verdict(&ContinuityOptions::off()).is_ok());
         }
 

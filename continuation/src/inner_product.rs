@@ -177,6 +177,7 @@ pub fn zero_like(like: &Solution) -> Solution {
     z.bc_residual = 0.0;
     z.interval_errors.iter_mut().for_each(|e| *e = 0.0);
     z.newton_determinant = None;
+    z.parameter_derivative = None;
     z.stats = Default::default();
     z
 }
@@ -249,6 +250,7 @@ mod tests {
             max_error: 0.0,
             bc_residual: 0.0,
             newton_determinant: None,
+            parameter_derivative: None,
             stats: SolveStats::default(),
         }
     }

@@ -60,6 +60,7 @@ fn function(
         max_error: 0.0,
         bc_residual: 0.0,
         newton_determinant: None,
+        parameter_derivative: None,
         stats: SolveStats::default(),
     }
 }

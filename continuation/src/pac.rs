@@ -385,7 +385,10 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
             PointView::new(base, base.lambda),
             &predictor,
             PointView::new(&point, point.lambda),
-            After::Tangent(PointView::tangent(&next)),
+            After::Tangent {
+                scale: 1.0,
+                direction: PointView::tangent(&next),
+            },
             noise,
         ) {
             Ok(g) => g,

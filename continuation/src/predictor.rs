@@ -126,6 +126,7 @@ impl Combination {
             max_error: 0.0,
             bc_residual: 0.0,
             newton_determinant: None,
+            parameter_derivative: None,
             stats: SolveStats::default(),
         }
     }

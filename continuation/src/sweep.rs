@@ -277,8 +277,9 @@ pub struct SweepDiagnostics {
     pub rejected: usize,
     /// The last rejection or solver failure, if any.
     pub last_failure: Option<String>,
-    /// The cosine of the last sub-step's chord with the sweep's tangent
-    /// (dσ/ds there; 1 for a straight path, 0 at a turning point in σ).
+    /// dσ/ds at the sweep's end, the cosine between the path there and the
+    /// tangent it sweeps along (1 for a straight path, 0 at a turning point
+    /// in σ).
     pub end_cosine: Option<f64>,
     /// Pairs of consecutive samples (σ before, σ after) between which the
     /// sign of the Newton determinant of (D.14) changed: a singular point
@@ -310,21 +311,28 @@ pub struct SweepResult {
 /// Mesh, function and parameters of an initial guess.
 pub(crate) type Guess<'s> = (Vec<f64>, Box<dyn Fn(f64, &mut [f64]) + 's>, Vec<f64>);
 
-/// The predictor of a solve of (D.14) at some σ: the sample nearest in σ,
-/// moved along the secant of its neighbours (or along the tangent when
-/// only one sample is known).
+/// The predictor of a solve of (D.14) at some σ, from the sample nearest
+/// in σ: along its derivative dx/dσ when its solve computed one (on the
+/// σ = 0 sample that is the tangent t_j itself, since ⟨t_j, x − x_j⟩ = σ),
+/// else along the secant of its neighbours.
 pub(crate) enum Prediction<'s> {
-    /// x_near + r (x_near − x_other).
-    Secant {
+    /// x_near + d x'(σ_near), the derivative an augmented solution.
+    Derivative {
         near: &'s Sample,
-        other: &'s Sample,
-        r: f64,
+        derivative: &'s Solution,
+        d: f64,
     },
     /// x_near + d t.
     Tangent {
         near: &'s Sample,
         tangent: &'s Tangent,
         d: f64,
+    },
+    /// x_near + r (x_near − x_other).
+    Secant {
+        near: &'s Sample,
+        other: &'s Sample,
+        r: f64,
     },
 }
 
@@ -338,6 +346,17 @@ impl<'s> Prediction<'s> {
             }
         }
         let near = &samples[i];
+        let d = sigma - near.sigma;
+        if let Some(derivative) = near.solution.parameter_derivative.as_deref() {
+            return Prediction::Derivative {
+                near,
+                derivative,
+                d,
+            };
+        }
+        if near.sigma == 0.0 {
+            return Prediction::Tangent { near, tangent, d };
+        }
         let other = if i > 0 {
             Some(&samples[i - 1])
         } else {
@@ -347,20 +366,18 @@ impl<'s> Prediction<'s> {
             Some(o) if (o.sigma - near.sigma).abs() > 0.0 => Prediction::Secant {
                 near,
                 other: o,
-                r: (sigma - near.sigma) / (near.sigma - o.sigma),
+                r: d / (near.sigma - o.sigma),
             },
-            _ => Prediction::Tangent {
-                near,
-                tangent,
-                d: sigma - near.sigma,
-            },
+            _ => Prediction::Tangent { near, tangent, d },
         }
     }
 
     /// The sample the prediction starts from.
     pub fn near(&self) -> &'s Sample {
         match self {
-            Prediction::Secant { near, .. } | Prediction::Tangent { near, .. } => near,
+            Prediction::Derivative { near, .. }
+            | Prediction::Secant { near, .. }
+            | Prediction::Tangent { near, .. } => near,
         }
     }
 
@@ -372,13 +389,21 @@ impl<'s> Prediction<'s> {
                 (1.0, PointView::augmented(&near.solution)),
                 (-1.0, PointView::augmented(&other.solution)),
             ]),
-            Prediction::Tangent { .. } => Ok(0.0),
+            Prediction::Tangent { .. } | Prediction::Derivative { .. } => Ok(0.0),
         }
     }
 
     /// The predictor as a combination of user-space points.
     pub fn terms(&self) -> Vec<(f64, PointView<'s>)> {
         match self {
+            Prediction::Derivative {
+                near,
+                derivative,
+                d,
+            } => vec![
+                (1.0, PointView::augmented(&near.solution)),
+                (*d, PointView::augmented(derivative)),
+            ],
             Prediction::Secant { near, other, r } => vec![
                 (1.0 + r, PointView::augmented(&near.solution)),
                 (-r, PointView::augmented(&other.solution)),
@@ -394,6 +419,36 @@ impl<'s> Prediction<'s> {
     /// mesh.
     pub fn guess(&self) -> Guess<'s> {
         match *self {
+            Prediction::Derivative {
+                near,
+                derivative,
+                d,
+            } => {
+                let params: Vec<f64> = near
+                    .solution
+                    .params
+                    .iter()
+                    .zip(&derivative.params)
+                    .map(|(a, b)| a + d * b)
+                    .collect();
+                let f = move |s: f64, out: &mut [f64]| {
+                    near.solution.eval_into(s, out);
+                    let mut tmp = [0.0f64; 64];
+                    let na = out.len();
+                    if na <= tmp.len() {
+                        derivative.eval_into(s, &mut tmp[..na]);
+                        for k in 0..na {
+                            out[k] += d * tmp[k];
+                        }
+                    } else {
+                        let v = derivative.eval(s);
+                        for k in 0..na {
+                            out[k] += d * v[k];
+                        }
+                    }
+                };
+                (near.solution.mesh.clone(), Box::new(f), params)
+            }
             Prediction::Secant { near, other, r } => {
                 let na = near.solution.dims.n;
                 let params: Vec<f64> = near
@@ -463,6 +518,20 @@ pub(crate) fn with_mesh_cap<T>(
     out
 }
 
+/// Runs a solve of the sweep problem: mesh limited to `cap`, and its
+/// derivative dx/dσ computed for the predictors and checks that follow.
+fn with_sweep_options<T>(
+    solver: &mut Solver,
+    cap: usize,
+    solve: impl FnOnce(&mut Solver) -> T,
+) -> T {
+    let saved = solver.options().parameter_derivative;
+    solver.options_mut().parameter_derivative = true;
+    let out = with_mesh_cap(solver, cap, solve);
+    solver.options_mut().parameter_derivative = saved;
+    out
+}
+
 /// Solves (D.14) at one σ from the samples' prediction and checks that the
 /// solution continues the sampled path: its distance from the predictor,
 /// the turn of the secant, and the guards.
@@ -481,7 +550,7 @@ pub(crate) fn solve_at<P: BvpProblem + ?Sized>(
     let near = prediction.near();
     let (mesh, f, params) = prediction.guess();
     let cap = rules.mesh_cap(near.solution.n_intervals(), solver.options().max_intervals);
-    let sol = with_mesh_cap(solver, cap, |solver| {
+    let sol = with_sweep_options(solver, cap, |solver| {
         solver.solve(
             &sp,
             sigma,
@@ -497,11 +566,19 @@ pub(crate) fn solve_at<P: BvpProblem + ?Sized>(
         .noise(solver, &near.solution)
         .map_err(StepFailure::Solve)?;
     let previous = prediction.previous_chord().map_err(StepFailure::Solve)?;
+    let after = match sol.parameter_derivative.as_deref() {
+        // dx/dσ points to growing σ; the step may go either way.
+        Some(d) => After::Tangent {
+            scale: (sigma - near.sigma).signum(),
+            direction: PointView::augmented(d),
+        },
+        None => After::Chord { previous },
+    };
     let geometry = StepGeometry::measure(
         PointView::augmented(&near.solution),
         &prediction.terms(),
         PointView::augmented(&sol),
-        After::Chord { previous },
+        after,
         noise,
     )
     .map_err(StepFailure::Solve)?;
@@ -533,7 +610,7 @@ fn verify_end<P: BvpProblem + ?Sized>(
     let (prev, end) = (&pair[0], &pair[1]);
     let sp = SweepProblem::new(problem, base, tangent);
     let cap = rules.mesh_cap(end.solution.n_intervals(), solver.options().max_intervals);
-    let sol = with_mesh_cap(solver, cap, |solver| {
+    let sol = with_sweep_options(solver, cap, |solver| {
         solver.solve(&sp, end.sigma, InitialGuess::Solution(&end.solution))
     })
     .map_err(StepFailure::Solve)?;
@@ -560,13 +637,20 @@ fn verify_end<P: BvpProblem + ?Sized>(
     Ok(sol)
 }
 
-/// dσ/ds over the chord from `a` to `b`: (σ_b − σ_a)/‖x_b − x_a‖.
-fn chord_cosine(a: &Sample, b: &Sample) -> Result<f64, SolveError> {
-    let chord = [
-        (1.0, PointView::augmented(&b.solution)),
-        (-1.0, PointView::augmented(&a.solution)),
-    ];
-    Ok((b.sigma - a.sigma) / combination_norm(&chord)?)
+/// dσ/ds at `b`, the cosine between the path and the tangent the sweep
+/// follows: 1/‖dx/dσ‖ from b's derivative (⟨t_j, dx/dσ⟩ = 1), or over the
+/// chord from `a`, (σ_b − σ_a)/‖x_b − x_a‖.
+fn path_cosine(a: &Sample, b: &Sample) -> Result<f64, SolveError> {
+    match b.solution.parameter_derivative.as_deref() {
+        Some(d) => Ok(1.0 / combination_norm(&[(1.0, PointView::augmented(d))])?),
+        None => {
+            let chord = [
+                (1.0, PointView::augmented(&b.solution)),
+                (-1.0, PointView::augmented(&a.solution)),
+            ];
+            Ok((b.sigma - a.sigma) / combination_norm(&chord)?)
+        }
+    }
 }
 
 /// The sign of the Newton determinant of a sample's solve, if known.
@@ -644,7 +728,7 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
                         diagnostics.determinant_changes.push([a.sigma, b.sigma]);
                     }
                 }
-                let cosine = chord_cosine(a, b).ok();
+                let cosine = path_cosine(a, b).ok();
                 diagnostics.end_cosine = cosine;
                 if rules.continuity.enabled
                     && cosine.is_some_and(|c| c < rules.continuity.fold_cosine)

@@ -100,6 +100,89 @@ impl Bratu {
     }
 }
 
+/// The catenary y y'' = 1 + y'², y(±L) = 1, with the half-width L as the
+/// continuation parameter λ, on s = x/L ∈ [−1, 1]: u(s) = y(Ls) solves
+/// u'' = (L² + u'²)/u, y = (u, u'). Its solutions are u = c cosh(Ls/c) with
+/// c cosh(L/c) = 1: two branches (shallow, c → 1, and deep, c → 0, as
+/// L → 0) that meet at the fold L* = z*/cosh z*, z* tanh z* = 1.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Catenary;
+
+impl AdFunctions for Catenary {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, n_params: 0 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (-1.0, 1.0)
+    }
+    fn ode<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        _s: D,
+        y: &[D],
+        _p: &[D],
+        lambda: D,
+        f: &mut [D],
+    ) {
+        f[0] = y[1];
+        f[1] = (lambda * lambda + y[1] * y[1]) / y[0];
+    }
+    fn bc<D: DualNum<Primitive = f64> + Copy>(
+        &self,
+        ya: &[D],
+        yb: &[D],
+        _p: &[D],
+        _lambda: D,
+        g: &mut [D],
+    ) {
+        g[0] = ya[0] - 1.0;
+        g[1] = yb[0] - 1.0;
+    }
+}
+
+impl Catenary {
+    /// z* with z* tanh z* = 1 (bisection).
+    pub fn z_fold() -> f64 {
+        let (mut lo, mut hi) = (0.5f64, 2.0f64);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid * mid.tanh() < 1.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// The half-width at the fold, L* = z*/cosh z* (0.6627434193…).
+    pub fn lambda_fold() -> f64 {
+        let z = Self::z_fold();
+        z / z.cosh()
+    }
+
+    /// The residual c cosh(L/c) − 1 that the sag c = u(0) of a solution at
+    /// half-width L makes zero.
+    pub fn sag_residual(lambda: f64, c: f64) -> f64 {
+        c * (lambda / c).cosh() - 1.0
+    }
+
+    /// The sag c on the shallow branch at half-width L < L*, by bisection
+    /// on z = L/c ∈ (0, z*), where L = z/cosh z increases.
+    pub fn shallow_sag(lambda: f64) -> f64 {
+        let (mut lo, mut hi) = (0.0f64, Self::z_fold());
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid / mid.cosh() < lambda {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let z = 0.5 * (lo + hi);
+        lambda / z
+    }
+}
+
 /// Troesch's problem y'' = μ sinh(μ y), y(0) = 0, y(1) = 1; μ is the
 /// continuation parameter λ.
 #[derive(Clone, Copy, Debug, Default)]
