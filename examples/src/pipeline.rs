@@ -119,13 +119,14 @@ pub fn continue_to_one<P: OptimalControlProblem>(
 ) -> Result<Start, RunError> {
     let begin = Instant::now();
     // The arclength to μ = 1 is about 1/τ₁ in the (C.4) norm (costates and
-    // multipliers can grow by orders of magnitude): each of the 40 sweeps
-    // may go twice that far.
+    // multipliers can grow by orders of magnitude): each sweep may go twice
+    // that far, and a path that winds (the ball's torque removal runs 38
+    // of them) may take up to 200.
     let mut solver = Solver::new(settings.solver.clone());
     let tangent = continuation::unit_tangent(problem, from, None, &mut solver)?;
     let reach = 2.0 / tangent.tau.abs().max(1e-12);
     let cont = settings.continuation(problem).user_points(vec![1.0]);
-    let mut sweep = SweepPacOptions::new(vec![reach; 40]);
+    let mut sweep = SweepPacOptions::new(vec![reach; 200]);
     sweep.direction = Direction::IncreasingLambda;
     sweep.lambda_bounds = Some([-0.5, 1.0]);
     let branch = cont.sweep_pac(from, &sweep)?;

@@ -6,6 +6,7 @@ use std::io::Write as _;
 use std::path::Path;
 
 use bvp_core::WorkTotals;
+use continuation::StepDiagnostics;
 use serde::Serialize;
 
 /// The figure of merit a scenario tracks besides J: the disk's GC tracking
@@ -54,6 +55,13 @@ pub struct Step {
     pub newton_iterations: usize,
     /// Wall time since the start of the continuation, s.
     pub seconds: f64,
+    /// The masses' final rail angles θ_i(b), whose revolutions tell
+    /// neighbouring extremals apart.
+    pub rail_angles_end: Vec<f64>,
+    /// How the continuation reached the point: distance to the predictor,
+    /// turn of the path, rejected sub-steps, the sign of the bordered
+    /// Newton determinant, why the sweep ended.
+    pub continuity: StepDiagnostics,
 }
 
 /// A turning point in μ.
@@ -114,6 +122,10 @@ pub struct Summary {
     pub start_seconds: f64,
     /// Wall time of the paper's continuation, s.
     pub continuation_seconds: f64,
+    /// Why the continuation stopped before its last step, if it did.
+    pub failure: Option<String>,
+    /// Whether the continuity checks were on.
+    pub continuity_checks: bool,
     /// Work of every BVP solve of the process up to the summary: start,
     /// continuation, event location and end-point verification.
     pub work: WorkTotals,
@@ -134,7 +146,7 @@ impl Summary {
         let json = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
         std::fs::write(dir.join("summary.json"), json)?;
         let mut csv = String::from(
-            "j,mu,weight,J,J_with_C,merit,sigma,tau,mesh_nodes,newton_iterations,seconds\n",
+            "j,mu,weight,J,J_with_C,merit,sigma,tau,mesh_nodes,newton_iterations,seconds,rail_angles_end,distance_ratio,angle_degrees,rejected,determinant_sign,sweep_stop\n",
         );
         for s in &self.steps {
             let merit = match &s.merit {
@@ -145,9 +157,17 @@ impl Summary {
                     .collect::<Vec<_>>()
                     .join(" "),
             };
+            let c = &s.continuity;
+            let opt = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:e}"));
+            let rails = s
+                .rail_angles_end
+                .iter()
+                .map(|a| format!("{a:.6}"))
+                .collect::<Vec<_>>()
+                .join(" ");
             let _ = writeln!(
                 csv,
-                "{},{:e},{:e},{:e},{:e},{},{:e},{:e},{},{},{:.3}",
+                "{},{:e},{:e},{:e},{:e},{},{:e},{:e},{},{},{:.3},{},{},{},{},{},{}",
                 s.j,
                 s.mu,
                 s.weight,
@@ -158,7 +178,13 @@ impl Summary {
                 s.tau,
                 s.mesh_nodes,
                 s.newton_iterations,
-                s.seconds
+                s.seconds,
+                rails,
+                opt(c.distance_ratio),
+                opt(c.angle_degrees),
+                c.rejected,
+                c.determinant_sign.map_or(String::new(), |d| d.to_string()),
+                c.sweep_stop.map_or(String::new(), |t| format!("{t:?}")),
             );
         }
         std::fs::File::create(dir.join("steps.csv"))?.write_all(csv.as_bytes())

@@ -20,6 +20,17 @@ pub struct Characterizer<'a> {
     pub weight: &'a dyn Fn(f64) -> f64,
 }
 
+/// How a continuation ended: its wall time, why it stopped early if it
+/// did, and whether its continuity checks were on.
+pub struct Outcome {
+    /// Wall time, s.
+    pub seconds: f64,
+    /// The error that stopped it before its last step.
+    pub failure: Option<String>,
+    /// Whether the continuity checks were on.
+    pub checked: bool,
+}
+
 /// The summary of `branch`, which continued from `first`.
 pub fn summarize(
     scenario: &str,
@@ -27,9 +38,16 @@ pub fn summarize(
     branch: &Branch,
     first: &Solution,
     start_seconds: f64,
-    continuation_seconds: f64,
+    outcome: Outcome,
 ) -> Result<Summary, RunError> {
     let mut steps = Vec::new();
+    let rails: Vec<usize> = branch
+        .monitor_names
+        .iter()
+        .enumerate()
+        .filter(|(_, name)| name.starts_with("theta_"))
+        .map(|(k, _)| k)
+        .collect();
     for p in &branch.points {
         let c = (ch.characterize)(&p.solution)?;
         steps.push(Step {
@@ -44,6 +62,8 @@ pub fn summarize(
             mesh_nodes: p.solution.mesh.len(),
             newton_iterations: p.newton_iterations,
             seconds: p.seconds,
+            rail_angles_end: rails.iter().map(|&k| p.monitors[k]).collect(),
+            continuity: p.diagnostics.clone(),
         });
     }
     let turning_points = branch
@@ -71,7 +91,9 @@ pub fn summarize(
         start,
         end,
         start_seconds,
-        continuation_seconds,
+        continuation_seconds: outcome.seconds,
+        failure: outcome.failure,
+        continuity_checks: outcome.checked,
         work: bvp_core::work_totals(),
     })
 }

@@ -21,7 +21,7 @@ use contbvp_examples::cli;
 use contbvp_examples::pipeline::{paper_continuation, RunError, RunSettings};
 use contbvp_examples::report::{print_comparison, work_line, Comparison, Summary};
 use contbvp_examples::scenario::{
-    branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer,
+    branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer, Outcome,
 };
 use continuation::{Branch, Direction};
 use optimal_control::IndirectProblem;
@@ -76,7 +76,12 @@ fn round(
         characterize: &characterize,
         weight,
     };
-    let summary = summarize(scenario, &ch, &branch, first, start_seconds, seconds)?;
+    let outcome = Outcome {
+        seconds,
+        failure: failure.clone(),
+        checked: settings.continuity.enabled,
+    };
+    let summary = summarize(scenario, &ch, &branch, first, start_seconds, outcome)?;
     summary.write(dir)?;
     branch.write_json(&dir.join("branch.json"))?;
     let mut solutions = vec![("start", first)];

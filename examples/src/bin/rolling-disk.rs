@@ -12,7 +12,7 @@ use contbvp_examples::disk::{characterize, plot_solution, trajectory};
 use contbvp_examples::pipeline::{displacement_start, paper_continuation, RunError};
 use contbvp_examples::report::{print_comparison, work_line, Comparison, Summary};
 use contbvp_examples::scenario::{
-    branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer,
+    branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer, Outcome,
 };
 use continuation::Direction;
 use optimal_control::IndirectProblem;
@@ -86,7 +86,12 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         characterize: &characterize,
         weight: &alpha_of_mu,
     };
-    let summary = summarize(&args.scenario, &ch, &branch, &first, start.seconds, seconds)?;
+    let outcome = Outcome {
+        seconds,
+        failure: failure.clone(),
+        checked: !args.unchecked,
+    };
+    let summary = summarize(&args.scenario, &ch, &branch, &first, start.seconds, outcome)?;
     summary.write(&args.out)?;
     branch.write_json(&args.out.join("branch.json"))?;
     let mut solutions = vec![("start", &first)];

@@ -165,7 +165,7 @@ impl OptimalControlProblem for DiskTracking {
     }
 
     /// ψ (2.11) with Table 2.2, its second block read as θ̇(b) − θ̇_b
-    /// (NOTES item 2).
+    /// (paper notes §2, `docs/paper-notes.md`).
     fn final_conditions<D: Scalar>(&self, _b: D, xb: &[D], mu: D, psi: &mut [D]) {
         let (_, scale) = self.weights(mu);
         let xs = state(xb);

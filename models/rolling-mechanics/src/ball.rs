@@ -7,7 +7,7 @@ use crate::{check_length, finite, mass_points, positive, positive_masses, MassPo
 use crate::{first_n, MechanicsError, Scalar};
 
 /// Table 3.4's initial rail coordinates `θ_a`, which put the system CM on the vertical through
-/// the GC (NOTES item 1).
+/// the GC (paper notes §1, `docs/paper-notes.md`).
 pub const SECTION_3_1_THETA_A: [f64; 3] = [0.0, 2.0369, 0.7044];
 
 /// The ball's state `x = [θ, θ̇, q, Ω, z]` (3.5), `n = N` moving masses.
@@ -73,7 +73,7 @@ pub struct Ball<const N: usize, R: Rail = CircularRail> {
 impl Ball<3, CircularRail> {
     /// The ball of Section 3.1: `m_0 = 4`, `r = 1`, `d = [1, 1, 1]`, `ζ_0 = 0`, three unit
     /// masses on rails of radii `[0.95, 0.9, 0.85]` with normals `ς(v_i)` of (3.3) and frames
-    /// of NOTES item 1, `g = 9.81`.
+    /// of paper notes §1, `g = 9.81`.
     pub fn section_3_1() -> Result<Self, MechanicsError> {
         use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
         let v = [
@@ -298,7 +298,7 @@ impl<const N: usize, R: Rail> Ball<N, R> {
         (f1 * f1 + f2 * f2).sqrt() / self.normal_force(x, u, fe)
     }
 
-    /// GC velocity `ż = ((ΛΩ) × r e_3)_{12} = r [ω_2, -ω_1]`, `ω = ΛΩ` ((1.3), NOTES item 5).
+    /// GC velocity `ż = ((ΛΩ) × r e_3)_{12} = r [ω_2, -ω_1]`, `ω = ΛΩ` ((1.3), paper notes §5).
     pub fn gc_velocity<D: Scalar>(&self, q: Quaternion<D>, omega: Vec3<D>) -> [D; 2] {
         let w = quaternion::rotate(q, omega);
         [w[1] * self.radius, -w[0] * self.radius]

@@ -67,7 +67,7 @@ pub struct Disk<const N: usize, R: Rail = CircularRail> {
 
 impl Disk<4, CircularRail> {
     /// The disk of Section 2.1: `m_0 = 4`, `r = 1`, `d_2 = 1`, `ζ_0 = 0`, four unit masses on
-    /// concentric rails of radii `[0.9, 19/30, 11/30, 0.1]` (NOTES item 4), `g = 9.81`.
+    /// concentric rails of radii `[0.9, 19/30, 11/30, 0.1]` (paper notes §4, `docs/paper-notes.md`), `g = 9.81`.
     pub fn section_2_1() -> Result<Self, MechanicsError> {
         let radii = [0.9, 19.0 / 30.0, 11.0 / 30.0, 0.1];
         let rails = [

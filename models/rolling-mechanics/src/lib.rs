@@ -8,7 +8,7 @@
 //! linear algebra of [`vec3`] and [`quaternion`] works on plain arrays.
 //!
 //! Sums over masses run from `i = 0`, the body itself with its constant offset `ζ_0` and no
-//! rail coordinate, to `i = n` (NOTES item 3).
+//! rail coordinate, to `i = n` (paper notes §3, `docs/paper-notes.md`).
 //!
 //! ```
 //! use nalgebra::{SMatrix, SVector};

@@ -1,4 +1,4 @@
-//! Quaternions, scalar first, with the Hamilton product (NOTES item 5), generic over
+//! Quaternions, scalar first, with the Hamilton product (paper notes §5, `docs/paper-notes.md`), generic over
 //! [`Scalar`].
 
 use crate::vec3::{self, Vec3};

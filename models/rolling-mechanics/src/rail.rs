@@ -152,7 +152,7 @@ pub fn frisvad_basis(n: Vec3<f64>) -> Result<(Vec3<f64>, Vec3<f64>), MechanicsEr
     Ok(([1.0 - nx * nx * a, b, -nx], [b, 1.0 - ny * ny * a, -ny]))
 }
 
-/// The ball rail frame `B_i = [n, b2, -b1]` (columns; NOTES item 1), a rotation, so that
+/// The ball rail frame `B_i = [n, b2, -b1]` (columns; paper notes §1), a rotation, so that
 /// `ζ(θ) = r (cos θ n - sin θ b1)`.
 pub fn ball_rail_frame(n: Vec3<f64>) -> Result<Mat3<f64>, MechanicsError> {
     let (b1, b2) = frisvad_basis(n)?;
