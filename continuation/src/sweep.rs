@@ -609,7 +609,10 @@ fn verify_end<P: BvpProblem + ?Sized>(
 ) -> Result<Solution, StepFailure> {
     let (prev, end) = (&pair[0], &pair[1]);
     let sp = SweepProblem::new(problem, base, tangent);
-    let cap = rules.mesh_cap(end.solution.n_intervals(), solver.options().max_intervals);
+    // No budget cap: the sub-steps' meshes meet the residual indicators,
+    // and the global error may need several times more intervals; a failure
+    // here shortens nothing, it leaves the end point unverified.
+    let cap = solver.options().max_intervals;
     let sol = with_sweep_options(solver, cap, |solver| {
         solver.solve(&sp, end.sigma, InitialGuess::Solution(&end.solution))
     })

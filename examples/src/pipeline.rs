@@ -150,20 +150,30 @@ pub fn continue_to_one<P: OptimalControlProblem>(
     })
 }
 
+/// The σ_max schedule of a round of the paper's continuation, and where it
+/// may stop early.
+pub struct Schedule {
+    /// σ_max(j) of each step.
+    pub sigma_max: Vec<f64>,
+    /// The round stops after the first point whose μ leaves these bounds.
+    pub mu_bounds: Option<[f64; 2]>,
+}
+
 /// The paper's sweep continuation from `start` (whose λ field must hold the
 /// scenario's μ₁), with user points at `located` values of μ.
 pub fn paper_continuation<P: OptimalControlProblem>(
     problem: &IndirectProblem<P>,
     start: &Solution,
-    sigma_max: Vec<f64>,
+    schedule: Schedule,
     direction: Direction,
     located: Vec<f64>,
     settings: &RunSettings,
 ) -> Result<(Branch, f64), RunError> {
     let begin = Instant::now();
     let cont = settings.continuation(problem).user_points(located);
-    let mut sweep = SweepPacOptions::new(sigma_max);
+    let mut sweep = SweepPacOptions::new(schedule.sigma_max);
     sweep.direction = direction;
+    sweep.lambda_bounds = schedule.mu_bounds;
     let branch = cont.sweep_pac(start, &sweep)?;
     Ok((branch, begin.elapsed().as_secs_f64()))
 }

@@ -9,7 +9,7 @@
 //! contbvp-examples --test disk_turning_point -- --ignored`.
 
 use bvp_core::{InitialGuess, Scheme, Solution, SolverOptions};
-use contbvp_examples::pipeline::{displacement_start, paper_continuation, RunSettings};
+use contbvp_examples::pipeline::{displacement_start, paper_continuation, RunSettings, Schedule};
 use continuation::{Branch, ContinuityOptions, Direction};
 use optimal_control::IndirectProblem;
 use rolling_control::disk::{DiskHomotopy, DiskTracking, MASSES};
@@ -41,7 +41,10 @@ fn branch(scheme: Scheme, rtol: f64) -> (IndirectProblem<DiskTracking>, Branch) 
     let (b, _) = paper_continuation(
         &problem,
         &first,
-        SCHEDULE.to_vec(),
+        Schedule {
+            sigma_max: SCHEDULE.to_vec(),
+            mu_bounds: None,
+        },
         Direction::DecreasingLambda,
         vec![],
         &settings,

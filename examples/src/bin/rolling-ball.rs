@@ -18,7 +18,7 @@ use bvp_core::{Solution, SolverOptions};
 use contbvp_examples::ball::{characterize, plot_solution, trajectory};
 use contbvp_examples::ball_start::{model, start, StartPath, GAMMA};
 use contbvp_examples::cli;
-use contbvp_examples::pipeline::{paper_continuation, RunError, RunSettings};
+use contbvp_examples::pipeline::{paper_continuation, RunError, RunSettings, Schedule};
 use contbvp_examples::report::{print_comparison, work_line, Comparison, Summary};
 use contbvp_examples::scenario::{
     branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer, Outcome,
@@ -54,7 +54,7 @@ fn round(
     scenario: &str,
     problem: &IndirectProblem<BallObstacles>,
     first: &Solution,
-    sigma_max: Vec<f64>,
+    schedule: Schedule,
     located: Vec<f64>,
     weight: &dyn Fn(f64) -> f64,
     weight_name: &str,
@@ -65,7 +65,7 @@ fn round(
     let outcome = paper_continuation(
         problem,
         first,
-        sigma_max,
+        schedule,
         Direction::DecreasingLambda,
         located,
         settings,
@@ -138,7 +138,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             "sigmoid",
             &problem,
             &first,
-            cli::schedule(&[500.0; 4], args.steps),
+            Schedule {
+                sigma_max: cli::schedule(&[500.0; 4], args.steps),
+                mu_bounds: None,
+            },
             vec![mu_of_height(H_SIGMOID)],
             &height,
             "h",
@@ -201,7 +204,14 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             "relu-heights",
             &heights,
             &first,
-            vec![20000.0, 100000.0],
+            // The paper's two steps, then up to eight more of its second
+            // steplength until h passes 7.846e8: a step that halts at a
+            // turning point in σ ends short of its σ_max, and the paper's
+            // second round starts at that h.
+            Schedule {
+                sigma_max: [20000.0].into_iter().chain([100000.0; 9]).collect(),
+                mu_bounds: Some([mu_of_height(H_RELU), 1.0]),
+            },
             vec![mu_of_height(H_RELU)],
             &height,
             "h",
@@ -238,7 +248,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             "relu",
             &weights,
             &second_start,
-            cli::schedule(&[5000.0, 200.0, 1.0, 1.0], args.steps),
+            Schedule {
+                sigma_max: cli::schedule(&[5000.0, 200.0, 1.0, 1.0], args.steps),
+                mu_bounds: None,
+            },
             vec![mu_of_gamma(GAMMA_RELU)],
             &gamma,
             "γ",

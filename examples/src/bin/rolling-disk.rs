@@ -9,7 +9,7 @@
 use bvp_core::SolverOptions;
 use contbvp_examples::cli;
 use contbvp_examples::disk::{characterize, plot_solution, trajectory};
-use contbvp_examples::pipeline::{displacement_start, paper_continuation, RunError};
+use contbvp_examples::pipeline::{displacement_start, paper_continuation, RunError, Schedule};
 use contbvp_examples::report::{print_comparison, work_line, Comparison, Summary};
 use contbvp_examples::scenario::{
     branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer, Outcome,
@@ -75,7 +75,10 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
     let outcome = paper_continuation(
         &problem,
         &first,
-        schedule,
+        Schedule {
+            sigma_max: schedule,
+            mu_bounds: None,
+        },
         Direction::DecreasingLambda,
         vec![mu_of_alpha(ALPHA_REPORTED)],
         &settings,
