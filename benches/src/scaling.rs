@@ -17,7 +17,8 @@
 //!   per point, F_y = A copied), isolating the solver's own cost.
 
 use bvp_core::{
-    AdFunctions, AutoDiff, BcJacobian, BvpFunctions, BvpProblem, Dims, Linearity, OdeJacobian,
+    AdFunctions, AutoDiff, BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity,
+    OdeJacobian,
 };
 use bvp_testset::LinearSystem;
 
@@ -56,7 +57,7 @@ impl BvpFunctions for HandLinear {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode(&self, s: f64, y: &[f64], _p: &[f64], _lambda: f64, f: &mut [f64]) {
+    fn ode(&self, s: f64, y: &[f64], _p: &[f64], _lambda: f64, f: &mut [f64]) -> Evaluated {
         // f = y*' + A (y − y*), with y* and y*' evaluated once per point.
         let n = self.sys.n;
         let mut diff = [0.0f64; MAX_N];
@@ -69,8 +70,9 @@ impl BvpFunctions for HandLinear {
             let row = &self.sys.a[i * n..(i + 1) * n];
             *fi = slope[i] + row.iter().zip(&diff[..n]).map(|(a, v)| a * v).sum::<f64>();
         }
+        Ok(())
     }
-    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) {
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) -> Evaluated {
         AdFunctions::bc(&self.sys, ya, yb, p, lambda, g)
     }
     fn linearity(&self) -> Linearity {
@@ -79,15 +81,30 @@ impl BvpFunctions for HandLinear {
 }
 
 impl BvpProblem for HandLinear {
-    fn ode_jacobian(&self, _s: f64, _y: &[f64], _p: &[f64], _l: f64, mut jac: OdeJacobian<'_>) {
+    fn ode_jacobian(
+        &self,
+        _s: f64,
+        _y: &[f64],
+        _p: &[f64],
+        _l: f64,
+        mut jac: OdeJacobian<'_>,
+    ) -> Evaluated {
         let n = self.sys.n;
         for i in 0..n {
             for j in 0..n {
                 jac.dy[(i, j)] = self.sys.a[i * n + j];
             }
         }
+        Ok(())
     }
-    fn bc_jacobian(&self, _ya: &[f64], _yb: &[f64], _p: &[f64], _l: f64, mut jac: BcJacobian<'_>) {
+    fn bc_jacobian(
+        &self,
+        _ya: &[f64],
+        _yb: &[f64],
+        _p: &[f64],
+        _l: f64,
+        mut jac: BcJacobian<'_>,
+    ) -> Evaluated {
         let n = self.sys.n;
         for i in 0..n {
             for j in 0..n {
@@ -95,6 +112,7 @@ impl BvpProblem for HandLinear {
                 jac.dyb[(i, j)] = self.sys.bb[i * n + j];
             }
         }
+        Ok(())
     }
 }
 
@@ -116,15 +134,15 @@ mod tests {
         let y: Vec<f64> = (0..20).map(|i| 0.1 * i as f64 - 0.7).collect();
         let (mut f1, mut f2) = (vec![0.0; 20], vec![0.0; 20]);
         for s in [0.0, 0.3, 1.0] {
-            BvpFunctions::ode(&hand, s, &y, &[], 0.0, &mut f1);
-            BvpFunctions::ode(&ad, s, &y, &[], 0.0, &mut f2);
+            BvpFunctions::ode(&hand, s, &y, &[], 0.0, &mut f1).expect("evaluates");
+            BvpFunctions::ode(&ad, s, &y, &[], 0.0, &mut f2).expect("evaluates");
             for (a, b) in f1.iter().zip(&f2) {
                 assert!((a - b).abs() <= 1e-12 * (1.0 + b.abs()), "{a} vs {b}");
             }
         }
         let (mut g1, mut g2) = (vec![0.0; 20], vec![0.0; 20]);
-        BvpFunctions::bc(&hand, &y, &f1, &[], 0.0, &mut g1);
-        BvpFunctions::bc(&ad, &y, &f1, &[], 0.0, &mut g2);
+        BvpFunctions::bc(&hand, &y, &f1, &[], 0.0, &mut g1).expect("evaluates");
+        BvpFunctions::bc(&ad, &y, &f1, &[], 0.0, &mut g2).expect("evaluates");
         assert_eq!(g1, g2);
     }
 }

@@ -10,40 +10,38 @@ use std::cell::RefCell;
 
 use num_dual::{Dual64, DualNum, DualSVec64};
 
-use crate::problem::{BcJacobian, BvpFunctions, BvpProblem, Dims, Linearity, OdeJacobian};
+use crate::problem::{
+    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity, OdeJacobian,
+};
+
+/// The scalar type of functions written once for values and derivatives:
+/// `f64`, or a forward-mode dual number over `f64` (possibly nested) from
+/// the re-exported [`num_dual`](crate::num_dual). Constants enter as
+/// `D::from(2.0)`, and arithmetic with plain `f64` works with the `f64` on
+/// the right only (`x * 2.0`, not `2.0 * x`: the dual types cannot
+/// implement `Mul<D> for f64` for every `D`).
+pub trait Scalar: DualNum<Primitive = f64> + Copy {}
+
+impl<D: DualNum<Primitive = f64> + Copy> Scalar for D {}
 
 /// Directions carried per evaluation.
 const CHUNK: usize = 8;
 type Chunk = DualSVec64<CHUNK>;
 
-/// F and G of a BVP written generically over a dual-number scalar `D`.
+/// F and G of a BVP written generically over a [`Scalar`] `D`.
 ///
-/// Constants enter as `D::from(c)`; `D` supports the arithmetic operators
-/// (also with `f64`) and the elementary functions of [`DualNum`]. `Sync`
-/// as [`BvpFunctions`] is.
+/// `D` supports the arithmetic operators (with `f64` on the right) and the
+/// elementary functions of [`DualNum`]. `Sync` as [`BvpFunctions`] is, and
+/// fallible as it is.
 pub trait AdFunctions: Sync {
     /// Problem sizes.
     fn dims(&self) -> Dims;
     /// The interval [a, b].
     fn interval(&self) -> (f64, f64);
     /// Writes F(s, y, p, λ) into `f`.
-    fn ode<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        s: D,
-        y: &[D],
-        p: &[D],
-        lambda: D,
-        f: &mut [D],
-    );
+    fn ode<D: Scalar>(&self, s: D, y: &[D], p: &[D], lambda: D, f: &mut [D]) -> Evaluated;
     /// Writes G(y(a), y(b), p, λ) into `g`.
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        p: &[D],
-        lambda: D,
-        g: &mut [D],
-    );
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], p: &[D], lambda: D, g: &mut [D]) -> Evaluated;
     /// Declares the problem linear; the default is nonlinear.
     fn linearity(&self) -> Linearity {
         Linearity::Nonlinear
@@ -105,10 +103,10 @@ impl<P: AdFunctions> BvpFunctions for AutoDiff<P> {
     fn interval(&self) -> (f64, f64) {
         self.problem.interval()
     }
-    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]) {
+    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]) -> Evaluated {
         self.problem.ode(s, y, p, lambda, f)
     }
-    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) {
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) -> Evaluated {
         self.problem.bc(ya, yb, p, lambda, g)
     }
     fn linearity(&self) -> Linearity {
@@ -117,7 +115,14 @@ impl<P: AdFunctions> BvpFunctions for AutoDiff<P> {
 }
 
 impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
-    fn ode_jacobian(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, mut jac: OdeJacobian<'_>) {
+    fn ode_jacobian(
+        &self,
+        s: f64,
+        y: &[f64],
+        p: &[f64],
+        lambda: f64,
+        mut jac: OdeJacobian<'_>,
+    ) -> Evaluated {
         let Dims { n, n_params: np } = self.problem.dims();
         let vars = n + np + 1;
         SCRATCH.with(|cell| {
@@ -133,7 +138,8 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
                 seed(yd, y, 0, first);
                 seed(pd, p, n, first);
                 seed(ld, &[lambda], n + np, first);
-                self.problem.ode(Chunk::from_re(s), yd, pd, ld[0], outputs);
+                self.problem
+                    .ode(Chunk::from_re(s), yd, pd, ld[0], outputs)?;
                 for v in first..(first + CHUNK).min(vars) {
                     for (i, out) in outputs.iter().enumerate() {
                         let d = derivative(out, v - first);
@@ -147,10 +153,18 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
                     }
                 }
             }
-        });
+            Ok(())
+        })
     }
 
-    fn bc_jacobian(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, mut jac: BcJacobian<'_>) {
+    fn bc_jacobian(
+        &self,
+        ya: &[f64],
+        yb: &[f64],
+        p: &[f64],
+        lambda: f64,
+        mut jac: BcJacobian<'_>,
+    ) -> Evaluated {
         let Dims { n, n_params: np } = self.problem.dims();
         let vars = 2 * n + np + 1;
         SCRATCH.with(|cell| {
@@ -168,7 +182,7 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
                 seed(bd, yb, n, first);
                 seed(pd, p, 2 * n, first);
                 seed(ld, &[lambda], 2 * n + np, first);
-                self.problem.bc(ad, bd, pd, ld[0], outputs);
+                self.problem.bc(ad, bd, pd, ld[0], outputs)?;
                 for v in first..(first + CHUNK).min(vars) {
                     for (i, out) in outputs.iter().enumerate() {
                         let d = derivative(out, v - first);
@@ -184,7 +198,8 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
                     }
                 }
             }
-        });
+            Ok(())
+        })
     }
 
     fn ode_ds(
@@ -195,7 +210,7 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
         lambda: f64,
         out: &mut [f64],
         _scratch: &mut [f64],
-    ) {
+    ) -> Evaluated {
         let Dims { n, n_params: np } = self.problem.dims();
         SCRATCH.with(|cell| {
             let mut scratch = cell.borrow_mut();
@@ -215,10 +230,11 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
                 pd,
                 Dual64::from_re(lambda),
                 scalar_outputs,
-            );
+            )?;
             for (o, d) in out.iter_mut().zip(scalar_outputs.iter()) {
                 *o = d.eps;
             }
-        });
+            Ok(())
+        })
     }
 }

@@ -1,10 +1,8 @@
 //! Comparison of supplied Jacobians with central finite differences.
 
-use faer::MatMut;
-
-use crate::error::SolveError;
+use crate::error::{Evaluation, SolveError};
 use crate::finite_diff::FiniteDiff;
-use crate::problem::{BcJacobian, BvpProblem, Dims, OdeJacobian};
+use crate::problem::{BcJacobian, Block, BvpProblem, Dims, OdeJacobian};
 
 /// A point at which to compare Jacobians: (s, y, p, λ) for F and
 /// (y(a), y(b), p, λ) for G.
@@ -86,48 +84,71 @@ impl Blocks {
     }
 }
 
-fn ode_blocks<P: BvpProblem + ?Sized>(problem: &P, dims: Dims, pt: &CheckPoint) -> Blocks {
+/// The problem's error at a check point as a solver error.
+fn failed(evaluation: Evaluation, s: f64) -> impl FnOnce(crate::ProblemError) -> SolveError {
+    move |source| SolveError::Problem {
+        evaluation,
+        s,
+        source,
+    }
+}
+
+fn ode_blocks<P: BvpProblem + ?Sized>(
+    problem: &P,
+    dims: Dims,
+    pt: &CheckPoint,
+) -> Result<Blocks, SolveError> {
     let Dims { n, n_params: np } = dims;
     let mut b = Blocks::new(n, &[n, np, 1, 1]);
     let (dy, rest) = b.data.split_at_mut(1);
     let (dp, rest) = rest.split_at_mut(1);
     let (dl, ds) = rest.split_at_mut(1);
-    problem.ode_jacobian(
-        pt.s,
-        &pt.y,
-        &pt.params,
-        pt.lambda,
-        OdeJacobian {
-            dy: MatMut::from_column_major_slice_mut(&mut dy[0], n, n),
-            dp: MatMut::from_column_major_slice_mut(&mut dp[0], n, np),
-            dlambda: &mut dl[0],
-        },
-    );
+    problem
+        .ode_jacobian(
+            pt.s,
+            &pt.y,
+            &pt.params,
+            pt.lambda,
+            OdeJacobian {
+                dy: Block::new(&mut dy[0], n, n),
+                dp: Block::new(&mut dp[0], n, np),
+                dlambda: &mut dl[0],
+            },
+        )
+        .map_err(failed(Evaluation::OdeJacobian, pt.s))?;
     let mut scratch = vec![0.0; n];
-    problem.ode_ds(pt.s, &pt.y, &pt.params, pt.lambda, &mut ds[0], &mut scratch);
-    b
+    problem
+        .ode_ds(pt.s, &pt.y, &pt.params, pt.lambda, &mut ds[0], &mut scratch)
+        .map_err(failed(Evaluation::OdeDs, pt.s))?;
+    Ok(b)
 }
 
-fn bc_blocks<P: BvpProblem + ?Sized>(problem: &P, dims: Dims, pt: &CheckPoint) -> Blocks {
+fn bc_blocks<P: BvpProblem + ?Sized>(
+    problem: &P,
+    dims: Dims,
+    pt: &CheckPoint,
+) -> Result<Blocks, SolveError> {
     let Dims { n, n_params: np } = dims;
     let rows = n + np;
     let mut b = Blocks::new(rows, &[n, n, np, 1]);
     let (ga, rest) = b.data.split_at_mut(1);
     let (gb, rest) = rest.split_at_mut(1);
     let (gp, gl) = rest.split_at_mut(1);
-    problem.bc_jacobian(
-        &pt.ya,
-        &pt.yb,
-        &pt.params,
-        pt.lambda,
-        BcJacobian {
-            dya: MatMut::from_column_major_slice_mut(&mut ga[0], rows, n),
-            dyb: MatMut::from_column_major_slice_mut(&mut gb[0], rows, n),
-            dp: MatMut::from_column_major_slice_mut(&mut gp[0], rows, np),
-            dlambda: &mut gl[0],
-        },
-    );
-    b
+    problem
+        .bc_jacobian(
+            &pt.ya,
+            &pt.yb,
+            &pt.params,
+            pt.lambda,
+            BcJacobian {
+                dya: Block::new(&mut ga[0], rows, n),
+                dyb: Block::new(&mut gb[0], rows, n),
+                dp: Block::new(&mut gp[0], rows, np),
+                dlambda: &mut gl[0],
+            },
+        )
+        .map_err(failed(Evaluation::BcJacobian, f64::NAN))?;
+    Ok(b)
 }
 
 /// Compares the problem's Jacobians F_y, F_p, F_λ, F_s, G_ya, G_yb, G_p,
@@ -175,14 +196,14 @@ pub fn check_jacobians<P: BvpProblem + ?Sized>(
             };
         compare(
             &["F_y", "F_p", "F_λ", "F_s"],
-            &ode_blocks(problem, dims, pt),
-            &ode_blocks(&reference, dims, pt),
+            &ode_blocks(problem, dims, pt)?,
+            &ode_blocks(&reference, dims, pt)?,
             &mut all,
         );
         compare(
             &["G_ya", "G_yb", "G_p", "G_λ"],
-            &bc_blocks(problem, dims, pt),
-            &bc_blocks(&reference, dims, pt),
+            &bc_blocks(problem, dims, pt)?,
+            &bc_blocks(&reference, dims, pt)?,
             &mut all,
         );
     }

@@ -8,14 +8,15 @@
 //! locally, leaving one n-row block per interval in (y_k, y_{k+1}, p) for the
 //! global structured solve.
 
-use faer::MatMut;
 use rayon::prelude::*;
 
 use crate::dense::{gemm_acc, lu_factor, lu_solve};
 use crate::determinant::Determinant;
 use crate::error::{Evaluation, SolveError};
 use crate::linear_solve::{resize_zeroed, LinearSolveError, LinearSystem};
-use crate::problem::{BcJacobian, BvpFunctions, BvpProblem, Dims, OdeJacobian};
+use crate::problem::{
+    BcJacobian, Block, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian, ProblemError,
+};
 use crate::scheme::{Scheme, Tableau};
 use crate::threading::{Gates, Pass};
 
@@ -282,11 +283,19 @@ impl Collocation {
             n,
         };
         let (node_f, stage_f) = (&mut self.node_f, &mut self.stage_f);
-        self.gates.run(Pass::Residual, |min_len| {
+        let failed = self.gates.run(Pass::Residual, |min_len| {
             points.evaluate(node_f, Some(stage_f), n, min_len, |t, y, out| {
-                problem.ode(t, y, &it.params, lambda, out);
-            });
+                out.fill(f64::NAN);
+                problem.ode(t, y, &it.params, lambda, out)
+            })
         });
+        if let Some((s, source)) = failed {
+            return Err(SolveError::Problem {
+                evaluation: Evaluation::Ode,
+                s,
+                source,
+            });
+        }
         points.check(&self.node_f, Some(&self.stage_f), n, n, Evaluation::Ode)?;
         for k in 0..big_n {
             let h = self.mesh[k + 1] - self.mesh[k];
@@ -314,13 +323,20 @@ impl Collocation {
             }
         }
         let last = big_n * n;
-        problem.bc(
-            &it.y[..n],
-            &it.y[last..last + n],
-            &it.params,
-            lambda,
-            &mut res.bc,
-        );
+        res.bc.fill(f64::NAN);
+        problem
+            .bc(
+                &it.y[..n],
+                &it.y[last..last + n],
+                &it.params,
+                lambda,
+                &mut res.bc,
+            )
+            .map_err(|source| SolveError::Problem {
+                evaluation: Evaluation::Bc,
+                s: self.mesh[0],
+                source,
+            })?;
         check_finite(&res.bc, Evaluation::Bc, self.mesh[0])
     }
 
@@ -343,7 +359,7 @@ impl Collocation {
         };
         let node_jac = &mut self.node_jac;
         let stage_jac = (!nodes_only).then_some(&mut self.stage_jac[..]);
-        self.gates.run(Pass::Jacobians, |min_len| {
+        let failed = self.gates.run(Pass::Jacobians, |min_len| {
             points.evaluate(node_jac, stage_jac, len, min_len, |t, y, jac| {
                 jac.fill(0.0);
                 let (fy, rest) = jac.split_at_mut(n * n);
@@ -354,13 +370,20 @@ impl Collocation {
                     &it.params,
                     lambda,
                     OdeJacobian {
-                        dy: MatMut::from_column_major_slice_mut(fy, n, n),
-                        dp: MatMut::from_column_major_slice_mut(fp, n, np),
+                        dy: Block::new(fy, n, n),
+                        dp: Block::new(fp, n, np),
                         dlambda: dl,
                     },
-                );
-            });
+                )
+            })
         });
+        if let Some((s, source)) = failed {
+            return Err(SolveError::Problem {
+                evaluation: Evaluation::OdeJacobian,
+                s,
+                source,
+            });
+        }
         points.check(
             &self.node_jac,
             (!nodes_only).then_some(&self.stage_jac[..]),
@@ -426,21 +449,28 @@ impl Collocation {
             });
         }
         self.bc_block.fill(0.0);
+        self.dlambda.fill(0.0);
         let last = big_n * n;
         let (ga, rest) = self.bc_block.split_at_mut(n * nbc);
         let (gb, gp) = rest.split_at_mut(n * nbc);
-        problem.bc_jacobian(
-            &it.y[..n],
-            &it.y[last..last + n],
-            &it.params,
-            lambda,
-            BcJacobian {
-                dya: MatMut::from_column_major_slice_mut(ga, nbc, n),
-                dyb: MatMut::from_column_major_slice_mut(gb, nbc, n),
-                dp: MatMut::from_column_major_slice_mut(gp, nbc, np),
-                dlambda: &mut self.dlambda[..nbc],
-            },
-        );
+        problem
+            .bc_jacobian(
+                &it.y[..n],
+                &it.y[last..last + n],
+                &it.params,
+                lambda,
+                BcJacobian {
+                    dya: Block::new(ga, nbc, n),
+                    dyb: Block::new(gb, nbc, n),
+                    dp: Block::new(gp, nbc, np),
+                    dlambda: &mut self.dlambda[..nbc],
+                },
+            )
+            .map_err(|source| SolveError::Problem {
+                evaluation: Evaluation::BcJacobian,
+                s: self.mesh[0],
+                source,
+            })?;
         check_finite(&self.bc_block, Evaluation::BcJacobian, self.mesh[0])?;
         self.system.set_bc_block(&self.bc_block);
         self.system.factorize().map_err(|e| linear_error(e, big_n))
@@ -617,33 +647,46 @@ impl Points<'_> {
 
     /// Runs `eval(s, y, out)` at every node, `out` the node's `len`-long
     /// chunk of `node_out`, and at every interior stage into `stage_out`
-    /// when given; pool tasks take at least `min_len` points.
+    /// when given; pool tasks take at least `min_len` points. Returns the
+    /// error of the failing point with the smallest s (nodes before stages
+    /// at equal s), if any failed.
     fn evaluate(
         &self,
         node_out: &mut [f64],
         stage_out: Option<&mut [f64]>,
         len: usize,
         min_len: usize,
-        eval: impl Fn(f64, &[f64], &mut [f64]) + Sync,
-    ) {
+        eval: impl Fn(f64, &[f64], &mut [f64]) -> Evaluated + Sync,
+    ) -> Option<(f64, ProblemError)> {
         let n = self.n;
-        node_out
+        let first = |a: (f64, ProblemError), b: (f64, ProblemError)| if b.0 < a.0 { b } else { a };
+        let nodes = node_out
             .par_chunks_mut(len)
             .with_min_len(min_len)
             .enumerate()
-            .for_each(|(k, out)| eval(self.mesh[k], &self.it.y[k * n..(k + 1) * n], out));
-        if let Some(stage_out) = stage_out {
+            .filter_map(|(k, out)| {
+                let s = self.mesh[k];
+                eval(s, &self.it.y[k * n..(k + 1) * n], out)
+                    .err()
+                    .map(|e| (s, e))
+            })
+            .reduce_with(first);
+        let stages = stage_out.and_then(|stage_out| {
             stage_out
                 .par_chunks_mut(len)
                 .with_min_len(min_len)
                 .enumerate()
-                .for_each(|(idx, out)| {
-                    eval(
-                        self.stage_s(idx),
-                        &self.it.stages[idx * n..(idx + 1) * n],
-                        out,
-                    );
-                });
+                .filter_map(|(idx, out)| {
+                    let s = self.stage_s(idx);
+                    eval(s, &self.it.stages[idx * n..(idx + 1) * n], out)
+                        .err()
+                        .map(|e| (s, e))
+                })
+                .reduce_with(first)
+        });
+        match (nodes, stages) {
+            (Some(a), Some(b)) => Some(first(a, b)),
+            (a, b) => a.or(b),
         }
     }
 

@@ -93,8 +93,19 @@ pub enum SolveError {
         expected: usize,
         got: usize,
     },
-    /// A user function returned NaN or ±∞.
-    #[error("non-finite value from {evaluation} at s = {s}, component {component}")]
+    /// A problem's function returned an error.
+    #[error("{evaluation} could not be evaluated at s = {s}: {source}")]
+    Problem {
+        /// Which function.
+        evaluation: Evaluation,
+        /// Where (a for G and its Jacobian).
+        s: f64,
+        /// The problem's error.
+        #[source]
+        source: crate::problem::ProblemError,
+    },
+    /// A user function returned NaN or ±∞, or left an entry unwritten.
+    #[error("non-finite value from {evaluation} at s = {s}, component {component} (NaN where it was not written)")]
     NonFinite {
         evaluation: Evaluation,
         s: f64,

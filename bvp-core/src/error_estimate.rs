@@ -40,14 +40,20 @@ pub(crate) fn second_derivatives<P: BvpProblem + ?Sized>(
     let mut scratch = vec![0.0; n];
     for k in 0..colloc.mesh.len() {
         let out = &mut ypp[k * n..(k + 1) * n];
-        problem.ode_ds(
-            colloc.mesh[k],
-            &x.y[k * n..(k + 1) * n],
-            &x.params,
-            lambda,
-            out,
-            &mut scratch,
-        );
+        problem
+            .ode_ds(
+                colloc.mesh[k],
+                &x.y[k * n..(k + 1) * n],
+                &x.params,
+                lambda,
+                out,
+                &mut scratch,
+            )
+            .map_err(|source| SolveError::Problem {
+                evaluation: Evaluation::OdeDs,
+                s: colloc.mesh[k],
+                source,
+            })?;
         if let Some(component) = out.iter().position(|v| !v.is_finite()) {
             return Err(SolveError::NonFinite {
                 evaluation: Evaluation::OdeDs,
@@ -98,7 +104,14 @@ pub(crate) fn estimate<P: BvpProblem + ?Sized>(
             let s = mesh[k] + theta * h;
             let w = hermite_weights(scheme, *theta, h);
             data.eval(&w, Some(value), Some(slope));
-            problem.ode(s, value, &x.params, lambda, f);
+            f.fill(f64::NAN);
+            problem
+                .ode(s, value, &x.params, lambda, f)
+                .map_err(|source| SolveError::Problem {
+                    evaluation: Evaluation::Ode,
+                    s,
+                    source,
+                })?;
             if let Some(component) = f.iter().position(|v| !v.is_finite()) {
                 return Err(SolveError::NonFinite {
                     evaluation: Evaluation::Ode,

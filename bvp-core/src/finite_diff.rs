@@ -4,7 +4,9 @@
 
 use std::cell::RefCell;
 
-use crate::problem::{BcJacobian, BvpFunctions, BvpProblem, Dims, Linearity, OdeJacobian};
+use crate::problem::{
+    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity, OdeJacobian,
+};
 
 /// Relative step of the central differences, ε^{1/3} (balances truncation
 /// O(h²) against rounding O(ε/h)): about 6e-6.
@@ -52,10 +54,10 @@ impl<P: BvpFunctions> BvpFunctions for FiniteDiff<P> {
     fn interval(&self) -> (f64, f64) {
         self.problem.interval()
     }
-    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]) {
+    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]) -> Evaluated {
         self.problem.ode(s, y, p, lambda, f)
     }
-    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) {
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) -> Evaluated {
         self.problem.bc(ya, yb, p, lambda, g)
     }
     fn linearity(&self) -> Linearity {
@@ -64,7 +66,14 @@ impl<P: BvpFunctions> BvpFunctions for FiniteDiff<P> {
 }
 
 impl<P: BvpFunctions> BvpProblem for FiniteDiff<P> {
-    fn ode_jacobian(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, mut jac: OdeJacobian<'_>) {
+    fn ode_jacobian(
+        &self,
+        s: f64,
+        y: &[f64],
+        p: &[f64],
+        lambda: f64,
+        mut jac: OdeJacobian<'_>,
+    ) -> Evaluated {
         let Dims { n, n_params: np } = self.problem.dims();
         SCRATCH.with(|cell| {
             let mut scratch = cell.borrow_mut();
@@ -79,10 +88,11 @@ impl<P: BvpFunctions> BvpProblem for FiniteDiff<P> {
                 let original = x[v];
                 let h = step(original);
                 x[v] = original + h;
-                self.problem.ode(s, &x[..n], &x[n..n + np], x[n + np], plus);
+                self.problem
+                    .ode(s, &x[..n], &x[n..n + np], x[n + np], plus)?;
                 x[v] = original - h;
                 self.problem
-                    .ode(s, &x[..n], &x[n..n + np], x[n + np], minus);
+                    .ode(s, &x[..n], &x[n..n + np], x[n + np], minus)?;
                 x[v] = original;
                 for i in 0..n {
                     let d = (plus[i] - minus[i]) / (2.0 * h);
@@ -95,10 +105,18 @@ impl<P: BvpFunctions> BvpProblem for FiniteDiff<P> {
                     }
                 }
             }
-        });
+            Ok(())
+        })
     }
 
-    fn bc_jacobian(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, mut jac: BcJacobian<'_>) {
+    fn bc_jacobian(
+        &self,
+        ya: &[f64],
+        yb: &[f64],
+        p: &[f64],
+        lambda: f64,
+        mut jac: BcJacobian<'_>,
+    ) -> Evaluated {
         let Dims { n, n_params: np } = self.problem.dims();
         SCRATCH.with(|cell| {
             let mut scratch = cell.borrow_mut();
@@ -116,10 +134,10 @@ impl<P: BvpFunctions> BvpProblem for FiniteDiff<P> {
                 let h = step(original);
                 x[v] = original + h;
                 self.problem
-                    .bc(&x[..n], &x[n..2 * n], &x[2 * n..split], x[split], plus);
+                    .bc(&x[..n], &x[n..2 * n], &x[2 * n..split], x[split], plus)?;
                 x[v] = original - h;
                 self.problem
-                    .bc(&x[..n], &x[n..2 * n], &x[2 * n..split], x[split], minus);
+                    .bc(&x[..n], &x[n..2 * n], &x[2 * n..split], x[split], minus)?;
                 x[v] = original;
                 for i in 0..n + np {
                     let d = (plus[i] - minus[i]) / (2.0 * h);
@@ -134,6 +152,7 @@ impl<P: BvpFunctions> BvpProblem for FiniteDiff<P> {
                     }
                 }
             }
-        });
+            Ok(())
+        })
     }
 }

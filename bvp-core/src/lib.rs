@@ -30,14 +30,19 @@ mod solver;
 pub mod stats;
 pub mod threading;
 
-pub use autodiff::{AdFunctions, AutoDiff};
+pub use autodiff::{AdFunctions, AutoDiff, Scalar};
 pub use check::{check_jacobians, CheckPoint, JacobianEntry, JacobianReport};
 pub use determinant::Determinant;
 pub use error::{Evaluation, NewtonFailure, NewtonRecord, SolveError};
 pub use finite_diff::FiniteDiff;
 pub use guess::{uniform_mesh, InitialGuess};
+/// The dual numbers that [`AdFunctions`] and [`Scalar`] are written with.
+pub use num_dual;
 pub use options::{NewtonOptions, SolverOptions};
-pub use problem::{BcJacobian, BvpFunctions, BvpProblem, Dims, Linearity, OdeJacobian};
+pub use problem::{
+    BcJacobian, Block, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity, OdeJacobian,
+    ProblemError,
+};
 pub use residuals::{residuals, Residuals};
 pub use scheme::Scheme;
 pub use solution::Solution;

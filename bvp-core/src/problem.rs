@@ -10,8 +10,19 @@
 //! continuation layer moves it. Unknown constants are parameters, not dummy
 //! ODE components, so the collocation blocks stay n×n.
 
-use faer::MatMut;
+use std::ops::{Index, IndexMut};
+
 use serde::{Deserialize, Serialize};
+
+/// The error a problem's function returns when it cannot be evaluated at a
+/// point (a model that is undefined there, an inner iteration that did not
+/// converge): any error type, boxed. The solver stops and hands it back
+/// inside [`crate::SolveError::Problem`] with the point and the function.
+pub type ProblemError = Box<dyn std::error::Error + Send + Sync>;
+
+/// What a problem's function returns: `Ok(())` once it has written its
+/// output, or why it could not.
+pub type Evaluated = Result<(), ProblemError>;
 
 /// Sizes of a problem: `n` ODE components and `n_params` unknown constants.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -45,12 +56,14 @@ pub enum Linearity {
 /// F and G of (C.1) with unknown parameters; the values only.
 ///
 /// Every method writes into a caller-owned buffer so that the solver's hot
-/// loops never allocate. The solver may evaluate F and its Jacobian at
-/// several points at once on different threads (see
-/// [`crate::Threading`]), hence `Sync`: scratch space a problem needs
-/// belongs in the call or in thread-local storage, not in a `RefCell`. A non-finite value written by the user is reported
-/// by the solver as [`crate::SolveError::NonFinite`] with the point and the
-/// component.
+/// loops never allocate, and returns [`Evaluated`]: an error stops the
+/// solve and comes back as [`crate::SolveError::Problem`] with the point.
+/// The solver may evaluate F and its Jacobian at several points at once on
+/// different threads (see [`crate::Threading`]), hence `Sync`: scratch
+/// space a problem needs belongs in the call or in thread-local storage,
+/// not in a `RefCell`. A non-finite value written by the user, or an entry
+/// left unwritten (the buffers arrive filled with NaN), is reported as
+/// [`crate::SolveError::NonFinite`] with the point and the component.
 pub trait BvpFunctions: Sync {
     /// Problem sizes.
     fn dims(&self) -> Dims;
@@ -59,10 +72,10 @@ pub trait BvpFunctions: Sync {
     fn interval(&self) -> (f64, f64);
 
     /// Writes F(s, y, p, λ) into `f` (length n).
-    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]);
+    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]) -> Evaluated;
 
     /// Writes G(y(a), y(b), p, λ) into `g` (length n + n_p).
-    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]);
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) -> Evaluated;
 
     /// Declares the problem linear; the default is nonlinear.
     fn linearity(&self) -> Linearity {
@@ -70,15 +83,77 @@ pub trait BvpFunctions: Sync {
     }
 }
 
-/// The Jacobians of F at one point, column-major n×n, n×n_p and n×1 blocks.
+/// A column-major block of a Jacobian in a buffer the solver owns: entry
+/// (i, j) is `block[(i, j)]`.
+pub struct Block<'a> {
+    data: &'a mut [f64],
+    rows: usize,
+    cols: usize,
+}
+
+impl<'a> Block<'a> {
+    /// The `rows`×`cols` block stored column by column in `data`, which must
+    /// hold exactly rows·cols entries.
+    pub fn new(data: &'a mut [f64], rows: usize, cols: usize) -> Self {
+        debug_assert_eq!(data.len(), rows * cols);
+        Self { data, rows, cols }
+    }
+
+    /// Number of rows.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Number of columns.
+    pub fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// Sets every entry to `value`.
+    pub fn fill(&mut self, value: f64) {
+        self.data.fill(value);
+    }
+
+    /// The entries, column by column.
+    pub fn as_slice(&self) -> &[f64] {
+        self.data
+    }
+}
+
+impl Index<(usize, usize)> for Block<'_> {
+    type Output = f64;
+    fn index(&self, (i, j): (usize, usize)) -> &f64 {
+        assert!(
+            i < self.rows && j < self.cols,
+            "entry ({i}, {j}) of a {}×{} block",
+            self.rows,
+            self.cols
+        );
+        &self.data[j * self.rows + i]
+    }
+}
+
+impl IndexMut<(usize, usize)> for Block<'_> {
+    fn index_mut(&mut self, (i, j): (usize, usize)) -> &mut f64 {
+        assert!(
+            i < self.rows && j < self.cols,
+            "entry ({i}, {j}) of a {}×{} block",
+            self.rows,
+            self.cols
+        );
+        &mut self.data[j * self.rows + i]
+    }
+}
+
+/// The Jacobians of F at one point: n×n, n×n_p and n×1 blocks.
 ///
 /// The solver zeroes every block before the call, so an implementation only
 /// writes the nonzero entries.
 pub struct OdeJacobian<'a> {
     /// F_y (n×n).
-    pub dy: MatMut<'a, f64>,
+    pub dy: Block<'a>,
     /// F_p (n×n_p).
-    pub dp: MatMut<'a, f64>,
+    pub dp: Block<'a>,
     /// F_λ (n).
     pub dlambda: &'a mut [f64],
 }
@@ -86,11 +161,11 @@ pub struct OdeJacobian<'a> {
 /// The Jacobians of G, blocks of (n + n_p) rows; zeroed before the call.
 pub struct BcJacobian<'a> {
     /// G_{y(a)} ((n + n_p)×n).
-    pub dya: MatMut<'a, f64>,
+    pub dya: Block<'a>,
     /// G_{y(b)} ((n + n_p)×n).
-    pub dyb: MatMut<'a, f64>,
+    pub dyb: Block<'a>,
     /// G_p ((n + n_p)×n_p).
-    pub dp: MatMut<'a, f64>,
+    pub dp: Block<'a>,
     /// G_λ (n + n_p).
     pub dlambda: &'a mut [f64],
 }
@@ -102,10 +177,24 @@ pub struct BcJacobian<'a> {
 /// [`BvpFunctions`] in [`crate::FiniteDiff`].
 pub trait BvpProblem: BvpFunctions {
     /// Writes the Jacobians of F at (s, y, p, λ).
-    fn ode_jacobian(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, jac: OdeJacobian<'_>);
+    fn ode_jacobian(
+        &self,
+        s: f64,
+        y: &[f64],
+        p: &[f64],
+        lambda: f64,
+        jac: OdeJacobian<'_>,
+    ) -> Evaluated;
 
     /// Writes the Jacobians of G.
-    fn bc_jacobian(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, jac: BcJacobian<'_>);
+    fn bc_jacobian(
+        &self,
+        ya: &[f64],
+        yb: &[f64],
+        p: &[f64],
+        lambda: f64,
+        jac: BcJacobian<'_>,
+    ) -> Evaluated;
 
     /// Writes ∂F/∂s at (s, y, p, λ) into `out`; `scratch` has length n.
     ///
@@ -121,13 +210,14 @@ pub trait BvpProblem: BvpFunctions {
         lambda: f64,
         out: &mut [f64],
         scratch: &mut [f64],
-    ) {
+    ) -> Evaluated {
         let step = 1e-6 * s.abs().max(1.0);
-        self.ode(s + step, y, p, lambda, out);
-        self.ode(s - step, y, p, lambda, scratch);
+        self.ode(s + step, y, p, lambda, out)?;
+        self.ode(s - step, y, p, lambda, scratch)?;
         for (o, m) in out.iter_mut().zip(scratch.iter()) {
             *o = (*o - m) / (2.0 * step);
         }
+        Ok(())
     }
 }
 
@@ -138,10 +228,10 @@ impl<T: BvpFunctions + ?Sized> BvpFunctions for &T {
     fn interval(&self) -> (f64, f64) {
         (**self).interval()
     }
-    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]) {
+    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]) -> Evaluated {
         (**self).ode(s, y, p, lambda, f)
     }
-    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) {
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) -> Evaluated {
         (**self).bc(ya, yb, p, lambda, g)
     }
     fn linearity(&self) -> Linearity {
@@ -150,10 +240,24 @@ impl<T: BvpFunctions + ?Sized> BvpFunctions for &T {
 }
 
 impl<T: BvpProblem + ?Sized> BvpProblem for &T {
-    fn ode_jacobian(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, jac: OdeJacobian<'_>) {
+    fn ode_jacobian(
+        &self,
+        s: f64,
+        y: &[f64],
+        p: &[f64],
+        lambda: f64,
+        jac: OdeJacobian<'_>,
+    ) -> Evaluated {
         (**self).ode_jacobian(s, y, p, lambda, jac)
     }
-    fn bc_jacobian(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, jac: BcJacobian<'_>) {
+    fn bc_jacobian(
+        &self,
+        ya: &[f64],
+        yb: &[f64],
+        p: &[f64],
+        lambda: f64,
+        jac: BcJacobian<'_>,
+    ) -> Evaluated {
         (**self).bc_jacobian(ya, yb, p, lambda, jac)
     }
     fn ode_ds(
@@ -164,7 +268,7 @@ impl<T: BvpProblem + ?Sized> BvpProblem for &T {
         lambda: f64,
         out: &mut [f64],
         scratch: &mut [f64],
-    ) {
+    ) -> Evaluated {
         (**self).ode_ds(s, y, p, lambda, out, scratch)
     }
 }

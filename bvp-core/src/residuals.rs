@@ -51,7 +51,14 @@ pub fn residuals<P: BvpProblem + ?Sized>(
             let s = s0 + theta * h;
             solution.eval_into(s, &mut value);
             solution.eval_derivative_into(s, &mut slope);
-            problem.ode(s, &value, &solution.params, lambda, &mut f);
+            f.fill(f64::NAN);
+            problem
+                .ode(s, &value, &solution.params, lambda, &mut f)
+                .map_err(|source| SolveError::Problem {
+                    evaluation: Evaluation::Ode,
+                    s,
+                    source,
+                })?;
             if let Some(component) = f.iter().position(|v| !v.is_finite()) {
                 return Err(SolveError::NonFinite {
                     evaluation: Evaluation::Ode,
@@ -70,15 +77,21 @@ pub fn residuals<P: BvpProblem + ?Sized>(
             max_defect = max_defect.max(h * mean_square[i].sqrt() / scale);
         }
     }
-    let mut g = vec![0.0; dims.n_bc()];
+    let mut g = vec![f64::NAN; dims.n_bc()];
     let last = solution.n_intervals();
-    problem.bc(
-        solution.node(0),
-        solution.node(last),
-        &solution.params,
-        lambda,
-        &mut g,
-    );
+    problem
+        .bc(
+            solution.node(0),
+            solution.node(last),
+            &solution.params,
+            lambda,
+            &mut g,
+        )
+        .map_err(|source| SolveError::Problem {
+            evaluation: Evaluation::Bc,
+            s: solution.mesh[0],
+            source,
+        })?;
     if let Some(component) = g.iter().position(|v| !v.is_finite()) {
         return Err(SolveError::NonFinite {
             evaluation: Evaluation::Bc,

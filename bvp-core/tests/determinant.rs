@@ -2,8 +2,10 @@
 //! function of the continuous problem: independent of the mesh, of the
 //! parity of its number of intervals, and of the scheme.
 
-use bvp_core::{uniform_mesh, AdFunctions, AutoDiff, Dims, InitialGuess, Scheme, SolverOptions};
-use num_dual::DualNum;
+use bvp_core::{
+    uniform_mesh, AdFunctions, AutoDiff, Dims, Evaluated, InitialGuess, Scalar, Scheme,
+    SolverOptions,
+};
 
 /// y'' + λ y = 0, y(0) = y(π) = 0, at y = 0. The shooting function of the
 /// linearization is sin(√λ π)/√λ: the determinant changes sign at λ = k²
@@ -25,7 +27,7 @@ impl AdFunctions for Sturm {
     fn interval(&self) -> (f64, f64) {
         (0.0, std::f64::consts::PI)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, _s: D, y: &[D], p: &[D], l: D, f: &mut [D]) {
+    fn ode<D: Scalar>(&self, _s: D, y: &[D], p: &[D], l: D, f: &mut [D]) -> Evaluated {
         f[0] = y[1];
         if self.with_parameter {
             f[1] = -l * p[0] * y[0];
@@ -33,21 +35,16 @@ impl AdFunctions for Sturm {
         } else {
             f[1] = -l * y[0];
         }
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        p: &[D],
-        _l: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], p: &[D], _l: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0];
         g[1] = yb[0];
         if self.with_parameter {
             g[2] = ya[2] - 1.0;
             g[3] = p[0] - ya[2];
         }
+        Ok(())
     }
 }
 
@@ -90,7 +87,7 @@ fn sign_at(problem: &AutoDiff<Sturm>, lambda: f64, scheme: Scheme, intervals: us
 fn determinant_sign_follows_the_characteristic_function() {
     // Away from the eigenvalues 1, 4, 9, 16, 25 by more than the
     // discretization moves them on these meshes.
-    let lambdas = [0.5, 2.5, 6.0, 12.0, 20.0];
+    let lambdas: [f64; 5] = [0.5, 2.5, 6.0, 12.0, 20.0];
     for with_parameter in [false, true] {
         let problem = AutoDiff::new(Sturm { with_parameter });
         for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {

@@ -3,12 +3,11 @@
 mod common;
 
 use bvp_core::{
-    uniform_mesh, AdFunctions, AutoDiff, Dims, Evaluation, InitialGuess, Scheme, SolveError,
-    SolverOptions,
+    uniform_mesh, AdFunctions, AutoDiff, Dims, Evaluated, Evaluation, InitialGuess, Scalar, Scheme,
+    SolveError, SolverOptions,
 };
 use bvp_testset::Bratu;
 use common::solve_from_constant;
-use num_dual::DualNum;
 
 /// F is NaN for s > 0.5.
 struct NanAfterHalf;
@@ -20,22 +19,17 @@ impl AdFunctions for NanAfterHalf {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) {
+    fn ode<D: Scalar>(&self, s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) -> Evaluated {
         f[0] = if s.re() > 0.5 {
             D::from(f64::NAN)
         } else {
             y[0]
         };
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        _yb: &[D],
-        _p: &[D],
-        _l: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], _yb: &[D], _p: &[D], _l: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0] - 1.0;
+        Ok(())
     }
 }
 
@@ -74,27 +68,15 @@ impl AdFunctions for Resonant {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        _s: D,
-        y: &[D],
-        _p: &[D],
-        _l: D,
-        f: &mut [D],
-    ) {
+    fn ode<D: Scalar>(&self, _s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) -> Evaluated {
         f[0] = y[1];
         f[1] = -y[0] * std::f64::consts::PI.powi(2);
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        _p: &[D],
-        _l: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], _l: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0];
         g[1] = yb[0] - 1.0;
+        Ok(())
     }
 }
 

@@ -2,7 +2,7 @@
 
 use bvp_core::{
     check_jacobians, AdFunctions, AutoDiff, BcJacobian, BvpFunctions, BvpProblem, CheckPoint, Dims,
-    FiniteDiff, OdeJacobian,
+    Evaluated, FiniteDiff, OdeJacobian,
 };
 use bvp_testset::{Eigenvalue, Periodic, Troesch};
 
@@ -57,23 +57,38 @@ impl BvpFunctions for WrongTroesch {
     fn interval(&self) -> (f64, f64) {
         self.0.interval()
     }
-    fn ode(&self, s: f64, y: &[f64], p: &[f64], l: f64, f: &mut [f64]) {
+    fn ode(&self, s: f64, y: &[f64], p: &[f64], l: f64, f: &mut [f64]) -> Evaluated {
         self.0.ode(s, y, p, l, f)
     }
-    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], l: f64, g: &mut [f64]) {
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], l: f64, g: &mut [f64]) -> Evaluated {
         self.0.bc(ya, yb, p, l, g)
     }
 }
 
 impl BvpProblem for WrongTroesch {
-    fn ode_jacobian(&self, _s: f64, y: &[f64], _p: &[f64], mu: f64, jac: OdeJacobian<'_>) {
+    fn ode_jacobian(
+        &self,
+        _s: f64,
+        y: &[f64],
+        _p: &[f64],
+        mu: f64,
+        jac: OdeJacobian<'_>,
+    ) -> Evaluated {
         let mut jac = jac;
         jac.dy[(0, 1)] = 1.0;
         // Correct: μ² cosh(μ y); the planted error drops a factor μ.
         jac.dy[(1, 0)] = mu * (mu * y[0]).cosh();
         jac.dlambda[1] = (mu * y[0]).sinh() + mu * y[0] * (mu * y[0]).cosh();
+        Ok(())
     }
-    fn bc_jacobian(&self, ya: &[f64], yb: &[f64], p: &[f64], l: f64, jac: BcJacobian<'_>) {
+    fn bc_jacobian(
+        &self,
+        ya: &[f64],
+        yb: &[f64],
+        p: &[f64],
+        l: f64,
+        jac: BcJacobian<'_>,
+    ) -> Evaluated {
         self.0.bc_jacobian(ya, yb, p, l, jac)
     }
 }

@@ -3,8 +3,7 @@
 //! allocate), and the conversions between a user solution (y, p, λ) and an
 //! augmented one ([y, w], [p, λ]).
 
-use bvp_core::{BcJacobian, BvpProblem, Dims, OdeJacobian, Solution};
-use faer::MatMut;
+use bvp_core::{BcJacobian, Block, BvpProblem, Dims, Evaluated, OdeJacobian, Solution};
 
 /// F_y, F_p, F_λ at one point, column-major.
 #[derive(Clone, Default)]
@@ -27,7 +26,14 @@ impl OdeJac {
         }
     }
 
-    pub fn eval<P: BvpProblem + ?Sized>(&mut self, p: &P, s: f64, y: &[f64], q: &[f64], l: f64) {
+    pub fn eval<P: BvpProblem + ?Sized>(
+        &mut self,
+        p: &P,
+        s: f64,
+        y: &[f64],
+        q: &[f64],
+        l: f64,
+    ) -> Evaluated {
         self.fy.fill(0.0);
         self.fp.fill(0.0);
         self.fl.fill(0.0);
@@ -37,11 +43,11 @@ impl OdeJac {
             q,
             l,
             OdeJacobian {
-                dy: MatMut::from_column_major_slice_mut(&mut self.fy, self.n, self.n),
-                dp: MatMut::from_column_major_slice_mut(&mut self.fp, self.n, self.np),
+                dy: Block::new(&mut self.fy, self.n, self.n),
+                dp: Block::new(&mut self.fp, self.n, self.np),
                 dlambda: &mut self.fl,
             },
-        );
+        )
     }
 
     /// F_y[i, k].
@@ -84,7 +90,7 @@ impl BcJac {
         yb: &[f64],
         q: &[f64],
         l: f64,
-    ) {
+    ) -> Evaluated {
         let d = p.dims();
         self.ga.fill(0.0);
         self.gb.fill(0.0);
@@ -96,12 +102,12 @@ impl BcJac {
             q,
             l,
             BcJacobian {
-                dya: MatMut::from_column_major_slice_mut(&mut self.ga, self.m, d.n),
-                dyb: MatMut::from_column_major_slice_mut(&mut self.gb, self.m, d.n),
-                dp: MatMut::from_column_major_slice_mut(&mut self.gp, self.m, d.n_params),
+                dya: Block::new(&mut self.ga, self.m, d.n),
+                dyb: Block::new(&mut self.gb, self.m, d.n),
+                dp: Block::new(&mut self.gp, self.m, d.n_params),
                 dlambda: &mut self.gl,
             },
-        );
+        )
     }
 
     pub fn a(&self, i: usize, k: usize) -> f64 {
@@ -197,10 +203,16 @@ pub(crate) mod fd {
     //! Central finite-difference checks of an augmented problem's Jacobians.
     use super::*;
 
-    fn ode_jac_of<P: BvpProblem>(p: &P, s: f64, y: &[f64], q: &[f64], l: f64) -> OdeJac {
+    fn ode_jac_of<P: BvpProblem>(
+        p: &P,
+        s: f64,
+        y: &[f64],
+        q: &[f64],
+        l: f64,
+    ) -> Result<OdeJac, bvp_core::ProblemError> {
         let mut j = OdeJac::new(p.dims());
-        j.eval(p, s, y, q, l);
-        j
+        j.eval(p, s, y, q, l)?;
+        Ok(j)
     }
 
     /// Largest difference between the analytic Jacobians of F and G of `p`
@@ -214,11 +226,11 @@ pub(crate) mod fd {
         yb: &[f64],
         q: &[f64],
         l: f64,
-    ) -> f64 {
+    ) -> Result<f64, bvp_core::ProblemError> {
         let d = p.dims();
         let h = 1e-6;
         let mut worst: f64 = 0.0;
-        let jac = ode_jac_of(p, s, y, q, l);
+        let jac = ode_jac_of(p, s, y, q, l)?;
         let (mut fplus, mut fminus) = (vec![0.0; d.n], vec![0.0; d.n]);
         for k in 0..d.n + d.n_params + 1 {
             let (mut y1, mut y2, mut q1, mut q2, mut l1, mut l2) =
@@ -233,8 +245,8 @@ pub(crate) mod fd {
                 l1 += h;
                 l2 -= h;
             }
-            p.ode(s, &y1, &q1, l1, &mut fplus);
-            p.ode(s, &y2, &q2, l2, &mut fminus);
+            p.ode(s, &y1, &q1, l1, &mut fplus)?;
+            p.ode(s, &y2, &q2, l2, &mut fminus)?;
             for i in 0..d.n {
                 let fdv = (fplus[i] - fminus[i]) / (2.0 * h);
                 let an = if k < d.n {
@@ -248,7 +260,7 @@ pub(crate) mod fd {
             }
         }
         let mut bj = BcJac::new(d);
-        bj.eval(p, ya, yb, q, l);
+        bj.eval(p, ya, yb, q, l)?;
         let m = d.n_bc();
         let (mut gplus, mut gminus) = (vec![0.0; m], vec![0.0; m]);
         for k in 0..2 * d.n + d.n_params + 1 {
@@ -268,8 +280,8 @@ pub(crate) mod fd {
                 l1 += h;
                 l2 -= h;
             }
-            p.bc(&a1, &b1, &q1, l1, &mut gplus);
-            p.bc(&a2, &b2, &q2, l2, &mut gminus);
+            p.bc(&a1, &b1, &q1, l1, &mut gplus)?;
+            p.bc(&a2, &b2, &q2, l2, &mut gminus)?;
             for i in 0..m {
                 let fdv = (gplus[i] - gminus[i]) / (2.0 * h);
                 let an = if k < d.n {
@@ -284,6 +296,6 @@ pub(crate) mod fd {
                 worst = worst.max((fdv - an).abs());
             }
         }
-        worst
+        Ok(worst)
     }
 }

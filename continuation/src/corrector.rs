@@ -14,8 +14,8 @@
 //! H^c of (C.29) with Jacobian (C.30); K^c of (C.32) with (C.33)-(C.34).
 
 use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, InitialGuess, Linearity, OdeJacobian, Solution,
-    SolveError, Solver,
+    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Evaluation, InitialGuess, Linearity,
+    OdeJacobian, Solution, SolveError, Solver,
 };
 
 use crate::augment::{augmented_dims, strip, BcJac, OdeJac};
@@ -47,7 +47,11 @@ pub struct CorrectorProblem<'a, P: ?Sized> {
 
 impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
     /// (C.24) about `iterate` = (y_k^c, p_k^c, λ_k^c) with unit tangent t_j.
-    pub fn new(problem: &'a P, iterate: &'a Combination, tangent: &'a Tangent) -> Self {
+    pub fn new(
+        problem: &'a P,
+        iterate: &'a Combination,
+        tangent: &'a Tangent,
+    ) -> Result<Self, SolveError> {
         let dims = problem.dims();
         let (a, b) = problem.interval();
         let params = iterate.params();
@@ -55,10 +59,20 @@ impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
         iterate.eval_into(a, &mut ya);
         iterate.eval_into(b, &mut yb);
         let mut g = BcJac::new(dims);
-        g.eval(problem, &ya, &yb, &params, iterate.lambda);
+        let failed = |evaluation| {
+            move |source| SolveError::Problem {
+                evaluation,
+                s: a,
+                source,
+            }
+        };
+        g.eval(problem, &ya, &yb, &params, iterate.lambda)
+            .map_err(failed(Evaluation::BcJacobian))?;
         let mut g0 = vec![0.0; dims.n_bc()];
-        problem.bc(&ya, &yb, &params, iterate.lambda, &mut g0);
-        Self {
+        problem
+            .bc(&ya, &yb, &params, iterate.lambda, &mut g0)
+            .map_err(failed(Evaluation::Bc))?;
+        Ok(Self {
             problem,
             iterate,
             params,
@@ -73,7 +87,7 @@ impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
                 v: vec![0.0; dims.n],
                 jac: OdeJac::new(dims),
             }),
-        }
+        })
     }
 }
 
@@ -87,14 +101,14 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for CorrectorProblem<'_, P> {
     fn linearity(&self) -> Linearity {
         Linearity::Linear
     }
-    fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, out: &mut [f64]) {
+    fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, out: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         let lam = self.iterate.lambda;
         self.iterate.eval_into(s, &mut sc.y);
         self.iterate.eval_derivative_into(s, &mut sc.yd);
-        self.problem.ode(s, &sc.y, &self.params, lam, &mut sc.f);
-        sc.jac.eval(self.problem, s, &sc.y, &self.params, lam);
+        self.problem.ode(s, &sc.y, &self.params, lam, &mut sc.f)?;
+        sc.jac.eval(self.problem, s, &sc.y, &self.params, lam)?;
         let (dy, dp, dl) = (&x[..n], &q[..np], q[np]);
         for i in 0..n {
             let mut acc = sc.jac.fl[i] * dl - sc.yd[i] + sc.f[i];
@@ -108,8 +122,9 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for CorrectorProblem<'_, P> {
         }
         self.tangent.v.eval_into(s, &mut sc.v);
         out[n] = dot(&sc.v, dy) + dot(&self.tangent.v.params, dp);
+        Ok(())
     }
-    fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) {
+    fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
         let (dp, dl) = (&q[..np], q[np]);
@@ -125,16 +140,24 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for CorrectorProblem<'_, P> {
         }
         r[m] = xa[n];
         r[m + 1] = xb[n] + self.tangent.tau * dl;
+        Ok(())
     }
 }
 
 impl<P: BvpProblem + ?Sized> BvpProblem for CorrectorProblem<'_, P> {
-    fn ode_jacobian(&self, s: f64, _x: &[f64], _q: &[f64], _mu: f64, mut jac: OdeJacobian<'_>) {
+    fn ode_jacobian(
+        &self,
+        s: f64,
+        _x: &[f64],
+        _q: &[f64],
+        _mu: f64,
+        mut jac: OdeJacobian<'_>,
+    ) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         self.iterate.eval_into(s, &mut sc.y);
         sc.jac
-            .eval(self.problem, s, &sc.y, &self.params, self.iterate.lambda);
+            .eval(self.problem, s, &sc.y, &self.params, self.iterate.lambda)?;
         for i in 0..n {
             for k in 0..n {
                 jac.dy[(i, k)] = sc.jac.y(i, k);
@@ -151,8 +174,16 @@ impl<P: BvpProblem + ?Sized> BvpProblem for CorrectorProblem<'_, P> {
         for l in 0..np {
             jac.dp[(n, l)] = self.tangent.v.params[l];
         }
+        Ok(())
     }
-    fn bc_jacobian(&self, _xa: &[f64], _xb: &[f64], _q: &[f64], _mu: f64, mut jac: BcJacobian<'_>) {
+    fn bc_jacobian(
+        &self,
+        _xa: &[f64],
+        _xb: &[f64],
+        _q: &[f64],
+        _mu: f64,
+        mut jac: BcJacobian<'_>,
+    ) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
         for i in 0..m {
@@ -168,6 +199,7 @@ impl<P: BvpProblem + ?Sized> BvpProblem for CorrectorProblem<'_, P> {
         jac.dya[(m, n)] = 1.0;
         jac.dyb[(m + 1, n)] = 1.0;
         jac.dp[(m + 1, np)] = self.tangent.tau;
+        Ok(())
     }
 }
 
@@ -186,7 +218,7 @@ pub fn newton_correction<P: BvpProblem + ?Sized>(
     tangent: &Tangent,
     solver: &mut Solver,
 ) -> Result<(Solution, f64), SolveError> {
-    let cp = CorrectorProblem::new(problem, iterate, tangent);
+    let cp = CorrectorProblem::new(problem, iterate, tangent)?;
     let d = problem.dims();
     let zero = |_s: f64, out: &mut [f64]| out.fill(0.0);
     let mesh = iterate.finest_mesh().to_vec();

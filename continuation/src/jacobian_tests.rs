@@ -1,7 +1,8 @@
 //! Every augmented problem's Jacobians against central finite differences.
 
-use bvp_core::{AdFunctions, AutoDiff, BvpFunctions, Dims, Scheme, Solution, SolveStats};
-use num_dual::DualNum;
+use bvp_core::{
+    AdFunctions, AutoDiff, BvpFunctions, Dims, Evaluated, Scalar, Scheme, Solution, SolveStats,
+};
 
 use crate::augment::fd::max_jacobian_error;
 use crate::corrector::CorrectorProblem;
@@ -20,21 +21,16 @@ impl AdFunctions for Test {
     fn interval(&self) -> (f64, f64) {
         (0.0, 2.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, s: D, y: &[D], p: &[D], l: D, f: &mut [D]) {
+    fn ode<D: Scalar>(&self, s: D, y: &[D], p: &[D], l: D, f: &mut [D]) -> Evaluated {
         f[0] = y[1] + p[0] * y[0] * y[0];
         f[1] = -l * y[0].sin() + p[0] * s + l * l * y[1];
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        p: &[D],
-        l: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], p: &[D], l: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0] - p[0] * l;
         g[1] = yb[0] + l * ya[1] * ya[1];
         g[2] = yb[1] * p[0] - l.exp();
+        Ok(())
     }
 }
 
@@ -113,10 +109,11 @@ fn tangent_problems_match_finite_differences() {
         Normalization::PseudoArclength(&prev),
         Normalization::Arclength,
     ] {
-        let tp = TangentProblem::new(&p, &point, norm);
+        let tp = TangentProblem::new(&p, &point, norm).unwrap_or_else(|e| panic!("{e}"));
         for (s, x, xa, xb, q) in XS {
             let q = [q[0], q[1] + 0.5];
-            let e = max_jacobian_error(&tp, s, &x, &xa, &xb, &q, 0.7);
+            let e =
+                max_jacobian_error(&tp, s, &x, &xa, &xb, &q, 0.7).unwrap_or_else(|e| panic!("{e}"));
             assert!(e < 1e-7, "{norm:?}: {e:e}");
         }
     }
@@ -127,10 +124,10 @@ fn corrector_problem_matches_finite_differences() {
     let (p, point, t) = fixtures();
     let mut it = Combination::predictor(&point, 0.7, &t, 0.3);
     it.push(0.5, t.v.clone(), 0.1);
-    let cp = CorrectorProblem::new(&p, &it, &t);
+    let cp = CorrectorProblem::new(&p, &it, &t).unwrap_or_else(|e| panic!("{e}"));
     for (s, x, xa, xb, q) in XS {
         let q = [q[0], q[1]];
-        let e = max_jacobian_error(&cp, s, &x, &xa, &xb, &q, 0.0);
+        let e = max_jacobian_error(&cp, s, &x, &xa, &xb, &q, 0.0).unwrap_or_else(|e| panic!("{e}"));
         assert!(e < 1e-7, "{e:e}");
     }
 }
@@ -141,7 +138,8 @@ fn sweep_problem_matches_finite_differences() {
     let sp = SweepProblem::new(&p, &point, &t);
     for (s, x, xa, xb, q) in XS {
         let q = [q[0], q[1] + 0.8];
-        let e = max_jacobian_error(&sp, s, &x, &xa, &xb, &q, 0.45);
+        let e =
+            max_jacobian_error(&sp, s, &x, &xa, &xb, &q, 0.45).unwrap_or_else(|e| panic!("{e}"));
         assert!(e < 1e-7, "{e:e}");
     }
 }

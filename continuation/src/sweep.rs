@@ -16,8 +16,8 @@
 //! (C.22), since y_1^c = y_j + σ v_j.
 
 use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, InitialGuess, OdeJacobian, Solution, SolveError,
-    Solver,
+    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, InitialGuess, OdeJacobian, Solution,
+    SolveError, Solver,
 };
 use serde::{Deserialize, Serialize};
 
@@ -75,10 +75,10 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for SweepProblem<'_, P> {
     fn interval(&self) -> (f64, f64) {
         self.problem.interval()
     }
-    fn ode(&self, s: f64, x: &[f64], q: &[f64], sigma: f64, f: &mut [f64]) {
+    fn ode(&self, s: f64, x: &[f64], q: &[f64], sigma: f64, f: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
-        self.problem.ode(s, &x[..n], &q[..np], q[np], &mut f[..n]);
+        self.problem.ode(s, &x[..n], &q[..np], q[np], &mut f[..n])?;
         self.base.eval_into(s, &mut sc.yj);
         self.tangent.v.eval_into(s, &mut sc.v);
         let mut w = 0.0;
@@ -90,23 +90,32 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for SweepProblem<'_, P> {
             w += vp[l] * (q[l] - (self.base.params[l] + sigma * vp[l]));
         }
         f[n] = w;
+        Ok(())
     }
-    fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], sigma: f64, r: &mut [f64]) {
+    fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], sigma: f64, r: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
         self.problem
-            .bc(&xa[..n], &xb[..n], &q[..np], q[np], &mut r[..m]);
+            .bc(&xa[..n], &xb[..n], &q[..np], q[np], &mut r[..m])?;
         let t = self.tangent.tau;
         r[m] = xa[n];
         r[m + 1] = xb[n] + t * (q[np] - (self.base.lambda + sigma * t));
+        Ok(())
     }
 }
 
 impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
-    fn ode_jacobian(&self, s: f64, x: &[f64], q: &[f64], _sigma: f64, mut jac: OdeJacobian<'_>) {
+    fn ode_jacobian(
+        &self,
+        s: f64,
+        x: &[f64],
+        q: &[f64],
+        _sigma: f64,
+        mut jac: OdeJacobian<'_>,
+    ) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
-        sc.jac.eval(self.problem, s, &x[..n], &q[..np], q[np]);
+        sc.jac.eval(self.problem, s, &x[..n], &q[..np], q[np])?;
         for i in 0..n {
             for k in 0..n {
                 jac.dy[(i, k)] = sc.jac.y(i, k);
@@ -124,13 +133,21 @@ impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
             jac.dp[(n, l)] = self.tangent.v.params[l];
         }
         jac.dlambda[n] = -(dot(&sc.v, &sc.v) + self.vv);
+        Ok(())
     }
-    fn bc_jacobian(&self, xa: &[f64], xb: &[f64], q: &[f64], _sigma: f64, mut jac: BcJacobian<'_>) {
+    fn bc_jacobian(
+        &self,
+        xa: &[f64],
+        xb: &[f64],
+        q: &[f64],
+        _sigma: f64,
+        mut jac: BcJacobian<'_>,
+    ) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
         let sc = &mut *self.scratch.take();
         sc.bc
-            .eval(self.problem, &xa[..n], &xb[..n], &q[..np], q[np]);
+            .eval(self.problem, &xa[..n], &xb[..n], &q[..np], q[np])?;
         for i in 0..m {
             for k in 0..n {
                 jac.dya[(i, k)] = sc.bc.a(i, k);
@@ -146,6 +163,7 @@ impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
         let t = self.tangent.tau;
         jac.dp[(m + 1, np)] = t;
         jac.dlambda[m + 1] = -t * t;
+        Ok(())
     }
 }
 

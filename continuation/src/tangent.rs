@@ -17,8 +17,8 @@
 //! (one copy of τ only) holds by construction.
 
 use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, InitialGuess, Linearity, OdeJacobian, Solution,
-    SolveError, Solver,
+    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Evaluation, InitialGuess, Linearity,
+    OdeJacobian, Solution, SolveError, Solver,
 };
 
 use crate::augment::{augmented_dims, strip, BcJac, OdeJac};
@@ -57,7 +57,11 @@ pub struct TangentProblem<'a, P: ?Sized> {
 
 impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
     /// The tangent problem at `point` (a solution at λ = `point.lambda`).
-    pub fn new(problem: &'a P, point: &'a Solution, normalization: Normalization<'a>) -> Self {
+    pub fn new(
+        problem: &'a P,
+        point: &'a Solution,
+        normalization: Normalization<'a>,
+    ) -> Result<Self, SolveError> {
         let dims = problem.dims();
         let lambda = point.lambda;
         let last = point.mesh.len() - 1;
@@ -68,8 +72,13 @@ impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
             point.node(last),
             &point.params,
             lambda,
-        );
-        Self {
+        )
+        .map_err(|source| SolveError::Problem {
+            evaluation: Evaluation::BcJacobian,
+            s: point.mesh[0],
+            source,
+        })?;
+        Ok(Self {
             problem,
             point,
             lambda,
@@ -81,7 +90,7 @@ impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
                 u: vec![0.0; dims.n],
                 jac: OdeJac::new(dims),
             }),
-        }
+        })
     }
 }
 
@@ -98,12 +107,12 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
             Normalization::Arclength => Linearity::Nonlinear,
         }
     }
-    fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, f: &mut [f64]) {
+    fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, f: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         self.point.eval_into(s, &mut sc.y);
         sc.jac
-            .eval(self.problem, s, &sc.y, &self.point.params, self.lambda);
+            .eval(self.problem, s, &sc.y, &self.point.params, self.lambda)?;
         let (v, vp, tau) = (&x[..n], &q[..np], q[np]);
         for i in 0..n {
             let mut acc = sc.jac.fl[i] * tau;
@@ -122,8 +131,9 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
             }
             Normalization::Arclength => dot(v, v) + dot(vp, vp),
         };
+        Ok(())
     }
-    fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) {
+    fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
         let (vp, tau) = (&q[..np], q[np]);
@@ -144,16 +154,24 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
                 Normalization::Arclength => tau * tau,
             }
             - 1.0;
+        Ok(())
     }
 }
 
 impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
-    fn ode_jacobian(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, mut jac: OdeJacobian<'_>) {
+    fn ode_jacobian(
+        &self,
+        s: f64,
+        x: &[f64],
+        q: &[f64],
+        _mu: f64,
+        mut jac: OdeJacobian<'_>,
+    ) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         self.point.eval_into(s, &mut sc.y);
         sc.jac
-            .eval(self.problem, s, &sc.y, &self.point.params, self.lambda);
+            .eval(self.problem, s, &sc.y, &self.point.params, self.lambda)?;
         for i in 0..n {
             for k in 0..n {
                 jac.dy[(i, k)] = sc.jac.y(i, k);
@@ -182,8 +200,16 @@ impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
                 }
             }
         }
+        Ok(())
     }
-    fn bc_jacobian(&self, _xa: &[f64], _xb: &[f64], q: &[f64], _mu: f64, mut jac: BcJacobian<'_>) {
+    fn bc_jacobian(
+        &self,
+        _xa: &[f64],
+        _xb: &[f64],
+        q: &[f64],
+        _mu: f64,
+        mut jac: BcJacobian<'_>,
+    ) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
         for i in 0..m {
@@ -202,6 +228,7 @@ impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
             Normalization::PseudoArclength(prev) => prev.tau,
             Normalization::Arclength => 2.0 * q[np],
         };
+        Ok(())
     }
 }
 
@@ -252,7 +279,7 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
     solver: &mut Solver,
 ) -> Result<(Tangent, Option<i8>), SolveError> {
     let w = w_guess(point, &normalization, start);
-    let tp = TangentProblem::new(problem, point, normalization);
+    let tp = TangentProblem::new(problem, point, normalization)?;
     let n = problem.dims().n;
     let mesh = &point.mesh;
     let guess = |s: f64, out: &mut [f64]| {

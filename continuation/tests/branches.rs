@@ -3,11 +3,11 @@
 mod common;
 
 use bvp_core::{
-    uniform_mesh, AdFunctions, AutoDiff, Dims, InitialGuess, Linearity, Scheme, Solution, Solver,
+    uniform_mesh, AdFunctions, AutoDiff, Dims, Evaluated, InitialGuess, Linearity, Scalar, Scheme,
+    Solution, Solver,
 };
 use common::*;
 use continuation::*;
-use num_dual::DualNum;
 
 /// u'' = −(λ + λ³) π² sin(πs), u(0) = u(1) = 0, p = u'(0): the exact branch
 /// is u = (λ + λ³) sin(πs), p = π(λ + λ³).
@@ -20,22 +20,17 @@ impl AdFunctions for Cubic {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, s: D, y: &[D], _p: &[D], l: D, f: &mut [D]) {
+    fn ode<D: Scalar>(&self, s: D, y: &[D], _p: &[D], l: D, f: &mut [D]) -> Evaluated {
         let pi = std::f64::consts::PI;
         f[0] = y[1];
         f[1] = -(l + l * l * l) * (s * pi).sin() * (pi * pi);
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        p: &[D],
-        _l: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], p: &[D], _l: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0];
         g[1] = yb[0];
         g[2] = ya[1] - p[0];
+        Ok(())
     }
     fn linearity(&self) -> Linearity {
         Linearity::Linear
@@ -207,27 +202,15 @@ impl AdFunctions for Ends {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        _s: D,
-        y: &[D],
-        _p: &[D],
-        _l: D,
-        f: &mut [D],
-    ) {
+    fn ode<D: Scalar>(&self, _s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) -> Evaluated {
         f[0] = y[1];
         f[1] = D::from(0.0);
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        _p: &[D],
-        l: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], l: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0];
         g[1] = yb[0] - (-l + 1.0).sqrt();
+        Ok(())
     }
 }
 

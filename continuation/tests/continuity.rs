@@ -6,11 +6,12 @@
 
 mod common;
 
-use bvp_core::{uniform_mesh, AdFunctions, AutoDiff, Dims, InitialGuess, Scheme, Solution};
+use bvp_core::{
+    uniform_mesh, AdFunctions, AutoDiff, Dims, Evaluated, InitialGuess, Scalar, Scheme, Solution,
+};
 use bvp_testset::Catenary;
 use common::*;
 use continuation::*;
-use num_dual::DualNum;
 
 /// y' = 0, sin(π (y(0) − φ(λ))) = 0 with φ(λ) = 2 cos λ: the solutions are
 /// the constants y = φ(λ) + k, one branch for every integer k, translates
@@ -29,25 +30,13 @@ impl AdFunctions for Sheets {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        _s: D,
-        _y: &[D],
-        _p: &[D],
-        _l: D,
-        f: &mut [D],
-    ) {
+    fn ode<D: Scalar>(&self, _s: D, _y: &[D], _p: &[D], _l: D, f: &mut [D]) -> Evaluated {
         f[0] = D::from(0.0);
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        _yb: &[D],
-        _p: &[D],
-        l: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], _yb: &[D], _p: &[D], l: D, g: &mut [D]) -> Evaluated {
         g[0] = ((ya[0] - l.cos() * 2.0) * std::f64::consts::PI).sin();
+        Ok(())
     }
 }
 

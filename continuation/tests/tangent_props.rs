@@ -2,11 +2,11 @@
 //! nonlinear BVPs with random boundary conditions.
 
 use bvp_core::{
-    uniform_mesh, AdFunctions, AutoDiff, BvpProblem, Dims, InitialGuess, Scheme, Solution, Solver,
-    SolverOptions,
+    uniform_mesh, AdFunctions, AutoDiff, BvpProblem, Dims, Evaluated, InitialGuess, Scalar, Scheme,
+    Solution, Solver, SolverOptions,
 };
 use continuation::*;
-use num_dual::DualNum;
+
 use proptest::prelude::*;
 
 /// y' = A y + λ b + ε sin(y₀) e₀; y₀(0) + r₁ y₁(0) = λ c₀, r₂ y₀(1) + y₁(1) = λ c₁.
@@ -26,21 +26,16 @@ impl AdFunctions for Random {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, _s: D, y: &[D], _p: &[D], l: D, f: &mut [D]) {
+    fn ode<D: Scalar>(&self, _s: D, y: &[D], _p: &[D], l: D, f: &mut [D]) -> Evaluated {
         let a = &self.a;
         f[0] = y[0] * a[0] + y[1] * a[1] + l * self.b[0] + y[0].sin() * self.eps;
         f[1] = y[0] * a[2] + y[1] * a[3] + l * self.b[1];
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        _p: &[D],
-        l: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], l: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0] + ya[1] * self.r[0] - l * self.c[0];
         g[1] = yb[0] * self.r[1] + yb[1] - l * self.c[1];
+        Ok(())
     }
 }
 

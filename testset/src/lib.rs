@@ -3,8 +3,7 @@
 //! scipy side-by-side harness (`benches/scipy/standard_set.py`), so any
 //! change here must be mirrored there.
 
-use bvp_core::{AdFunctions, Dims, Linearity};
-use num_dual::DualNum;
+use bvp_core::{AdFunctions, Dims, Evaluated, Linearity, Scalar};
 
 /// Bratu's problem u'' + λ e^u = 0, u(0) = u(1) = 0, as y = (u, u').
 #[derive(Clone, Copy, Debug, Default)]
@@ -17,27 +16,15 @@ impl AdFunctions for Bratu {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        _s: D,
-        y: &[D],
-        _p: &[D],
-        lambda: D,
-        f: &mut [D],
-    ) {
+    fn ode<D: Scalar>(&self, _s: D, y: &[D], _p: &[D], lambda: D, f: &mut [D]) -> Evaluated {
         f[0] = y[1];
         f[1] = -lambda * y[0].exp();
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        _p: &[D],
-        _lambda: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], _lambda: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0];
         g[1] = yb[0];
+        Ok(())
     }
 }
 
@@ -115,27 +102,15 @@ impl AdFunctions for Catenary {
     fn interval(&self) -> (f64, f64) {
         (-1.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        _s: D,
-        y: &[D],
-        _p: &[D],
-        lambda: D,
-        f: &mut [D],
-    ) {
+    fn ode<D: Scalar>(&self, _s: D, y: &[D], _p: &[D], lambda: D, f: &mut [D]) -> Evaluated {
         f[0] = y[1];
         f[1] = (lambda * lambda + y[1] * y[1]) / y[0];
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        _p: &[D],
-        _lambda: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], _lambda: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0] - 1.0;
         g[1] = yb[0] - 1.0;
+        Ok(())
     }
 }
 
@@ -200,27 +175,15 @@ impl AdFunctions for Troesch {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        _s: D,
-        y: &[D],
-        _p: &[D],
-        mu: D,
-        f: &mut [D],
-    ) {
+    fn ode<D: Scalar>(&self, _s: D, y: &[D], _p: &[D], mu: D, f: &mut [D]) -> Evaluated {
         f[0] = y[1];
         f[1] = mu * (mu * y[0]).sinh();
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        _p: &[D],
-        _mu: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], _mu: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0];
         g[1] = yb[0] - 1.0;
+        Ok(())
     }
 }
 
@@ -236,27 +199,15 @@ impl AdFunctions for BoundaryLayer {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        _s: D,
-        y: &[D],
-        _p: &[D],
-        eps: D,
-        f: &mut [D],
-    ) {
+    fn ode<D: Scalar>(&self, _s: D, y: &[D], _p: &[D], eps: D, f: &mut [D]) -> Evaluated {
         f[0] = y[1];
         f[1] = -y[1] / eps;
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        _p: &[D],
-        _eps: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], _eps: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0];
         g[1] = yb[0] - 1.0;
+        Ok(())
     }
     fn linearity(&self) -> Linearity {
         Linearity::Linear
@@ -283,21 +234,16 @@ impl AdFunctions for Eigenvalue {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, _s: D, y: &[D], p: &[D], _l: D, f: &mut [D]) {
+    fn ode<D: Scalar>(&self, _s: D, y: &[D], p: &[D], _l: D, f: &mut [D]) -> Evaluated {
         f[0] = y[1];
         f[1] = -p[0] * y[0];
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        _p: &[D],
-        _l: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], _l: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0];
         g[1] = yb[0];
         g[2] = ya[1] - 1.0;
+        Ok(())
     }
 }
 
@@ -314,21 +260,16 @@ impl AdFunctions for Periodic {
     fn interval(&self) -> (f64, f64) {
         (0.0, 2.0 * std::f64::consts::PI)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) {
+    fn ode<D: Scalar>(&self, s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) -> Evaluated {
         let sin = s.sin();
         f[0] = y[1];
         f[1] = s.cos() + sin * sin * sin - y[1] - y[0] - y[0] * y[0] * y[0];
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        _p: &[D],
-        _l: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], _l: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0] - yb[0];
         g[1] = ya[1] - yb[1];
+        Ok(())
     }
 }
 
@@ -344,27 +285,15 @@ impl AdFunctions for Cubic {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        _s: D,
-        y: &[D],
-        _p: &[D],
-        _l: D,
-        f: &mut [D],
-    ) {
+    fn ode<D: Scalar>(&self, _s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) -> Evaluated {
         f[0] = y[1];
         f[1] = y[0] * y[0] * y[0] * 2.0;
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        _p: &[D],
-        _l: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], _l: D, g: &mut [D]) -> Evaluated {
         g[0] = ya[0] - 1.0;
         g[1] = yb[0] - 0.5;
+        Ok(())
     }
 }
 
@@ -402,7 +331,7 @@ impl LinearSystem {
         self.c[i] + self.d[i] * (self.omega[i] * s).sin()
     }
 
-    fn exact_dual<D: DualNum<Primitive = f64> + Copy>(&self, i: usize, s: D) -> (D, D) {
+    fn exact_dual<D: Scalar>(&self, i: usize, s: D) -> (D, D) {
         let arg = s * self.omega[i];
         (
             arg.sin() * self.d[i] + self.c[i],
@@ -421,7 +350,7 @@ impl AdFunctions for LinearSystem {
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
     }
-    fn ode<D: DualNum<Primitive = f64> + Copy>(&self, s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) {
+    fn ode<D: Scalar>(&self, s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) -> Evaluated {
         let n = self.n;
         for (i, fi) in f.iter_mut().enumerate().take(n) {
             let (_, dyi) = self.exact_dual(i, s);
@@ -432,15 +361,9 @@ impl AdFunctions for LinearSystem {
             }
             *fi = acc;
         }
+        Ok(())
     }
-    fn bc<D: DualNum<Primitive = f64> + Copy>(
-        &self,
-        ya: &[D],
-        yb: &[D],
-        _p: &[D],
-        _l: D,
-        g: &mut [D],
-    ) {
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], _l: D, g: &mut [D]) -> Evaluated {
         let n = self.n;
         for (i, gi) in g.iter_mut().enumerate().take(n) {
             let mut acc = D::from(0.0);
@@ -450,6 +373,7 @@ impl AdFunctions for LinearSystem {
             }
             *gi = acc;
         }
+        Ok(())
     }
     fn linearity(&self) -> Linearity {
         Linearity::Linear

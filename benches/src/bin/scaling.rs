@@ -24,8 +24,8 @@ use std::error::Error;
 use std::time::Instant;
 
 use bvp_core::{
-    uniform_mesh, BvpProblem, InitialGuess, OdeJacobian, Scheme, Solution, SolveError, Solver,
-    SolverOptions,
+    uniform_mesh, Block, BvpProblem, InitialGuess, OdeJacobian, Scheme, Solution, SolveError,
+    Solver, SolverOptions,
 };
 use contbvp_benches::scaling::{ad_linear, HandLinear};
 use contbvp_benches::{best_of, linear_system, loglog_slope, peak_rss_bytes, Message, LINEAR_SEED};
@@ -118,11 +118,12 @@ struct Point {
     jac: f64,
 }
 
-fn jacobians<P: BvpProblem>(problem: &P, mesh: &[f64], scheme: Scheme) -> f64 {
-    let (mut dy, mut dp) = (
-        faer::Mat::<f64>::zeros(DIM, DIM),
-        faer::Mat::<f64>::zeros(DIM, 0),
-    );
+fn jacobians<P: BvpProblem>(
+    problem: &P,
+    mesh: &[f64],
+    scheme: Scheme,
+) -> Result<f64, Box<dyn Error>> {
+    let (mut dy, mut dp) = (vec![0.0; DIM * DIM], Vec::new());
     let mut dl = vec![0.0; DIM];
     let y = vec![0.1; DIM];
     let interior = scheme.interior_stages();
@@ -136,20 +137,22 @@ fn jacobians<P: BvpProblem>(problem: &P, mesh: &[f64], scheme: Scheme) -> f64 {
     points.push(mesh[mesh.len() - 1]);
     let start = Instant::now();
     for s in &points {
-        problem.ode_jacobian(
-            *s,
-            &y,
-            &[],
-            0.0,
-            OdeJacobian {
-                dy: dy.as_mut(),
-                dp: dp.as_mut(),
-                dlambda: &mut dl,
-            },
-        );
+        problem
+            .ode_jacobian(
+                *s,
+                &y,
+                &[],
+                0.0,
+                OdeJacobian {
+                    dy: Block::new(&mut dy, DIM, DIM),
+                    dp: Block::new(&mut dp, DIM, 0),
+                    dlambda: &mut dl,
+                },
+            )
+            .map_err(|e| e as Box<dyn Error>)?;
     }
     std::hint::black_box(&dy);
-    start.elapsed().as_secs_f64()
+    Ok(start.elapsed().as_secs_f64())
 }
 
 fn measure<P: BvpProblem>(
@@ -200,9 +203,10 @@ fn measure<P: BvpProblem>(
                 sol.stats.factorizations, step_sol.stats.factorizations
             ))));
         }
-        let jac_time = (0..3)
-            .map(|_| jacobians(problem, &sol.mesh, args.scheme))
-            .fold(f64::INFINITY, f64::min);
+        let mut jac_time = f64::INFINITY;
+        for _ in 0..3 {
+            jac_time = jac_time.min(jacobians(problem, &sol.mesh, args.scheme)?);
+        }
         let error = sol
             .mesh
             .iter()

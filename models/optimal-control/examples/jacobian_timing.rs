@@ -12,7 +12,9 @@ use std::fmt::Write as _;
 use std::hint::black_box;
 use std::time::Instant;
 
-use bvp_core::{uniform_mesh, BvpFunctions, BvpProblem, Dims, OdeJacobian, Scheme, SolverOptions};
+use bvp_core::{
+    uniform_mesh, Block, BvpFunctions, BvpProblem, Dims, OdeJacobian, Scheme, SolverOptions,
+};
 use optimal_control::{IndirectProblem, OptimalControlProblem, Scalar, Time};
 use rolling_control::{BallHomotopy, BallObstacles, DiskHomotopy, DiskTracking, Obstacle};
 
@@ -88,32 +90,37 @@ fn time_point<P: OptimalControlProblem>(
     let Dims { n, n_params } = tpbvp.dims();
     let p = vec![0.0; n_params];
     let s = 0.3;
-    let mut dy = faer::Mat::<f64>::zeros(n, n);
-    let mut dp = faer::Mat::<f64>::zeros(n, n_params);
+    let mut dy = vec![0.0; n * n];
+    let mut dp = vec![0.0; n * n_params];
     let mut dl = vec![0.0; n];
     let mut f = vec![0.0; n];
     let jac = per_call(|| {
-        tpbvp.ode_jacobian(
-            s,
-            black_box(y),
-            &p,
-            mu,
-            OdeJacobian {
-                dy: dy.as_mut(),
-                dp: dp.as_mut(),
-                dlambda: &mut dl,
-            },
-        );
+        tpbvp
+            .ode_jacobian(
+                s,
+                black_box(y),
+                &p,
+                mu,
+                OdeJacobian {
+                    dy: Block::new(&mut dy, n, n),
+                    dp: Block::new(&mut dp, n, n_params),
+                    dlambda: &mut dl,
+                },
+            )
+            .unwrap_or_else(|e| panic!("{e}"));
     });
-    let ode = per_call(|| tpbvp.ode(s, black_box(y), &p, mu, &mut f));
-    assert!(tpbvp.take_error().is_none());
+    let ode = per_call(|| {
+        tpbvp
+            .ode(s, black_box(y), &p, mu, &mut f)
+            .unwrap_or_else(|e| panic!("{e}"));
+    });
     println!("{name:12} ode_jacobian {jac:8.1} µs   ode {ode:6.1} µs");
     for i in 0..n {
         for j in 0..n {
-            let _ = writeln!(dump, "{name} dy {i} {j} {:e}", dy[(i, j)]);
+            let _ = writeln!(dump, "{name} dy {i} {j} {:e}", dy[j * n + i]);
         }
         for j in 0..n_params {
-            let _ = writeln!(dump, "{name} dp {i} {j} {:e}", dp[(i, j)]);
+            let _ = writeln!(dump, "{name} dp {i} {j} {:e}", dp[j * n + i]);
         }
         let _ = writeln!(dump, "{name} dl {i} {:e}", dl[i]);
     }

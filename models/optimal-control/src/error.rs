@@ -48,15 +48,6 @@ pub enum OcpError {
         /// Declared number of outputs.
         len: usize,
     },
-    /// A user function panicked on inputs of the declared sizes (typically an
-    /// index out of bounds: it expects more components than declared).
-    #[error("{function} panicked on inputs of the declared sizes: {message}")]
-    UserFunctionPanicked {
-        /// The user function.
-        function: &'static str,
-        /// The panic message.
-        message: String,
-    },
     /// H_uu is singular where Newton's method (A.11) or the control
     /// derivatives (B.15)-(B.18) need its inverse: the problem is not regular
     /// at this point.

@@ -2,10 +2,8 @@
 //! s ∈ [0, 1], as a [`bvp_core::BvpProblem`] with exact Jacobians.
 
 use std::cell::RefCell;
-use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::Mutex;
 
-use bvp_core::{BcJacobian, BvpFunctions, BvpProblem, Dims, OdeJacobian};
+use bvp_core::{BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian};
 
 use crate::ad::{self, with_buffer};
 use crate::control_law::{ControlLaw, ControlMethod, ControlScratch, Directions};
@@ -18,8 +16,8 @@ thread_local! {
     static WORK: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
 }
 
-/// A NaN whose payload no arithmetic produces, marking outputs a user
-/// function has not written.
+/// A NaN whose payload no arithmetic produces, marking the outputs a user
+/// function has not written when [`IndirectProblem::new`] checks its sizes.
 const UNWRITTEN: f64 = f64::from_bits(0x7ff8_0000_dead_beef);
 
 /// Per-call buffers, carved from one thread-local vector.
@@ -86,9 +84,9 @@ enum Unknown {
 ///
 /// y = [x̃, λ̃] (2n components), p = [ξ, ν, a (if free), b (if free)];
 /// see [`Layout`] for the boundary-residual rows. A failure inside the
-/// solver's callbacks (singular H_uu, Newton not converging) writes NaN,
-/// which the solver reports as non-finite; the cause is kept for
-/// [`IndirectProblem::take_error`].
+/// solver's callbacks (singular H_uu, Newton on the control law not
+/// converging) is returned as the callback's error, an [`OcpError`] that
+/// [`bvp_core::SolveError::Problem`] carries back with its point.
 pub struct IndirectProblem<P> {
     problem: P,
     layout: Layout,
@@ -97,34 +95,18 @@ pub struct IndirectProblem<P> {
     initial_time: Time,
     final_time: Time,
     work_len: usize,
-    /// The error met at the smallest s since the last take, with its s:
-    /// the solver evaluates points in parallel, so the first in time need
-    /// not be the first along the mesh.
-    last_error: Mutex<Option<(f64, OcpError)>>,
-}
-
-fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| (*s).to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "non-string panic payload".to_string())
 }
 
 /// Calls a user function on an output buffer of its declared length and
-/// reports a panic or an unwritten component.
+/// reports a component it left unwritten. (One that writes past its
+/// declared length panics in its own indexing, as any slice would.)
 fn probe<R>(
     function: &'static str,
     len: usize,
     call: impl FnOnce(&mut [f64]) -> R,
 ) -> Result<R, OcpError> {
     let mut out = vec![UNWRITTEN; len];
-    let r = catch_unwind(AssertUnwindSafe(|| call(&mut out))).map_err(|p| {
-        OcpError::UserFunctionPanicked {
-            function,
-            message: panic_message(p),
-        }
-    })?;
+    let r = call(&mut out);
     match out.iter().position(|v| v.to_bits() == UNWRITTEN.to_bits()) {
         Some(component) => Err(OcpError::Unwritten {
             function,
@@ -198,14 +180,10 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
         probe("control_guess", l.n_control, |u| {
             problem.control_guess(a, &zeros, &zeros, 0.0, u)
         })?;
-        let analytic = catch_unwind(AssertUnwindSafe(|| {
+        let analytic = {
             let mut u = vec![0.0; l.n_control];
             problem.control_law(a, &zeros, &zeros, 0.0, &mut u)
-        }))
-        .map_err(|p| OcpError::UserFunctionPanicked {
-            function: "control_law",
-            message: panic_message(p),
-        })?;
+        };
         let method = if analytic {
             probe("control_law", l.n_control, |u| {
                 problem.control_law(a, &zeros, &zeros, 0.0, u)
@@ -222,7 +200,6 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
             method,
             initial_time,
             final_time,
-            last_error: Mutex::new(None),
         })
     }
 
@@ -239,17 +216,6 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
     /// How π is computed.
     pub fn control_method(&self) -> ControlMethod {
         self.method
-    }
-
-    /// The error met inside a solver callback since the last call, at the
-    /// smallest normalized time s if there were several (boundary
-    /// conditions count as s = 0).
-    pub fn take_error(&self) -> Option<OcpError> {
-        self.last_error
-            .lock()
-            .ok()
-            .and_then(|mut e| e.take())
-            .map(|(_, e)| e)
     }
 
     /// The horizon (a, b): prescribed values, or read from the BVP
@@ -426,14 +392,6 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
         Ok(())
     }
 
-    fn record(&self, s: f64, err: OcpError) {
-        if let Ok(mut slot) = self.last_error.lock() {
-            if slot.as_ref().is_none_or(|(at, _)| s < *at) {
-                *slot = Some((s, err));
-            }
-        }
-    }
-
     fn split<'y>(&self, y: &'y [f64]) -> (&'y [f64], &'y [f64]) {
         y.split_at(self.layout.n_state)
     }
@@ -474,14 +432,6 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
     }
 }
 
-fn fill_nan(m: &mut faer::MatMut<'_, f64>) {
-    for j in 0..m.ncols() {
-        for i in 0..m.nrows() {
-            m[(i, j)] = f64::NAN;
-        }
-    }
-}
-
 impl<P: OptimalControlProblem> BvpFunctions for IndirectProblem<P> {
     fn dims(&self) -> Dims {
         Dims {
@@ -496,12 +446,12 @@ impl<P: OptimalControlProblem> BvpFunctions for IndirectProblem<P> {
 
     /// Normalized ODE velocity function (B.4): F = T [f̂; −Ĥ_xᵀ] at
     /// t = a + T s, T = b − a.
-    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]) {
+    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]) -> Evaluated {
         let n = self.layout.n_state;
         let (a, b) = self.times(p);
         let span = b - a;
         let (x, costate) = self.split(y);
-        let result = self.with_work(|w| {
+        self.with_work(|w| {
             self.set_point(w.z, a + span * s, x, costate, lambda);
             self.solve_u(w)?;
             let l = &self.layout;
@@ -511,20 +461,16 @@ impl<P: OptimalControlProblem> BvpFunctions for IndirectProblem<P> {
                 f[n + i] = -span * w.grad[l.z_x() + i];
             }
             Ok(())
-        });
-        if let Err(e) = result {
-            f.fill(f64::NAN);
-            self.record(s, e);
-        }
+        })
     }
 
     /// Normalized two-point boundary condition function (B.40), rows as in
     /// [`Layout`].
-    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) {
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) -> Evaluated {
         let l = self.layout;
         let n = l.n_state;
         let (a, b) = self.times(p);
-        let result = self.with_work(|w| {
+        self.with_work(|w| {
             self.set_endpoint_vector(w.e, ya, yb, p, lambda);
             ad::gradient(
                 &Endpoint {
@@ -564,24 +510,27 @@ impl<P: OptimalControlProblem> BvpFunctions for IndirectProblem<P> {
                 g[l.row_psi() + i] = w.ge[l.e_nu() + i];
             }
             Ok(())
-        });
-        if let Err(e) = result {
-            g.fill(f64::NAN);
-            self.record(0.0, e);
-        }
+        })
     }
 }
 
 impl<P: OptimalControlProblem> BvpProblem for IndirectProblem<P> {
     /// (B.5) and (B.6): F_y = T Φ_{[x,λ]}, F_a = −Φ + T Φ_t (1 − s),
     /// F_b = Φ + T Φ_t s, F_μ = T Φ_μ; F_ξ = F_ν = 0.
-    fn ode_jacobian(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, mut jac: OdeJacobian<'_>) {
+    fn ode_jacobian(
+        &self,
+        s: f64,
+        y: &[f64],
+        p: &[f64],
+        lambda: f64,
+        mut jac: OdeJacobian<'_>,
+    ) -> Evaluated {
         let l = self.layout;
         let (n, nw) = (l.n_state, l.w_len());
         let (a, b) = self.times(p);
         let span = b - a;
         let (x, costate) = self.split(y);
-        let result = self.with_work(|w| {
+        self.with_work(|w| {
             self.set_point(w.z, a + span * s, x, costate, lambda);
             self.expand(w)?;
             for i in 0..2 * n {
@@ -603,22 +552,23 @@ impl<P: OptimalControlProblem> BvpProblem for IndirectProblem<P> {
                 jac.dlambda[i] = span * row[nw - 1];
             }
             Ok(())
-        });
-        if let Err(e) = result {
-            fill_nan(&mut jac.dy);
-            fill_nan(&mut jac.dp);
-            jac.dlambda.fill(f64::NAN);
-            self.record(s, e);
-        }
+        })
     }
 
     /// (B.42)-(B.44) from one Hessian of G along e = [a, x(a), ξ, b, x(b), ν, μ]
     /// and, for free times, the envelope derivatives of Ĥ (Tables B.9, B.11).
-    fn bc_jacobian(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, mut jac: BcJacobian<'_>) {
+    fn bc_jacobian(
+        &self,
+        ya: &[f64],
+        yb: &[f64],
+        p: &[f64],
+        lambda: f64,
+        mut jac: BcJacobian<'_>,
+    ) -> Evaluated {
         let l = self.layout;
         let (n, ne) = (l.n_state, l.e_len());
         let (a, b) = self.times(p);
-        let result = self.with_work(|w| {
+        self.with_work(|w| {
             self.set_endpoint_vector(w.e, ya, yb, p, lambda);
             ad::hessian(
                 &Endpoint {
@@ -683,14 +633,7 @@ impl<P: OptimalControlProblem> BvpProblem for IndirectProblem<P> {
                 add(&mut jac, r, Unknown::Lambda, w.grad[l.z_mu()]);
             }
             Ok(())
-        });
-        if let Err(e) = result {
-            fill_nan(&mut jac.dya);
-            fill_nan(&mut jac.dyb);
-            fill_nan(&mut jac.dp);
-            jac.dlambda.fill(f64::NAN);
-            self.record(0.0, e);
-        }
+        })
     }
 
     /// Exact ∂F/∂s = T² Φ_t.
@@ -702,22 +645,18 @@ impl<P: OptimalControlProblem> BvpProblem for IndirectProblem<P> {
         lambda: f64,
         out: &mut [f64],
         _scratch: &mut [f64],
-    ) {
+    ) -> Evaluated {
         let nw = self.layout.w_len();
         let (a, b) = self.times(p);
         let span = b - a;
         let (x, costate) = self.split(y);
-        let result = self.with_work(|w| {
+        self.with_work(|w| {
             self.set_point(w.z, a + span * s, x, costate, lambda);
             self.expand(w)?;
             for (i, o) in out.iter_mut().enumerate() {
                 *o = span * span * w.dphi[i * nw];
             }
             Ok(())
-        });
-        if let Err(e) = result {
-            out.fill(f64::NAN);
-            self.record(s, e);
-        }
+        })
     }
 }

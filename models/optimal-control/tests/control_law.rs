@@ -3,9 +3,8 @@
 
 mod common;
 
-use bvp_core::{BvpFunctions, BvpProblem, OdeJacobian};
+use bvp_core::{Block, BvpFunctions, BvpProblem, OdeJacobian};
 use common::{cardano, Quartic};
-use faer::Mat;
 use optimal_control::{ControlMethod, IndirectProblem};
 use proptest::collection::vec;
 use proptest::prelude::*;
@@ -32,25 +31,26 @@ proptest! {
         prop_assert_eq!(analytic.control_method(), ControlMethod::Analytic);
         let p = [0.0; 4];
         let (mut fa, mut fb) = (vec![0.0; 4], vec![0.0; 4]);
-        newton.ode(s, &y, &p, mu, &mut fa);
-        analytic.ode(s, &y, &p, mu, &mut fb);
+        newton.ode(s, &y, &p, mu, &mut fa).unwrap_or_else(|e| panic!("{e}"));
+        analytic.ode(s, &y, &p, mu, &mut fb).unwrap_or_else(|e| panic!("{e}"));
         for (a, b) in fa.iter().zip(&fb) {
             prop_assert!((a - b).abs() < 1e-12 * (1.0 + b.abs()));
         }
         let jac = |prob: &IndirectProblem<Quartic>| {
-            let mut dy = Mat::<f64>::zeros(4, 4);
-            let mut dp = Mat::<f64>::zeros(4, 4);
+            let mut dy = vec![0.0; 16];
+            let mut dp = vec![0.0; 16];
             let mut dl = vec![0.0; 4];
-            prob.ode_jacobian(s, &y, &p, mu, OdeJacobian { dy: dy.as_mut(), dp: dp.as_mut(), dlambda: &mut dl });
+            prob.ode_jacobian(s, &y, &p, mu, OdeJacobian { dy: Block::new(&mut dy, 4, 4), dp: Block::new(&mut dp, 4, 4), dlambda: &mut dl })
+                .unwrap_or_else(|e| panic!("{e}"));
             dy
         };
         let (ja, jb) = (jac(&newton), jac(&analytic));
         // The only π-dependent entry: ∂u/∂λ₂ = −1/(1 + 3u²) in row x₂, column λ₂.
         let u = cardano(y[3]);
-        prop_assert!((jb[(1, 3)] + 1.0 / (1.0 + 3.0 * u * u)).abs() < 1e-12);
+        prop_assert!((jb[3 * 4 + 1] + 1.0 / (1.0 + 3.0 * u * u)).abs() < 1e-12);
         for i in 0..4 {
             for j in 0..4 {
-                prop_assert!((ja[(i, j)] - jb[(i, j)]).abs() < 1e-12 * (1.0 + jb[(i, j)].abs()));
+                prop_assert!((ja[j * 4 + i] - jb[j * 4 + i]).abs() < 1e-12 * (1.0 + jb[j * 4 + i].abs()));
             }
         }
     }

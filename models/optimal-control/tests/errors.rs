@@ -74,24 +74,17 @@ impl OptimalControlProblem for Bad {
     }
 }
 
+/// A dynamics that writes past its declared state fails in its own
+/// indexing, as a slice of the declared length would, when the problem is
+/// built.
 #[test]
-fn dynamics_writing_past_the_declared_state_is_reported() {
-    let err = IndirectProblem::new(Bad {
+#[should_panic(expected = "index out of bounds")]
+fn dynamics_writing_past_the_declared_state_panics_in_its_own_indexing() {
+    let _ = IndirectProblem::new(Bad {
         declared_n: 1,
         k1: 1,
         ..Bad::default()
-    })
-    .err();
-    assert!(
-        matches!(
-            err,
-            Some(OcpError::UserFunctionPanicked {
-                function: "dynamics",
-                ..
-            })
-        ),
-        "{err:?}"
-    );
+    });
 }
 
 #[test]
@@ -144,23 +137,16 @@ fn singular_huu_with_newton() {
     .unwrap();
     let err = prob.control(0.5, &[0.0, 0.0], &[1.0, 1.0], 0.0).err();
     assert_eq!(err, Some(OcpError::SingularHuu { t: 0.5, pivot: 0 }));
-    // Inside the solver's callbacks the failure becomes NaN plus a stored cause.
+    // Inside the solver's callbacks the failure is the callback's error,
+    // with the point in the message.
     let mut f = [0.0; 4];
-    prob.ode(0.5, &[0.0, 0.0, 1.0, 1.0], &[0.0; 3], 0.0, &mut f);
-    assert!(f.iter().all(|v| v.is_nan()));
+    let err = prob
+        .ode(0.5, &[0.0, 0.0, 1.0, 1.0], &[0.0; 3], 0.0, &mut f)
+        .err()
+        .and_then(|e| e.downcast::<OcpError>().ok());
     assert_eq!(
-        prob.take_error(),
-        Some(OcpError::SingularHuu { t: 0.5, pivot: 0 })
-    );
-    assert_eq!(prob.take_error(), None);
-    // The solver may evaluate points on several threads in any order: of
-    // several failures the one at the smallest s is kept.
-    for s in [0.75, 0.25, 0.5] {
-        prob.ode(s, &[0.0, 0.0, 1.0, 1.0], &[0.0; 3], 0.0, &mut f);
-    }
-    assert_eq!(
-        prob.take_error(),
-        Some(OcpError::SingularHuu { t: 0.25, pivot: 0 })
+        err.as_deref(),
+        Some(&OcpError::SingularHuu { t: 0.5, pivot: 0 })
     );
 }
 

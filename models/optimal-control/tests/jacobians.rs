@@ -24,7 +24,6 @@ fn check<P: OptimalControlProblem>(
     let prob = IndirectProblem::new(problem).map_err(|e| TestCaseError::fail(e.to_string()))?;
     let err = jacobian_errors(&prob, s, y, ya, yb, p, mu);
     prop_assert!(err.max() < TOL, "{err:?}");
-    prop_assert!(prob.take_error().is_none());
     Ok(())
 }
 

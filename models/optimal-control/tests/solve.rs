@@ -34,7 +34,6 @@ fn solve_extremal<P: OptimalControlProblem>(
         node[n..].fill(costate);
     }
     let sol = solve(&prob, 0.0, guess.to_initial_guess(), &options()).unwrap();
-    assert!(prob.take_error().is_none());
     let ext = prob.extremal_of(&sol).unwrap();
     (prob, sol, ext)
 }
@@ -51,7 +50,8 @@ fn residual_max<P: OptimalControlProblem>(
         &sol.params,
         sol.lambda,
         &mut g,
-    );
+    )
+    .unwrap_or_else(|e| panic!("G: {e}"));
     g.iter().fold(0.0, |m, v| m.max(v.abs()))
 }
 

@@ -51,13 +51,15 @@ fn disk_jacobians_are_exact() {
 fn assert_boundary_residual_vanishes<P: BvpFunctions>(tpbvp: &P, y: &[f64], params: &[f64]) {
     let dims = tpbvp.dims();
     let mut residual = vec![0.0; dims.n_bc()];
-    tpbvp.bc(
-        &y[..dims.n],
-        &y[y.len() - dims.n..],
-        params,
-        0.0,
-        &mut residual,
-    );
+    tpbvp
+        .bc(
+            &y[..dims.n],
+            &y[y.len() - dims.n..],
+            params,
+            0.0,
+            &mut residual,
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
     assert!(residual.iter().all(|r| r.abs() < 1e-15), "{residual:?}");
 }
 
@@ -256,7 +258,9 @@ fn ball_hanging_rest_solution() {
     assert_boundary_residual_vanishes(&tpbvp, &guess.y, &guess.params);
     let mut f = vec![0.0; 30];
     for s in [0.0, 0.3, 1.0] {
-        tpbvp.ode(s, &guess.y[..30], &guess.params, 0.0, &mut f);
+        tpbvp
+            .ode(s, &guess.y[..30], &guess.params, 0.0, &mut f)
+            .unwrap_or_else(|e| panic!("{e}"));
         assert!(f.iter().all(|v| v.abs() < 1e-14), "{f:?}");
     }
 }
@@ -338,12 +342,17 @@ fn ball_rest_solution_is_singular_without_the_spin_torque() {
     let max = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     for c in [1.0, 30.0] {
         let (y, params) = line_point(c);
-        paper.bc(&y, &y, &params, 0.0, &mut g);
+        paper
+            .bc(&y, &y, &params, 0.0, &mut g)
+            .unwrap_or_else(|e| panic!("{e}"));
         assert!(max(&g) < 1e-13 * c, "G = {g:?}");
         for s in [0.0, 0.4, 1.0] {
-            paper.ode(s, &y, &params, 0.0, &mut f);
+            paper
+                .ode(s, &y, &params, 0.0, &mut f)
+                .unwrap_or_else(|e| panic!("{e}"));
             assert!(max(&f) < 1e-12 * c, "F = {f:?}");
-            spun.ode(s, &y, &params, 0.0, &mut f);
+            spun.ode(s, &y, &params, 0.0, &mut f)
+                .unwrap_or_else(|e| panic!("{e}"));
             assert!(max(&f) > 1e-3 * c, "the torque must respond: F = {f:?}");
         }
     }

@@ -3,8 +3,7 @@
 
 #![allow(dead_code)]
 
-use bvp_core::{BcJacobian, BvpProblem, OdeJacobian};
-use faer::Mat;
+use bvp_core::{BcJacobian, Block, BvpProblem, OdeJacobian};
 use optimal_control::{OptimalControlProblem, Scalar, Time};
 
 /// Minimum-energy double integrator: x₁' = x₂, x₂' = u, J = ∫₀¹ u²/2,
@@ -277,8 +276,8 @@ pub fn jacobian_errors<B: BvpProblem>(
     let (n, np, nb) = (dims.n, dims.n_params, dims.n_bc());
     let mut err = JacobianErrors::default();
 
-    let mut dy = Mat::<f64>::zeros(n, n);
-    let mut dp = Mat::<f64>::zeros(n, np);
+    let mut dy_data = vec![0.0; n * n];
+    let mut dp_data = vec![0.0; n * np];
     let mut dl = vec![0.0; n];
     prob.ode_jacobian(
         s,
@@ -286,14 +285,18 @@ pub fn jacobian_errors<B: BvpProblem>(
         p,
         lambda,
         OdeJacobian {
-            dy: dy.as_mut(),
-            dp: dp.as_mut(),
+            dy: Block::new(&mut dy_data, n, n),
+            dp: Block::new(&mut dp_data, n, np),
             dlambda: &mut dl,
         },
-    );
+    )
+    .unwrap_or_else(|e| panic!("F's Jacobian: {e}"));
+    let dy = |i: usize, j: usize| dy_data[j * n + i];
+    let dp = |i: usize, j: usize| dp_data[j * n + i];
     let ode = |s: f64, y: &[f64], p: &[f64], l: f64| {
         let mut f = vec![0.0; n];
-        prob.ode(s, y, p, l, &mut f);
+        prob.ode(s, y, p, l, &mut f)
+            .unwrap_or_else(|e| panic!("F: {e}"));
         f
     };
     for j in 0..n {
@@ -301,7 +304,7 @@ pub fn jacobian_errors<B: BvpProblem>(
         let (mut yp, mut ym) = (y.to_vec(), y.to_vec());
         yp[j] += h;
         ym[j] -= h;
-        let col: Vec<f64> = (0..n).map(|i| dy[(i, j)]).collect();
+        let col: Vec<f64> = (0..n).map(|i| dy(i, j)).collect();
         err.ode_dy = err.ode_dy.max(column_error(
             &col,
             &ode(s, &yp, p, lambda),
@@ -314,7 +317,7 @@ pub fn jacobian_errors<B: BvpProblem>(
         let (mut pp, mut pm) = (p.to_vec(), p.to_vec());
         pp[j] += h;
         pm[j] -= h;
-        let col: Vec<f64> = (0..n).map(|i| dp[(i, j)]).collect();
+        let col: Vec<f64> = (0..n).map(|i| dp(i, j)).collect();
         err.ode_dp = err.ode_dp.max(column_error(
             &col,
             &ode(s, y, &pp, lambda),
@@ -326,13 +329,14 @@ pub fn jacobian_errors<B: BvpProblem>(
     err.ode_dlambda = column_error(&dl, &ode(s, y, p, lambda + h), &ode(s, y, p, lambda - h), h);
     let mut ds = vec![0.0; n];
     let mut scratch = vec![0.0; n];
-    prob.ode_ds(s, y, p, lambda, &mut ds, &mut scratch);
+    prob.ode_ds(s, y, p, lambda, &mut ds, &mut scratch)
+        .unwrap_or_else(|e| panic!("dF/ds: {e}"));
     let h = step(s);
     err.ode_ds = column_error(&ds, &ode(s + h, y, p, lambda), &ode(s - h, y, p, lambda), h);
 
-    let mut ga = Mat::<f64>::zeros(nb, n);
-    let mut gb = Mat::<f64>::zeros(nb, n);
-    let mut gp = Mat::<f64>::zeros(nb, np);
+    let mut ga_data = vec![0.0; nb * n];
+    let mut gb_data = vec![0.0; nb * n];
+    let mut gp_data = vec![0.0; nb * np];
     let mut gl = vec![0.0; nb];
     prob.bc_jacobian(
         ya,
@@ -340,15 +344,20 @@ pub fn jacobian_errors<B: BvpProblem>(
         p,
         lambda,
         BcJacobian {
-            dya: ga.as_mut(),
-            dyb: gb.as_mut(),
-            dp: gp.as_mut(),
+            dya: Block::new(&mut ga_data, nb, n),
+            dyb: Block::new(&mut gb_data, nb, n),
+            dp: Block::new(&mut gp_data, nb, np),
             dlambda: &mut gl,
         },
-    );
+    )
+    .unwrap_or_else(|e| panic!("G's Jacobian: {e}"));
+    let ga = |i: usize, j: usize| ga_data[j * nb + i];
+    let gb = |i: usize, j: usize| gb_data[j * nb + i];
+    let gp = |i: usize, j: usize| gp_data[j * nb + i];
     let bc = |ya: &[f64], yb: &[f64], p: &[f64], l: f64| {
         let mut g = vec![0.0; nb];
-        prob.bc(ya, yb, p, l, &mut g);
+        prob.bc(ya, yb, p, l, &mut g)
+            .unwrap_or_else(|e| panic!("G: {e}"));
         g
     };
     for j in 0..n {
@@ -356,7 +365,7 @@ pub fn jacobian_errors<B: BvpProblem>(
         let (mut p1, mut m1) = (ya.to_vec(), ya.to_vec());
         p1[j] += h;
         m1[j] -= h;
-        let col: Vec<f64> = (0..nb).map(|i| ga[(i, j)]).collect();
+        let col: Vec<f64> = (0..nb).map(|i| ga(i, j)).collect();
         err.bc_dya = err.bc_dya.max(column_error(
             &col,
             &bc(&p1, yb, p, lambda),
@@ -367,7 +376,7 @@ pub fn jacobian_errors<B: BvpProblem>(
         let (mut p1, mut m1) = (yb.to_vec(), yb.to_vec());
         p1[j] += h;
         m1[j] -= h;
-        let col: Vec<f64> = (0..nb).map(|i| gb[(i, j)]).collect();
+        let col: Vec<f64> = (0..nb).map(|i| gb(i, j)).collect();
         err.bc_dyb = err.bc_dyb.max(column_error(
             &col,
             &bc(ya, &p1, p, lambda),
@@ -380,7 +389,7 @@ pub fn jacobian_errors<B: BvpProblem>(
         let (mut p1, mut m1) = (p.to_vec(), p.to_vec());
         p1[j] += h;
         m1[j] -= h;
-        let col: Vec<f64> = (0..nb).map(|i| gp[(i, j)]).collect();
+        let col: Vec<f64> = (0..nb).map(|i| gp(i, j)).collect();
         err.bc_dp = err.bc_dp.max(column_error(
             &col,
             &bc(ya, yb, &p1, lambda),
