@@ -257,8 +257,8 @@ pub fn linear_system(n: usize, seed: u64) -> LinearSystem {
 /// Short label of a scheme.
 pub fn scheme_name(scheme: Scheme) -> &'static str {
     match scheme {
-        Scheme::Lobatto3 => "L3",
-        Scheme::Lobatto4 => "L4",
+        Scheme::Order4 => "L3",
+        Scheme::Order6 => "L4",
     }
 }
 

@@ -96,7 +96,7 @@ fn main() -> Result<(), SolveError> {
         params: vec![],
         error: |s| max_error(s, f64::sin),
     };
-    for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+    for scheme in [Scheme::Order4, Scheme::Order6] {
         for rtol in [1e-6, 1e-8] {
             run(Bratu, &bratu, scheme, rtol)?;
             run(Troesch, &troesch, scheme, rtol)?;

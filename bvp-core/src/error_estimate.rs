@@ -73,7 +73,7 @@ pub(crate) fn second_derivatives<P: BvpProblem + ?Sized>(
 }
 
 /// Local indicators of the converged iterate `x`; `ypp` is empty for
-/// Lobatto3.
+/// the order-4 scheme.
 pub(crate) fn estimate<P: BvpProblem + ?Sized>(
     problem: &P,
     colloc: &mut Collocation,

@@ -1,7 +1,7 @@
 //! Piecewise Hermite interpolants matching each scheme's order.
 //!
-//! Lobatto3 uses the cubic through (y, y') at both nodes of an interval,
-//! which is exactly its collocation polynomial. Lobatto4 uses the quintic
+//! The order-4 scheme uses the cubic through (y, y') at both nodes of an interval,
+//! which is exactly its collocation polynomial. The order-6 scheme uses the quintic
 //! through (y, y', y''): its collocation polynomial is only fifth-order
 //! accurate between nodes, while the nodal data are sixth-order accurate.
 
@@ -20,7 +20,7 @@ pub(crate) fn hermite_weights(scheme: Scheme, theta: f64, h: f64) -> HermiteWeig
     let t2 = t * t;
     let t3 = t2 * t;
     match scheme {
-        Scheme::Lobatto3 => HermiteWeights {
+        Scheme::Order4 => HermiteWeights {
             value: [
                 2.0 * t3 - 3.0 * t2 + 1.0,
                 h * (t3 - 2.0 * t2 + t),
@@ -38,7 +38,7 @@ pub(crate) fn hermite_weights(scheme: Scheme, theta: f64, h: f64) -> HermiteWeig
                 0.0,
             ],
         },
-        Scheme::Lobatto4 => {
+        Scheme::Order6 => {
             let t4 = t3 * t;
             let t5 = t4 * t;
             let h2 = h * h;
@@ -64,8 +64,8 @@ pub(crate) fn hermite_weights(scheme: Scheme, theta: f64, h: f64) -> HermiteWeig
     }
 }
 
-/// Node data of one interval: values, first and (for Lobatto4) second
-/// derivatives at both ends. `ypp` slices are empty for Lobatto3.
+/// Node data of one interval: values, first and (for the order-6 scheme) second
+/// derivatives at both ends. `ypp` slices are empty for the order-4 scheme.
 pub(crate) struct IntervalData<'a> {
     pub y0: &'a [f64],
     pub yp0: &'a [f64],
@@ -117,7 +117,7 @@ mod tests {
     /// Each interpolant reproduces polynomials up to its degree exactly.
     #[test]
     fn hermite_reproduces_polynomials_of_its_degree() {
-        for (scheme, degree) in [(Scheme::Lobatto3, 3), (Scheme::Lobatto4, 5)] {
+        for (scheme, degree) in [(Scheme::Order4, 3), (Scheme::Order6, 5)] {
             let (s0, h) = (0.3, 0.7);
             let p = |s: f64| {
                 (0..=degree)

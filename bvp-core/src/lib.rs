@@ -38,7 +38,7 @@ pub use finite_diff::FiniteDiff;
 pub use guess::{uniform_mesh, InitialGuess};
 /// The dual numbers that [`AdFunctions`] and [`Scalar`] are written with.
 pub use num_dual;
-pub use options::{NewtonOptions, SolverOptions};
+pub use options::{ErrorControl, NewtonOptions, SolverOptions};
 pub use problem::{
     BcJacobian, Block, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity, OdeJacobian,
     ProblemError,

@@ -44,10 +44,30 @@ impl Default for NewtonOptions {
     }
 }
 
+/// What the solver holds to the tolerances.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ErrorControl {
+    /// The global error, verified: a mesh whose residual indicators predict
+    /// success is solved again on its halving, the Richardson estimate
+    /// |y_h − y_{h/2}| / (2^p − 1) at every fine node and between them is
+    /// the reported error ([`crate::Solution::max_error`]), and the halved
+    /// mesh's solution is returned. About twice the work of a residual
+    /// control, and a statement about the error itself.
+    #[default]
+    GlobalError,
+    /// The residual alone, as scipy's solve_bvp and bvp4c control it: every
+    /// interval's indicator h·RMS(S' − F(s, S)) / (atol + rtol·|y|) at most
+    /// 1, and `max_error` is the largest indicator. Cheaper, and pessimistic
+    /// by O(1/h) against the true error on smooth problems; for
+    /// intermediate solves whose accuracy is not reported (continuation
+    /// sub-steps).
+    Residual,
+}
+
 /// Options of the adaptive solver.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SolverOptions {
-    /// Collocation scheme. Default [`Scheme::Lobatto3`] (order 4).
+    /// Collocation scheme. Default [`Scheme::Order4`] (order 4).
     pub scheme: Scheme,
     /// Relative tolerance on the solution error. Each component's error
     /// (nodes and interpolant) is held below atol + rtol · (the component's
@@ -70,13 +90,10 @@ pub struct SolverOptions {
     /// whether or not they meet the tolerances (for convergence studies and
     /// fixed-mesh use). Default true.
     pub adapt_mesh: bool,
-    /// Verify an accepted mesh by solving on the halved mesh (the global
-    /// error estimate, and the halved-mesh solution is returned). When
-    /// false, acceptance rests on the residual indicators alone (every
-    /// interval's indicator ≤ 1) and `max_error` reports the largest
-    /// indicator: cheaper, for intermediate solves whose accuracy is not
-    /// reported (continuation sub-steps). Default true.
-    pub verify: bool,
+    /// What a solution's accuracy is measured and accepted by. Default
+    /// [`ErrorControl::GlobalError`].
+    #[serde(default)]
+    pub error_control: ErrorControl,
     /// Fraction of the tolerance the mesh selection aims at. Default 0.5.
     pub safety: f64,
     /// Also compute ∂(y, p)/∂λ of the solution
@@ -96,7 +113,7 @@ pub struct SolverOptions {
 impl Default for SolverOptions {
     fn default() -> Self {
         Self {
-            scheme: Scheme::Lobatto3,
+            scheme: Scheme::Order4,
             rtol: 1e-6,
             atol: 1e-9,
             bc_tol: 1e-9,
@@ -104,7 +121,7 @@ impl Default for SolverOptions {
             max_mesh_passes: 30,
             coarsen: true,
             adapt_mesh: true,
-            verify: true,
+            error_control: ErrorControl::GlobalError,
             safety: 0.5,
             parameter_derivative: false,
             threading: Threading::default(),

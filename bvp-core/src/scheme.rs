@@ -7,18 +7,20 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The collocation scheme and its order.
+/// The collocation scheme, named by its order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Scheme {
-    /// Three-point Lobatto IIIA (Hermite–Simpson), order 4: the scheme of
+    /// Order 4: three-point Lobatto IIIA (Hermite–Simpson), the scheme of
     /// bvp4c and scipy's solve_bvp. Interpolant: the cubic collocation
     /// polynomial (C¹, order 4 uniformly).
     #[default]
-    Lobatto3,
-    /// Four-point Lobatto IIIA, order 6 at the nodes. Interpolant: the
-    /// quintic Hermite polynomial through y, y', y'' at the nodes (C², order
-    /// 6 uniformly), with y'' = F_s + F_y F.
-    Lobatto4,
+    #[serde(alias = "Lobatto3")]
+    Order4,
+    /// Order 6: four-point Lobatto IIIA. Interpolant: the quintic Hermite
+    /// polynomial through y, y', y'' at the nodes (C², order 6 uniformly),
+    /// with y'' = F_s + F_y F.
+    #[serde(alias = "Lobatto4")]
+    Order6,
 }
 
 /// Butcher tableau of a Lobatto IIIA scheme; `a` is row-major s×s.
@@ -42,16 +44,16 @@ impl Scheme {
     /// Order of convergence at the mesh nodes (and of the interpolant).
     pub fn order(self) -> usize {
         match self {
-            Scheme::Lobatto3 => 4,
-            Scheme::Lobatto4 => 6,
+            Scheme::Order4 => 4,
+            Scheme::Order6 => 6,
         }
     }
 
     /// Number of collocation points per interval.
     pub fn stages(self) -> usize {
         match self {
-            Scheme::Lobatto3 => 3,
-            Scheme::Lobatto4 => 4,
+            Scheme::Order4 => 3,
+            Scheme::Order6 => 4,
         }
     }
 
@@ -62,12 +64,12 @@ impl Scheme {
 
     /// Whether the interpolant needs y'' at the nodes.
     pub fn uses_second_derivative(self) -> bool {
-        matches!(self, Scheme::Lobatto4)
+        matches!(self, Scheme::Order6)
     }
 
     pub(crate) fn tableau(self) -> Tableau {
         match self {
-            Scheme::Lobatto3 => Tableau {
+            Scheme::Order4 => Tableau {
                 c: vec![0.0, 0.5, 1.0],
                 a: vec![
                     0.0,
@@ -81,7 +83,7 @@ impl Scheme {
                     1.0 / 6.0,
                 ],
             },
-            Scheme::Lobatto4 => {
+            Scheme::Order6 => {
                 let r5 = 5f64.sqrt();
                 Tableau {
                     c: vec![0.0, (5.0 - r5) / 10.0, (5.0 + r5) / 10.0, 1.0],
@@ -117,7 +119,7 @@ mod tests {
     /// k = 1..s. It pins every coefficient of a collocation tableau.
     #[test]
     fn tableaus_satisfy_simplifying_condition_c() {
-        for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+        for scheme in [Scheme::Order4, Scheme::Order6] {
             let t = scheme.tableau();
             let s = t.stages();
             for j in 0..s {
@@ -137,7 +139,7 @@ mod tests {
     /// 2s − 3 exactly; the last tableau row is that quadrature.
     #[test]
     fn last_row_is_lobatto_quadrature() {
-        for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+        for scheme in [Scheme::Order4, Scheme::Order6] {
             let t = scheme.tableau();
             let s = t.stages();
             for k in 0..=(2 * s - 3) {

@@ -30,7 +30,7 @@ pub struct Solution {
     pub y: Vec<f64>,
     /// y' = F at the nodes, (N+1)·n.
     pub yp: Vec<f64>,
-    /// y'' at the nodes, (N+1)·n for Lobatto4, empty for Lobatto3.
+    /// y'' at the nodes, (N+1)·n for the order-6 scheme, empty for the order-4 scheme.
     pub ypp: Vec<f64>,
     /// Unknown constant parameters p.
     pub params: Vec<f64>,
@@ -266,7 +266,7 @@ mod tests {
         let y: Vec<f64> = mesh.iter().map(|s| slope * s).collect();
         let yp = vec![slope; mesh.len()];
         Solution {
-            scheme: Scheme::Lobatto3,
+            scheme: Scheme::Order4,
             dims: Dims {
                 n: 1,
                 n_params: params.len(),

@@ -12,7 +12,7 @@ use crate::mesh_selection::{
     equidistribute, required_intervals, ACCEPTED_COARSENING, REFINE_COARSENING,
 };
 use crate::newton::{newton, NOISE_ULPS};
-use crate::options::SolverOptions;
+use crate::options::{ErrorControl, SolverOptions};
 use crate::problem::{BvpProblem, Dims};
 use crate::solution::Solution;
 use crate::stats::{record_work, MeshRecord, SolveStats};
@@ -38,7 +38,7 @@ pub struct Solver {
 /// it has held, so one covers a mesh and its halving (re-dimensioning up
 /// only zero-fills the grown part); each costs about (s² + 4s + 7) n²
 /// doubles per interval for s interior stages (146 KB for the ball's sweep
-/// problem, n = 31, Lobatto4), and three exact-size ones held up to 4 GB in
+/// problem, n = 31, order 6), and three exact-size ones held up to 4 GB in
 /// Section 3.3.
 const CACHED_WORKSPACES: usize = 1;
 
@@ -151,10 +151,11 @@ impl Solver {
             if !opts.adapt_mesh {
                 return Ok(finish(pass.solution, stats, start));
             }
-            if !opts.verify && pass.bc_ok && pass.max_local <= 1.0 {
+            let verify = opts.error_control == ErrorControl::GlobalError;
+            if !verify && pass.bc_ok && pass.max_local <= 1.0 {
                 return Ok(finish(pass.solution, stats, start));
             }
-            if opts.verify && pass.bc_ok && amplification * pass.max_local <= 1.0 {
+            if verify && pass.bc_ok && amplification * pass.max_local <= 1.0 {
                 match self.verify(problem, &pass.solution, lambda, &opts, stats) {
                     Ok((fine, global)) => {
                         amplification = (global / pass.max_local.max(f64::MIN_POSITIVE))
@@ -452,7 +453,7 @@ fn lambda_derivative(
         colloc.lambda_derivative_slope(k, &delta.y[k * n..(k + 1) * n], &delta.params, out);
     }
     Ok(Solution {
-        scheme: crate::scheme::Scheme::Lobatto3,
+        scheme: crate::scheme::Scheme::Order4,
         dims,
         lambda,
         mesh: colloc.mesh.clone(),

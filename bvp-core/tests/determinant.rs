@@ -90,7 +90,7 @@ fn determinant_sign_follows_the_characteristic_function() {
     let lambdas: [f64; 5] = [0.5, 2.5, 6.0, 12.0, 20.0];
     for with_parameter in [false, true] {
         let problem = AutoDiff::new(Sturm { with_parameter });
-        for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+        for scheme in [Scheme::Order4, Scheme::Order6] {
             let reference = sign_at(&problem, 0.5, scheme, 16);
             for intervals in [15, 16, 31, 40, 101] {
                 for &lambda in &lambdas {

@@ -49,7 +49,7 @@ fn nan_from_f_is_reported_with_point() {
 #[test]
 fn bratu_beyond_the_fold_has_no_solution() {
     // λ = 4 exceeds the fold λ_c ≈ 3.5138: no solution exists.
-    let opts = SolverOptions::with_tolerance(Scheme::Lobatto3, 1e-6);
+    let opts = SolverOptions::with_tolerance(Scheme::Order4, 1e-6);
     match solve_from_constant(&AutoDiff::new(Bratu), 4.0, &[0.0, 0.0], vec![], 10, &opts) {
         Err(SolveError::NewtonFailed { history, .. }) => assert!(!history.is_empty()),
         Err(SolveError::SingularJacobian { .. }) => {}
@@ -82,7 +82,7 @@ impl AdFunctions for Resonant {
 
 #[test]
 fn resonant_problem_fails_cleanly() {
-    let opts = SolverOptions::with_tolerance(Scheme::Lobatto3, 1e-6);
+    let opts = SolverOptions::with_tolerance(Scheme::Order4, 1e-6);
     let result = solve_from_constant(
         &AutoDiff::new(Resonant),
         0.0,
@@ -162,7 +162,7 @@ fn invalid_mesh_and_options_are_rejected() {
 fn mesh_limit_returns_best_solution() {
     let opts = SolverOptions {
         max_intervals: 12,
-        ..SolverOptions::with_tolerance(Scheme::Lobatto3, 1e-10)
+        ..SolverOptions::with_tolerance(Scheme::Order4, 1e-10)
     };
     match solve_from_constant(&AutoDiff::new(Bratu), 1.0, &[0.0, 0.0], vec![], 10, &opts) {
         Err(e @ SolveError::MeshLimit { .. }) => {

@@ -38,7 +38,7 @@ proptest! {
     #[test]
     fn random_linear_systems_are_solved_to_tolerance(n in 1usize..6, seed in 0u64..10_000, high in proptest::bool::ANY) {
         let sys = system(n, seed);
-        let scheme = if high { Scheme::Lobatto4 } else { Scheme::Lobatto3 };
+        let scheme = if high { Scheme::Order6 } else { Scheme::Order4 };
         let opts = SolverOptions::with_tolerance(scheme, 1e-7);
         let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
         let problem = AutoDiff::new(sys.clone());
@@ -72,7 +72,7 @@ proptest! {
     #[test]
     fn reused_workspaces_leave_no_trace(n in 1usize..5, seed in 0u64..10_000, sizes in proptest::collection::vec(2usize..60, 1..5), last in 2usize..40) {
         let problem = AutoDiff::new(system(n, seed));
-        let opts = SolverOptions { adapt_mesh: false, ..SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-6) };
+        let opts = SolverOptions { adapt_mesh: false, ..SolverOptions::with_tolerance(Scheme::Order6, 1e-6) };
         let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
         let guess = |intervals| InitialGuess::Function { mesh: uniform_mesh(0.0, 1.0, intervals), y: &zero, params: vec![] };
         let mut reused = bvp_core::Solver::new(opts.clone());

@@ -200,7 +200,7 @@ fn global_error_estimate_tracks_true_error() {
 
 #[test]
 fn solutions_serialize_round_trip() {
-    let opts = SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-6);
+    let opts = SolverOptions::with_tolerance(Scheme::Order6, 1e-6);
     let sol = match solve_from_constant(&AutoDiff::new(Bratu), 1.0, &[0.0, 0.0], vec![], 10, &opts)
     {
         Ok(s) => s,

@@ -72,7 +72,7 @@ fn nonlinear_problems_are_solved_identically_in_every_mode() {
         y[0] = (3.0 * s).sin() / 3.0;
         y[1] = (3.0 * s).cos();
     };
-    for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+    for scheme in [Scheme::Order4, Scheme::Order6] {
         let opts = SolverOptions::with_tolerance(scheme, 1e-8);
         let cases = [
             solve_all_ways(&AutoDiff::new(Troesch), 5.0, &ramp, vec![], &opts),
@@ -94,7 +94,7 @@ fn failures_are_reported_identically_in_every_mode() {
     // with the same best solution, in every mode.
     let opts = SolverOptions {
         max_intervals: 40,
-        ..SolverOptions::with_tolerance(Scheme::Lobatto3, 1e-8)
+        ..SolverOptions::with_tolerance(Scheme::Order4, 1e-8)
     };
     let results = solve_all_ways(&AutoDiff::new(BoundaryLayer), 1e-4, &ramp, vec![], &opts);
     assert!(matches!(results[0], Err(SolveError::MeshLimit { .. })));

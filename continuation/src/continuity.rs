@@ -277,7 +277,7 @@ mod tests {
     fn point(x: [f64; 2]) -> Solution {
         let mesh = vec![0.0, 0.5, 1.0];
         Solution {
-            scheme: Scheme::Lobatto3,
+            scheme: Scheme::Order4,
             dims: Dims { n: 2, n_params: 0 },
             lambda: 0.0,
             interval_errors: vec![0.0; 2],

@@ -238,7 +238,7 @@ mod tests {
     /// y = slope·s + offset on `mesh` (one component, one parameter).
     fn line(mesh: Vec<f64>, slope: f64, offset: f64, p: f64) -> Solution {
         Solution {
-            scheme: Scheme::Lobatto3,
+            scheme: Scheme::Order4,
             dims: Dims { n: 1, n_params: 1 },
             lambda: 0.0,
             interval_errors: vec![0.0; mesh.len() - 1],

@@ -44,7 +44,7 @@ fn function(
     let y = mesh.iter().flat_map(|s| f(*s)).collect();
     let yp = mesh.iter().flat_map(|s| df(*s)).collect();
     Solution {
-        scheme: Scheme::Lobatto3,
+        scheme: Scheme::Order4,
         dims: d,
         lambda: 0.7,
         interval_errors: vec![0.0; mesh.len() - 1],

@@ -18,7 +18,7 @@
 //! ```no_run
 //! # use continuation::*;
 //! # fn demo<P: bvp_core::BvpProblem>(problem: &P, start: &bvp_core::Solution) -> Result<(), ContinuationError> {
-//! let opts = bvp_core::SolverOptions::with_tolerance(bvp_core::Scheme::Lobatto3, 1e-8);
+//! let opts = bvp_core::SolverOptions::with_tolerance(bvp_core::Scheme::Order4, 1e-8);
 //! let branch = Continuation::new(problem, opts)
 //!     .user_points(vec![2.0])
 //!     .monitor("y(0)", |s| s.eval(0.0)[0])

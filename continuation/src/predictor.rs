@@ -104,7 +104,7 @@ impl Combination {
 
     /// The combination as one solution-like function on `mesh`: nodal values
     /// and derivatives, cubic Hermite interpolant (the second derivatives
-    /// Lobatto4's quintic needs are not available for a sum on a new mesh).
+    /// the order-6 scheme's quintic needs are not available for a sum on a new mesh).
     pub fn materialize(&self, mesh: &[f64]) -> Solution {
         let n = self.dims.n;
         let mut y = vec![0.0; mesh.len() * n];
@@ -114,7 +114,7 @@ impl Combination {
             self.eval_derivative_into(*s, &mut yp[k * n..(k + 1) * n]);
         }
         Solution {
-            scheme: Scheme::Lobatto3,
+            scheme: Scheme::Order4,
             dims: self.dims,
             lambda: self.lambda,
             mesh: mesh.to_vec(),

@@ -16,8 +16,8 @@
 //! (C.22), since y_1^c = y_j + σ v_j.
 
 use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, InitialGuess, OdeJacobian, Solution,
-    SolveError, Solver,
+    BcJacobian, BvpFunctions, BvpProblem, Dims, ErrorControl, Evaluated, InitialGuess, OdeJacobian,
+    Solution, SolveError, Solver,
 };
 use serde::{Deserialize, Serialize};
 
@@ -627,10 +627,14 @@ fn verify_end<P: BvpProblem + ?Sized>(
 ) -> Result<Solution, StepFailure> {
     let (prev, end) = (&pair[0], &pair[1]);
     let sp = SweepProblem::new(problem, base, tangent);
-    // No budget cap: the sub-steps' meshes meet the residual indicators,
-    // and the global error may need several times more intervals; a failure
-    // here shortens nothing, it leaves the end point unverified.
-    let cap = solver.options().max_intervals;
+    // The sub-steps' meshes meet the residual indicators, and the global
+    // error may need several times more intervals: the cap is the square
+    // of the budget's growth factor. A failure here shortens nothing, it
+    // leaves the end point unverified.
+    let cap = rules.mesh_cap(
+        rules.mesh_cap(end.solution.n_intervals(), usize::MAX),
+        solver.options().max_intervals,
+    );
     let sol = with_sweep_options(solver, cap, |solver| {
         solver.solve(&sp, end.sigma, InitialGuess::Solution(&end.solution))
     })
@@ -710,8 +714,8 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
     // Sub-steps only carry the sweep along; their accuracy is never
     // reported, so they skip the mesh-halving verification, and the point
     // the sweep ends on is verified once at the end.
-    let verify = solver.options().verify;
-    solver.options_mut().verify = false;
+    let control = solver.options().error_control;
+    solver.options_mut().error_control = ErrorControl::Residual;
     let stop = loop {
         let sigma = samples[samples.len() - 1].sigma;
         if sigma >= sigma_max {
@@ -779,8 +783,8 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
             }
         }
     };
-    solver.options_mut().verify = verify;
-    if verify && samples.len() > 1 {
+    solver.options_mut().error_control = control;
+    if control == ErrorControl::GlobalError && samples.len() > 1 {
         let k = samples.len();
         let ok = match verify_end(problem, base, tangent, &samples[k - 2..], rules, solver) {
             Ok(sol) => {

@@ -56,7 +56,7 @@ fn solve_at<P: bvp_core::BvpProblem>(p: &P, lambda: f64, scheme: Scheme, np: usi
 fn every_point_lies_on_the_exact_branch() {
     let p = AutoDiff::new(Cubic);
     let pi = std::f64::consts::PI;
-    for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+    for scheme in [Scheme::Order4, Scheme::Order6] {
         let start = solve_at(&p, -0.5, scheme, 1);
         let cont = Continuation::new(&p, options(scheme))
             .quiet(true)
@@ -122,19 +122,19 @@ fn same_points(a: &[BranchPoint], b: &[BranchPoint]) {
 #[test]
 fn checkpoint_resume_reproduces_the_uninterrupted_run() {
     let p = bratu();
-    let start = bratu_start(Scheme::Lobatto4);
+    let start = bratu_start(Scheme::Order6);
     let dir = std::env::temp_dir().join(format!("contbvp-ckpt-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let k = 3;
     // Algorithm 2.
     let full_opts = SweepPacOptions::new(vec![1.0; 6]);
-    let full = Continuation::new(&p, options(Scheme::Lobatto4))
+    let full = Continuation::new(&p, options(Scheme::Order6))
         .quiet(true)
         .user_points(vec![3.0])
         .sweep_pac(&start, &full_opts)
         .expect("full run");
     let path = dir.join("sweep.json");
-    let cont = Continuation::new(&p, options(Scheme::Lobatto4))
+    let cont = Continuation::new(&p, options(Scheme::Order6))
         .quiet(true)
         .user_points(vec![3.0])
         .checkpoint(&path);
@@ -158,12 +158,12 @@ fn checkpoint_resume_reproduces_the_uninterrupted_run() {
         steps: 6,
         ..PacOptions::default()
     };
-    let full = Continuation::new(&p, options(Scheme::Lobatto4))
+    let full = Continuation::new(&p, options(Scheme::Order6))
         .quiet(true)
         .pac(&start, &full_pac)
         .expect("full pac");
     let path = dir.join("pac.json");
-    let cont = Continuation::new(&p, options(Scheme::Lobatto4))
+    let cont = Continuation::new(&p, options(Scheme::Order6))
         .quiet(true)
         .checkpoint(&path);
     cont.pac(
@@ -217,8 +217,8 @@ impl AdFunctions for Ends {
 #[test]
 fn a_branch_that_ends_returns_the_branch_so_far() {
     let p = AutoDiff::new(Ends);
-    let start = solve_at(&p, 0.0, Scheme::Lobatto3, 0);
-    let cont = Continuation::new(&p, options(Scheme::Lobatto3)).quiet(true);
+    let start = solve_at(&p, 0.0, Scheme::Order4, 0);
+    let cont = Continuation::new(&p, options(Scheme::Order4)).quiet(true);
     let err = cont
         .pac(
             &start,

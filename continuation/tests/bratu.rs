@@ -96,7 +96,7 @@ fn run_pac(scheme: Scheme) -> Branch {
 #[test]
 fn bratu_both_algorithms_both_schemes_agree() {
     let mut results = Vec::new();
-    for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+    for scheme in [Scheme::Order4, Scheme::Order6] {
         let b = run_sweep(scheme);
         for p in &b.points {
             eprintln!(

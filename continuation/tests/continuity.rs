@@ -55,7 +55,7 @@ fn sheets_start(lambda: f64) -> Solution {
             y: &y,
             params: vec![],
         },
-        &options(Scheme::Lobatto3),
+        &options(Scheme::Order4),
     ) {
         Ok(s) => s,
         Err(e) => panic!("start: {e}"),
@@ -85,7 +85,7 @@ fn pac_with(continuity: ContinuityOptions) -> Result<Branch, ContinuationError> 
         direction: Direction::IncreasingLambda,
         ..PacOptions::default()
     };
-    let branch = Continuation::new(&p, options(Scheme::Lobatto3))
+    let branch = Continuation::new(&p, options(Scheme::Order4))
         .quiet(true)
         .continuity(continuity)
         .pac(&start, &opts);
@@ -97,7 +97,7 @@ fn sweep_with(continuity: ContinuityOptions) -> Result<Branch, ContinuationError
     let start = sheets_start(0.0);
     let mut opts = SweepPacOptions::new(vec![4.0; 6]);
     opts.direction = Direction::IncreasingLambda;
-    let branch = Continuation::new(&p, options(Scheme::Lobatto3))
+    let branch = Continuation::new(&p, options(Scheme::Order4))
         .quiet(true)
         .continuity(continuity)
         .sweep_pac(&start, &opts);
@@ -164,7 +164,7 @@ fn a_guard_rejects_a_jump_the_geometry_lets_through() {
         ..PacOptions::default()
     };
     let run = |guarded: bool| {
-        let mut c = Continuation::new(&p, options(Scheme::Lobatto3))
+        let mut c = Continuation::new(&p, options(Scheme::Order4))
             .quiet(true)
             .continuity(loose.clone());
         if guarded {
@@ -202,7 +202,7 @@ fn catenary_start(lambda: f64, scheme: Scheme) -> Solution {
 #[test]
 fn catenary_fold_is_located_exactly() {
     let exact = Catenary::lambda_fold();
-    for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+    for scheme in [Scheme::Order4, Scheme::Order6] {
         let p = AutoDiff::new(Catenary);
         let start = catenary_start(0.3, scheme);
         let cont = Continuation::new(&p, options(scheme))
@@ -253,7 +253,7 @@ fn catenary_fold_is_located_exactly() {
 #[test]
 fn a_branch_that_becomes_singular_stops_within_the_budget() {
     let p = AutoDiff::new(Catenary);
-    let start = catenary_start(0.3, Scheme::Lobatto4);
+    let start = catenary_start(0.3, Scheme::Order6);
     let budget = WorkBudget::default();
     let opts = PacOptions {
         steps: 200,
@@ -261,7 +261,7 @@ fn a_branch_that_becomes_singular_stops_within_the_budget() {
     };
     let solver = bvp_core::SolverOptions {
         max_intervals: 500,
-        ..options(Scheme::Lobatto4)
+        ..options(Scheme::Order6)
     };
     let outcome = Continuation::new(&p, solver).quiet(true).pac(&start, &opts);
     let branch = match outcome {
@@ -294,20 +294,20 @@ fn a_branch_that_becomes_singular_stops_within_the_budget() {
 #[test]
 fn starts_are_checked() {
     let p = bratu();
-    let good = bratu_start(Scheme::Lobatto3);
+    let good = bratu_start(Scheme::Order4);
     let mut shifted = good.clone();
     let n = shifted.dims.n;
     for k in 0..shifted.mesh.len() {
         shifted.y[k * n] += 0.3;
     }
-    let cont = Continuation::new(&p, options(Scheme::Lobatto3)).quiet(true);
+    let cont = Continuation::new(&p, options(Scheme::Order4)).quiet(true);
     let branch = cont
         .sweep_pac(&shifted, &SweepPacOptions::new(vec![0.5; 2]))
         .unwrap_or_else(|e| panic!("{e}"));
     let first = &branch.points[0].solution;
-    let r = bvp_core::residuals(&p, first, &options(Scheme::Lobatto3))
-        .unwrap_or_else(|e| panic!("{e}"));
-    assert!(r.within(&options(Scheme::Lobatto3)), "{r:?}");
+    let r =
+        bvp_core::residuals(&p, first, &options(Scheme::Order4)).unwrap_or_else(|e| panic!("{e}"));
+    assert!(r.within(&options(Scheme::Order4)), "{r:?}");
     assert!(
         first.eval(0.5)[0].abs() < 1e-9,
         "re-solved to u = 0 at λ = 0"

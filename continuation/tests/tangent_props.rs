@@ -40,7 +40,7 @@ impl AdFunctions for Random {
 }
 
 fn opts() -> SolverOptions {
-    SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-10)
+    SolverOptions::with_tolerance(Scheme::Order6, 1e-10)
 }
 
 fn solve<P: BvpProblem>(p: &P, lambda: f64) -> Option<Solution> {

@@ -19,8 +19,8 @@ pub struct Args {
     pub out: PathBuf,
     /// Relative tolerance; default the paper's for the scenario.
     pub rtol: Option<f64>,
-    /// Collocation scheme: `--order 4` (Lobatto3) or `--order 6` (Lobatto4,
-    /// the default).
+    /// Collocation scheme: `--order 4` or `--order 6` (Lobatto IIIA with 3
+    /// or 4 points; order 6 is the default).
     pub scheme: Scheme,
     /// No progress lines.
     pub quiet: bool,
@@ -76,7 +76,7 @@ pub fn parse_from(
     let fail = |msg: String| ArgsError::Usage(msg, usage(binary, scenarios, starts));
     let mut scenario = scenarios.first().map(|s| s.to_string()).unwrap_or_default();
     let mut start = starts.first().map(|s| s.to_string()).unwrap_or_default();
-    let (mut out, mut rtol, mut scheme, mut quiet) = (None, None, Scheme::Lobatto4, false);
+    let (mut out, mut rtol, mut scheme, mut quiet) = (None, None, Scheme::Order6, false);
     let mut steps = None;
     let mut unchecked = false;
     let mut args = args.peekable();
@@ -113,8 +113,8 @@ pub fn parse_from(
             }
             "--order" => {
                 scheme = match value("--order")?.as_str() {
-                    "4" => Scheme::Lobatto3,
-                    "6" => Scheme::Lobatto4,
+                    "4" => Scheme::Order4,
+                    "6" => Scheme::Order6,
                     other => return Err(fail(format!("--order {other}: 4 or 6"))),
                 }
             }
@@ -189,7 +189,7 @@ mod tests {
                 "p",
                 PathBuf::from("out/a"),
                 None,
-                Scheme::Lobatto4,
+                Scheme::Order6,
                 false
             )
         );
@@ -221,7 +221,7 @@ mod tests {
                 a.scheme,
                 a.quiet
             ),
-            ("b", "q", Some(1e-7), Scheme::Lobatto3, true)
+            ("b", "q", Some(1e-7), Scheme::Order4, true)
         );
         assert_eq!(a.out, PathBuf::from("out/b"));
         assert_eq!(a.steps, Some(7));

@@ -11,7 +11,7 @@ use rolling_control::{BallHomotopy, Obstacle};
 
 #[test]
 fn spin_assisted_start_reaches_an_extremal_of_the_papers_problem() {
-    let options = SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-6);
+    let options = SolverOptions::with_tolerance(Scheme::Order6, 1e-6);
     let settings = RunSettings {
         solver: options.clone(),
         continuity: ContinuityOptions::default(),

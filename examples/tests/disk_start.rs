@@ -21,7 +21,7 @@ fn displacement_homotopy_reaches_the_papers_start() {
         x.fill(0.0);
         x[..4].copy_from_slice(&SECTION_2_1_THETA_A);
     };
-    let options = SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-6);
+    let options = SolverOptions::with_tolerance(Scheme::Order6, 1e-6);
     let settings = RunSettings {
         solver: options.clone(),
         continuity: ContinuityOptions::default(),

@@ -60,7 +60,7 @@ fn theta4_end(s: &Solution) -> f64 {
 #[test]
 #[ignore = "slow: runs the disk's continuation past its turning point"]
 fn the_disk_branch_folds_where_the_continuation_says() {
-    let (problem, b) = branch(Scheme::Lobatto4, 1e-8);
+    let (problem, b) = branch(Scheme::Order6, 1e-8);
     let folds: Vec<_> = b.folds().collect();
     assert_eq!(folds.len(), 1, "one turning point in the first eight steps");
     let fold = folds[0];
@@ -68,7 +68,7 @@ fn the_disk_branch_folds_where_the_continuation_says() {
     eprintln!("fold at μ = {mu_fold:.12}, after point {}", fold.index);
     let before = &b.points[fold.index].solution;
     let after = &b.points[fold.index + 1].solution;
-    let options = SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-8);
+    let options = SolverOptions::with_tolerance(Scheme::Order6, 1e-8);
     let solve = |from: &Solution, mu: f64| {
         bvp_core::solve(&problem, mu, InitialGuess::Solution(from), &options)
     };
@@ -103,7 +103,7 @@ fn the_disk_branch_folds_where_the_continuation_says() {
         }
     }
     // Another scheme and a tighter tolerance agree on where it is.
-    let (_, again) = branch(Scheme::Lobatto3, 1e-9);
+    let (_, again) = branch(Scheme::Order4, 1e-9);
     let other: Vec<_> = again.folds().collect();
     assert_eq!(other.len(), 1);
     let shift = (other[0].lambda - mu_fold).abs();

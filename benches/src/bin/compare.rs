@@ -32,7 +32,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     let mut rows = Vec::new();
     for case in Case::ALL {
         for tol in TOLERANCES {
-            for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+            for scheme in [Scheme::Order4, Scheme::Order6] {
                 let (time, reps, sol) =
                     best_of(0.5, 3, 50, || case.solve(scheme, tol)).map_err(|e| {
                         Message(format!(

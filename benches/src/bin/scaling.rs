@@ -10,7 +10,7 @@
 //!   buffers kept, as in continuation): the cost of one Newton step plus the
 //!   error estimate;
 //! - `jac`: the F_y evaluations alone at the 2N + 1 collocation points of
-//!   Lobatto3 (part of `step`).
+//!   the order-4 scheme (part of `step`).
 //!
 //! and prints time/N and the least-squares log-log slope of time against N.
 //! Peak RSS (VmHWM) is printed after each N. A point is skipped when the
@@ -47,7 +47,7 @@ fn parse_args() -> Result<Args, Message> {
         max_n: 100_000,
         only: None,
         max_seconds: 60.0,
-        scheme: Scheme::Lobatto3,
+        scheme: Scheme::Order4,
     };
     let mut it = std::env::args().skip(1);
     while let Some(flag) = it.next() {
@@ -65,8 +65,8 @@ fn parse_args() -> Result<Args, Message> {
             "--max-seconds" => args.max_seconds = value.parse().map_err(|e| bad(&e))?,
             "--scheme" => {
                 args.scheme = match value.as_str() {
-                    "L3" => Scheme::Lobatto3,
-                    "L4" => Scheme::Lobatto4,
+                    "L3" => Scheme::Order4,
+                    "L4" => Scheme::Order6,
                     _ => return Err(bad(&"expected L3 or L4")),
                 }
             }

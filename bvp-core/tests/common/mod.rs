@@ -32,7 +32,7 @@ pub fn solve_from_constant<P: BvpProblem>(
 }
 
 /// Both schemes.
-pub const SCHEMES: [Scheme; 2] = [Scheme::Lobatto3, Scheme::Lobatto4];
+pub const SCHEMES: [Scheme; 2] = [Scheme::Order4, Scheme::Order6];
 
 /// Max over a fine grid of |y_0(s) − exact(s)|.
 pub fn max_error(sol: &Solution, exact: impl Fn(f64) -> f64, points: usize) -> f64 {

@@ -173,7 +173,7 @@ fn main() {
     let guess = tpbvp
         .guess_from_states(&uniform_mesh(0.0, 1.0, 100), &rest)
         .unwrap_or_else(|e| panic!("{e}"));
-    let options = SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-8);
+    let options = SolverOptions::with_tolerance(Scheme::Order6, 1e-8);
     let start = Instant::now();
     let sol = bvp_core::solve(&tpbvp, 0.0, guess.to_initial_guess(), &options)
         .unwrap_or_else(|e| panic!("{e}"));

@@ -161,7 +161,7 @@ fn disk_rest_solution_at_zero_displacement() {
         &tpbvp,
         0.0,
         guess.to_initial_guess(),
-        &SolverOptions::with_tolerance(Scheme::Lobatto3, 1e-8),
+        &SolverOptions::with_tolerance(Scheme::Order4, 1e-8),
     )
     .unwrap_or_else(|e| panic!("{e}"));
     let max_costate = sol
@@ -208,7 +208,7 @@ fn ball_rest_solution_at_zero_displacement() {
         &tpbvp,
         0.0,
         guess.to_initial_guess(),
-        &SolverOptions::with_tolerance(Scheme::Lobatto4, 1e-8),
+        &SolverOptions::with_tolerance(Scheme::Order6, 1e-8),
     )
     .unwrap_or_else(|e| panic!("{e}"));
     let max_costate = sol
