@@ -30,7 +30,7 @@ fn newton_step(c: &mut Criterion) {
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(2));
     for n in [1_000usize, 3_000, 10_000] {
-        let mut opts = SolverOptions::with_tolerance(Scheme::Lobatto3, 1e-3);
+        let mut opts = SolverOptions::with_tolerance(Scheme::Order4, 1e-3);
         opts.coarsen = false;
         opts.max_intervals = n;
         opts.max_mesh_passes = 1;

@@ -26,12 +26,12 @@ fn standard_set(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(1));
     for case in Case::ALL {
         for tol in TOLERANCES {
-            for scheme in [Scheme::Lobatto3, Scheme::Lobatto4] {
+            for scheme in [Scheme::Order4, Scheme::Order6] {
                 let id = format!("{}/{}/{tol:e}", case.name(), scheme_name(scheme));
                 match case.solve(scheme, tol) {
                     Ok(sol) => println!(
                         "{id}: nodes {} newton {} jacobians {} meshes {} true error {:.2e}",
-                        sol.mesh.len(),
+                        sol.function.mesh.len(),
                         sol.stats.newton_iterations,
                         sol.stats.jacobian_evaluations,
                         sol.stats.mesh_history.len(),

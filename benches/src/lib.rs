@@ -160,7 +160,8 @@ impl Case {
     /// reference (see the variant docs).
     pub fn error(self, sol: &Solution) -> f64 {
         let nodal = |exact: &dyn Fn(f64) -> f64| {
-            sol.mesh
+            sol.function
+                .mesh
                 .iter()
                 .enumerate()
                 .map(|(k, s)| (sol.node(k)[0] - exact(*s)).abs())
@@ -174,6 +175,7 @@ impl Case {
                 nodal(&|s| BoundaryLayer::exact(eps, s))
             }
             Case::Eigenvalue => sol
+                .function
                 .params
                 .first()
                 .map_or(f64::NAN, |p| (p - std::f64::consts::PI.powi(2)).abs()),
@@ -181,7 +183,8 @@ impl Case {
             Case::Cubic => nodal(&|s| Cubic::exact(s)[0]),
             Case::Linear8 => {
                 let sys = linear_system(8, LINEAR_SEED);
-                sol.mesh
+                sol.function
+                    .mesh
                     .iter()
                     .enumerate()
                     .flat_map(|(k, s)| {

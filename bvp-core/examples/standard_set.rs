@@ -62,14 +62,14 @@ fn main() -> Result<(), SolveError> {
         lambda: 1.0,
         guess: [0.0, 0.0],
         params: vec![],
-        error: |s| (s.y[1] - Bratu::slope_at_zero(1.0, true)).abs(),
+        error: |s| (s.function.y[1] - Bratu::slope_at_zero(1.0, true)).abs(),
     };
     let troesch = Case {
         name: "Troesch μ=5: y'(0)",
         lambda: 5.0,
         guess: [0.5, 0.0],
         params: vec![],
-        error: |s| (s.y[1] - TROESCH_SLOPE_MU5).abs(),
+        error: |s| (s.function.y[1] - TROESCH_SLOPE_MU5).abs(),
     };
     let layer = |eps: f64, name: &'static str| Case {
         name,
@@ -87,7 +87,7 @@ fn main() -> Result<(), SolveError> {
         lambda: 0.0,
         guess: [0.1, 1.0],
         params: vec![8.0],
-        error: |s| (s.params[0] - std::f64::consts::PI.powi(2)).abs(),
+        error: |s| (s.function.params[0] - std::f64::consts::PI.powi(2)).abs(),
     };
     let periodic = Case {
         name: "periodic: y = sin s",

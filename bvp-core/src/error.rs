@@ -86,6 +86,10 @@ pub enum SolveError {
     /// The initial mesh is not strictly increasing from a to b.
     #[error("invalid mesh: {0}")]
     InvalidMesh(String),
+    /// A solution or function given to the solver (a guess, a start) is
+    /// malformed.
+    #[error("invalid solution: {0}")]
+    InvalidSolution(#[from] crate::piecewise::InvalidFunction),
     /// Sizes of the problem, the guess or a buffer disagree.
     #[error("dimension mismatch in {what}: expected {expected}, got {got}")]
     DimensionMismatch {

@@ -36,14 +36,14 @@ pub enum InitialGuess<'a> {
 impl InitialGuess<'_> {
     fn mesh(&self) -> &[f64] {
         match self {
-            InitialGuess::Solution(s) => &s.mesh,
+            InitialGuess::Solution(s) => &s.function.mesh,
             InitialGuess::Function { mesh, .. } | InitialGuess::Table { mesh, .. } => mesh,
         }
     }
 
     fn params(&self) -> &[f64] {
         match self {
-            InitialGuess::Solution(s) => &s.params,
+            InitialGuess::Solution(s) => &s.function.params,
             InitialGuess::Function { params, .. } | InitialGuess::Table { params, .. } => params,
         }
     }
@@ -98,6 +98,9 @@ pub(crate) fn build_iterate(
     b: f64,
 ) -> Result<(Vec<f64>, Iterate), SolveError> {
     let n = dims.n;
+    if let InitialGuess::Solution(sol) = guess {
+        sol.function.validate(dims)?;
+    }
     let mesh = guess.mesh().to_vec();
     validate_mesh(&mesh, a, b)?;
     let mut mesh = mesh;
@@ -121,14 +124,7 @@ pub(crate) fn build_iterate(
     let stage_point = |k: usize, c: f64| mesh[k] + c * (mesh[k + 1] - mesh[k]);
     match guess {
         InitialGuess::Solution(sol) => {
-            if sol.dims != dims {
-                return Err(SolveError::DimensionMismatch {
-                    what: "guess solution components",
-                    expected: n,
-                    got: sol.dims.n,
-                });
-            }
-            y.copy_from_slice(&sol.y);
+            y.copy_from_slice(&sol.function.y);
             for k in 0..big_n {
                 for (j, c) in interior.iter().enumerate() {
                     let o = (k * m + j) * n;

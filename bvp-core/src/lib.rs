@@ -21,6 +21,7 @@ mod linear_solve;
 mod mesh_selection;
 mod newton;
 pub mod options;
+mod piecewise;
 pub mod problem;
 pub mod quadrature;
 mod residuals;
@@ -39,6 +40,7 @@ pub use guess::{uniform_mesh, InitialGuess};
 /// The dual numbers that [`AdFunctions`] and [`Scalar`] are written with.
 pub use num_dual;
 pub use options::{ErrorControl, NewtonOptions, SolverOptions};
+pub use piecewise::{InvalidFunction, PiecewisePolynomial};
 pub use problem::{
     BcJacobian, Block, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity, OdeJacobian,
     ProblemError,

@@ -44,7 +44,7 @@ pub fn residuals<P: BvpProblem + ?Sized>(
     let mut mean_square = vec![0.0; n];
     let mut max_defect = 0.0f64;
     for k in 0..solution.n_intervals() {
-        let (s0, s1) = (solution.mesh[k], solution.mesh[k + 1]);
+        let (s0, s1) = (solution.function.mesh[k], solution.function.mesh[k + 1]);
         let h = s1 - s0;
         mean_square.fill(0.0);
         for (theta, wq) in GAUSS6_NODES.iter().zip(GAUSS6_WEIGHTS) {
@@ -53,7 +53,7 @@ pub fn residuals<P: BvpProblem + ?Sized>(
             solution.eval_derivative_into(s, &mut slope);
             f.fill(f64::NAN);
             problem
-                .ode(s, &value, &solution.params, lambda, &mut f)
+                .ode(s, &value, &solution.function.params, lambda, &mut f)
                 .map_err(|source| SolveError::Problem {
                     evaluation: Evaluation::Ode,
                     s,
@@ -83,19 +83,19 @@ pub fn residuals<P: BvpProblem + ?Sized>(
         .bc(
             solution.node(0),
             solution.node(last),
-            &solution.params,
+            &solution.function.params,
             lambda,
             &mut g,
         )
         .map_err(|source| SolveError::Problem {
             evaluation: Evaluation::Bc,
-            s: solution.mesh[0],
+            s: solution.function.mesh[0],
             source,
         })?;
     if let Some(component) = g.iter().position(|v| !v.is_finite()) {
         return Err(SolveError::NonFinite {
             evaluation: Evaluation::Bc,
-            s: solution.mesh[0],
+            s: solution.function.mesh[0],
             component,
         });
     }

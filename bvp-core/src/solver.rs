@@ -13,6 +13,7 @@ use crate::mesh_selection::{
 };
 use crate::newton::{newton, NOISE_ULPS};
 use crate::options::{ErrorControl, SolverOptions};
+use crate::piecewise::PiecewisePolynomial;
 use crate::problem::{BvpProblem, Dims};
 use crate::solution::Solution;
 use crate::stats::{record_work, MeshRecord, SolveStats};
@@ -262,26 +263,27 @@ impl Solver {
         opts: &SolverOptions,
         stats: &mut SolveStats,
     ) -> Result<(Solution, f64), SolveError> {
-        let mut fine_mesh = Vec::with_capacity(2 * coarse.mesh.len());
-        for w in coarse.mesh.windows(2) {
+        let mut fine_mesh = Vec::with_capacity(2 * coarse.function.mesh.len());
+        for w in coarse.function.mesh.windows(2) {
             fine_mesh.push(w[0]);
             fine_mesh.push(0.5 * (w[0] + w[1]));
         }
-        fine_mesh.push(coarse.mesh[coarse.mesh.len() - 1]);
+        fine_mesh.push(coarse.function.mesh[coarse.function.mesh.len() - 1]);
         let mut x = resample(coarse, &fine_mesh, opts.scheme);
         let fine = self.pass(problem, &fine_mesh, &mut x, lambda, opts, stats)?;
         if !fine.bc_ok {
             return Ok((fine.solution, f64::INFINITY));
         }
-        let n = coarse.dims.n;
+        let n = coarse.function.dims.n;
         let factor = 1.0 / (2f64.powi(opts.scheme.order() as i32) - 1.0);
         let noise = NOISE_ULPS
             * f64::EPSILON
             * fine
                 .solution
+                .function
                 .y
                 .iter()
-                .chain(&fine.solution.params)
+                .chain(&fine.solution.function.params)
                 .fold(0.0f64, |m, v| m.max(v.abs()));
         let scaled = |d: f64, v: f64| {
             (d.abs() - noise).max(0.0) * factor / (opts.atol + opts.rtol * v.abs())
@@ -295,7 +297,7 @@ impl Solver {
         let points = [0.0, 0.25, 0.5, 0.75, 1.0];
         let mut from_coarse = vec![0.0; points.len() * n];
         let mut from_fine = vec![0.0; points.len() * n];
-        for w in coarse.mesh.windows(2) {
+        for w in coarse.function.mesh.windows(2) {
             for (j, theta) in points.iter().enumerate() {
                 let s = w[0] + theta * (w[1] - w[0]);
                 coarse.eval_into(s, &mut from_coarse[j * n..(j + 1) * n]);
@@ -310,7 +312,12 @@ impl Solver {
                 }
             }
         }
-        for (c, f) in coarse.params.iter().zip(&fine.solution.params) {
+        for (c, f) in coarse
+            .function
+            .params
+            .iter()
+            .zip(&fine.solution.function.params)
+        {
             global = global.max(scaled(c - f, *f));
         }
         let mut solution = fine.solution;
@@ -404,7 +411,7 @@ impl Solver {
         };
         let est = estimate(problem, colloc, x, &ypp, lambda, opts)?;
         let parameter_derivative = if opts.parameter_derivative {
-            Some(Box::new(lambda_derivative(colloc, x, lambda)?))
+            Some(Box::new(lambda_derivative(colloc, x)?))
         } else {
             None
         };
@@ -414,13 +421,15 @@ impl Solver {
         stats.mesh_history.push(record);
         let solution = Solution {
             scheme: opts.scheme,
-            dims,
             lambda,
-            mesh: mesh.to_vec(),
-            y: x.y.clone(),
-            yp: colloc.node_f.clone(),
-            ypp,
-            params: x.params.clone(),
+            function: PiecewisePolynomial {
+                dims,
+                mesh: mesh.to_vec(),
+                y: x.y.clone(),
+                yp: colloc.node_f.clone(),
+                ypp,
+                params: x.params.clone(),
+            },
             interval_errors: est.local,
             max_error: est.max_local,
             bc_residual,
@@ -437,14 +446,13 @@ impl Solver {
     }
 }
 
-/// ∂(y, p)/∂λ of the converged iterate `x` as a solution-like function on
-/// the workspace's mesh (cubic Hermite: the second derivatives of the
-/// quintic are not at hand).
+/// ∂(y, p)/∂λ of the converged iterate `x` on the workspace's mesh, with a
+/// cubic Hermite interpolant (the second derivatives of the quintic are
+/// not at hand).
 fn lambda_derivative(
     colloc: &mut Collocation,
     x: &Iterate,
-    lambda: f64,
-) -> Result<Solution, SolveError> {
+) -> Result<PiecewisePolynomial, SolveError> {
     let dims = colloc.dims;
     let n = dims.n;
     let delta = colloc.lambda_derivative(x)?;
@@ -452,26 +460,18 @@ fn lambda_derivative(
     for (k, out) in yp.chunks_exact_mut(n).enumerate() {
         colloc.lambda_derivative_slope(k, &delta.y[k * n..(k + 1) * n], &delta.params, out);
     }
-    Ok(Solution {
-        scheme: crate::scheme::Scheme::Order4,
+    Ok(PiecewisePolynomial {
         dims,
-        lambda,
         mesh: colloc.mesh.clone(),
         y: delta.y,
         yp,
         ypp: Vec::new(),
         params: delta.params,
-        interval_errors: vec![0.0; colloc.intervals()],
-        max_error: 0.0,
-        bc_residual: 0.0,
-        newton_determinant: None,
-        parameter_derivative: None,
-        stats: SolveStats::default(),
     })
 }
 
 fn resample(sol: &Solution, mesh: &[f64], scheme: crate::scheme::Scheme) -> Iterate {
-    let n = sol.dims.n;
+    let n = sol.function.dims.n;
     let tab = scheme.tableau();
     let m = tab.stages() - 2;
     let big_n = mesh.len() - 1;
@@ -487,7 +487,7 @@ fn resample(sol: &Solution, mesh: &[f64], scheme: crate::scheme::Scheme) -> Iter
     Iterate {
         y,
         stages,
-        params: sol.params.clone(),
+        params: sol.function.params.clone(),
     }
 }
 

@@ -21,8 +21,8 @@ fn errors(intervals: usize, scheme: bvp_core::Scheme) -> (f64, f64) {
         Ok(s) => s,
         Err(e) => panic!("{scheme:?} N = {intervals}: {e}"),
     };
-    let nodal = (0..sol.mesh.len())
-        .map(|k| (sol.node(k)[0] - Cubic::exact(sol.mesh[k])[0]).abs())
+    let nodal = (0..sol.function.mesh.len())
+        .map(|k| (sol.node(k)[0] - Cubic::exact(sol.function.mesh[k])[0]).abs())
         .fold(0.0, f64::max);
     let dense = (0..=997)
         .map(|i| {

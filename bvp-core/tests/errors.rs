@@ -94,7 +94,7 @@ fn resonant_problem_fails_cleanly() {
     assert!(
         result.is_err(),
         "a singular BVP must not be reported as solved: {:?}",
-        result.map(|s| s.y[1])
+        result.map(|s| s.function.y[1])
     );
 }
 
@@ -166,7 +166,10 @@ fn mesh_limit_returns_best_solution() {
     };
     match solve_from_constant(&AutoDiff::new(Bratu), 1.0, &[0.0, 0.0], vec![], 10, &opts) {
         Err(e @ SolveError::MeshLimit { .. }) => {
-            let best = e.partial_solution().map(|s| s.y[1]).unwrap_or(f64::NAN);
+            let best = e
+                .partial_solution()
+                .map(|s| s.function.y[1])
+                .unwrap_or(f64::NAN);
             assert!(
                 (best - Bratu::slope_at_zero(1.0, true)).abs() < 1e-4,
                 "best u'(0) = {best}"

@@ -52,8 +52,8 @@ proptest! {
         for k in 0..=40 {
             let s = k as f64 / 40.0;
             let y = sol.eval(s);
-            let j = sol.mesh.partition_point(|m| *m <= s).clamp(1, sol.mesh.len() - 1);
-            let (a, b) = (sol.mesh[j - 1], sol.mesh[j]);
+            let j = sol.function.mesh.partition_point(|m| *m <= s).clamp(1, sol.function.mesh.len() - 1);
+            let (a, b) = (sol.function.mesh[j - 1], sol.function.mesh[j]);
             for (i, yi) in y.iter().enumerate() {
                 let exact = sys.exact(i, s);
                 let size = (0..=8).map(|q| sys.exact(i, a + (b - a) * q as f64 / 8.0).abs()).fold(0.0, f64::max);
@@ -84,7 +84,7 @@ proptest! {
         let fresh = bvp_core::solve(&problem, 0.0, guess(last), &opts);
         match (again, fresh) {
             (Ok(a), Ok(f)) => {
-                prop_assert_eq!(a.y, f.y);
+                prop_assert_eq!(a.function.y, f.function.y);
                 prop_assert_eq!(a.interval_errors, f.interval_errors);
             }
             (Err(a), Err(f)) => prop_assert_eq!(a.to_string(), f.to_string()),

@@ -25,11 +25,11 @@ fn bratu_lower_branch_matches_closed_form() {
                 Ok(s) => s,
                 Err(e) => panic!("{scheme:?} {rtol}: {e}"),
             };
-            let err = (sol.y[1] - exact).abs() / exact;
+            let err = (sol.function.y[1] - exact).abs() / exact;
             assert!(
                 err < 10.0 * rtol,
                 "{scheme:?} rtol {rtol}: u'(0) = {} error {err:.2e}",
-                sol.y[1]
+                sol.function.y[1]
             );
             let true_err = max_error(&sol, |x| Bratu::exact(1.0, true, x)[0], 200);
             assert!(
@@ -50,12 +50,12 @@ fn troesch_matches_published_slope() {
                 Ok(s) => s,
                 Err(e) => panic!("{scheme:?}: {e}"),
             };
-        let rel = (sol.y[1] - TROESCH_SLOPE_MU5).abs() / TROESCH_SLOPE_MU5;
+        let rel = (sol.function.y[1] - TROESCH_SLOPE_MU5).abs() / TROESCH_SLOPE_MU5;
         // The published value has 10 significant digits.
         assert!(
             rel < 1e-7,
             "{scheme:?}: y'(0) = {:.10e}, relative error {rel:.2e}",
-            sol.y[1]
+            sol.function.y[1]
         );
     }
 }
@@ -81,14 +81,14 @@ fn boundary_layer_concentrates_mesh_in_layer() {
             // Node density in the layer [0, 10ε] against the smooth half
             // [0.5, 1], where y is constant to within e^{-500}.
             let layer = 10.0 * eps;
-            let in_layer = sol.mesh.iter().filter(|s| **s <= layer).count() as f64;
-            let far = sol.mesh.iter().filter(|s| **s >= 0.5).count() as f64;
+            let in_layer = sol.function.mesh.iter().filter(|s| **s <= layer).count() as f64;
+            let far = sol.function.mesh.iter().filter(|s| **s >= 0.5).count() as f64;
             let ratio = (in_layer / layer) / (far / 0.5);
             eprintln!("{scheme:?} eps {eps}: {in_layer} nodes in [0, 10ε], {far} in [0.5, 1], density ratio {ratio:.0}");
             assert!(
                 ratio > 20.0,
                 "{scheme:?} eps {eps}: density ratio {ratio:.1} ({in_layer} in the layer, {far} in [0.5, 1], of {})",
-                sol.mesh.len()
+                sol.function.mesh.len()
             );
         }
     }
@@ -119,9 +119,9 @@ fn eigenvalue_is_found_as_unknown_parameter() {
             Err(e) => panic!("{scheme:?}: {e}"),
         };
         assert!(
-            (sol.params[0] - pi * pi).abs() < 1e-7 * pi * pi,
+            (sol.function.params[0] - pi * pi).abs() < 1e-7 * pi * pi,
             "{scheme:?}: p = {}",
-            sol.params[0]
+            sol.function.params[0]
         );
         let err = max_error(&sol, |s| (pi * s).sin() / pi, 500);
         assert!(err < 1e-8, "{scheme:?}: max error {err:.2e}");
@@ -169,6 +169,7 @@ fn global_error_estimate_tracks_true_error() {
             // The estimate covers the nodes and the interpolant at the
             // interval midpoints.
             let points: Vec<f64> = sol
+                .function
                 .mesh
                 .windows(2)
                 .flat_map(|w| [w[0], 0.5 * (w[0] + w[1])])

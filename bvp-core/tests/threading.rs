@@ -38,9 +38,9 @@ fn assert_identical(results: &[Result<Solution, SolveError>]) {
     for other in rest {
         match (first, other) {
             (Ok(a), Ok(b)) => {
-                assert_eq!(a.mesh, b.mesh);
-                assert_eq!(a.y, b.y);
-                assert_eq!(a.params, b.params);
+                assert_eq!(a.function.mesh, b.function.mesh);
+                assert_eq!(a.function.y, b.function.y);
+                assert_eq!(a.function.params, b.function.params);
                 assert_eq!(a.interval_errors, b.interval_errors);
                 assert_eq!(a.max_error, b.max_error);
                 assert_eq!(a.stats.newton_iterations, b.stats.newton_iterations);
@@ -52,7 +52,10 @@ fn assert_identical(results: &[Result<Solution, SolveError>]) {
                     SolveError::MeshLimit { best: b, .. },
                 ) = (a, b)
                 {
-                    assert_eq!((&a.mesh, &a.y), (&b.mesh, &b.y));
+                    assert_eq!(
+                        (&a.function.mesh, &a.function.y),
+                        (&b.function.mesh, &b.function.y)
+                    );
                 }
             }
             (a, b) => panic!("one mode solved, another failed: {a:?} vs {b:?}"),

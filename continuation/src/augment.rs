@@ -3,7 +3,9 @@
 //! allocate), and the conversions between a user solution (y, p, λ) and an
 //! augmented one ([y, w], [p, λ]).
 
-use bvp_core::{BcJacobian, Block, BvpProblem, Dims, Evaluated, OdeJacobian, Solution};
+use bvp_core::{
+    BcJacobian, Block, BvpProblem, Dims, Evaluated, OdeJacobian, PiecewisePolynomial, Solution,
+};
 
 /// F_y, F_p, F_λ at one point, column-major.
 #[derive(Clone, Default)]
@@ -144,18 +146,20 @@ pub(crate) fn strip(aug: &Solution, d: Dims, lambda: Option<f64>) -> (Solution, 
             .flat_map(|c| c[..d.n].iter().copied())
             .collect()
     };
-    let extra = aug.params.get(d.n_params).copied().unwrap_or(0.0);
+    let extra = aug.function.params.get(d.n_params).copied().unwrap_or(0.0);
     let mut stats = aug.stats.clone();
     stats.mesh_history.clear();
     let sol = Solution {
         scheme: aug.scheme,
-        dims: d,
         lambda: lambda.unwrap_or(extra),
-        mesh: aug.mesh.clone(),
-        y: take(&aug.y),
-        yp: take(&aug.yp),
-        ypp: take(&aug.ypp),
-        params: aug.params[..d.n_params.min(aug.params.len())].to_vec(),
+        function: PiecewisePolynomial {
+            dims: d,
+            mesh: aug.function.mesh.clone(),
+            y: take(&aug.function.y),
+            yp: take(&aug.function.yp),
+            ypp: take(&aug.function.ypp),
+            params: aug.function.params[..d.n_params.min(aug.function.params.len())].to_vec(),
+        },
         interval_errors: aug.interval_errors.clone(),
         max_error: aug.max_error,
         bc_residual: aug.bc_residual,
@@ -169,7 +173,7 @@ pub(crate) fn strip(aug: &Solution, d: Dims, lambda: Option<f64>) -> (Solution, 
 /// The augmented function ([y, 0], [p, μ]) of a user solution: the point
 /// itself as the σ = 0 solution of the sweep problem (D.14), where w ≡ 0.
 pub(crate) fn lift(sol: &Solution, extra: f64) -> Solution {
-    let n = sol.dims.n;
+    let n = sol.function.dims.n;
     let put = |v: &[f64]| -> Vec<f64> {
         if v.is_empty() {
             return Vec::new();
@@ -178,17 +182,19 @@ pub(crate) fn lift(sol: &Solution, extra: f64) -> Solution {
             .flat_map(|c| c.iter().copied().chain(std::iter::once(0.0)))
             .collect()
     };
-    let mut params = sol.params.clone();
+    let mut params = sol.function.params.clone();
     params.push(extra);
     Solution {
         scheme: sol.scheme,
-        dims: augmented_dims(sol.dims),
         lambda: sol.lambda,
-        mesh: sol.mesh.clone(),
-        y: put(&sol.y),
-        yp: put(&sol.yp),
-        ypp: put(&sol.ypp),
-        params,
+        function: PiecewisePolynomial {
+            dims: augmented_dims(sol.function.dims),
+            mesh: sol.function.mesh.clone(),
+            y: put(&sol.function.y),
+            yp: put(&sol.function.yp),
+            ypp: put(&sol.function.ypp),
+            params,
+        },
         interval_errors: sol.interval_errors.clone(),
         max_error: sol.max_error,
         bc_residual: sol.bc_residual,

@@ -269,32 +269,23 @@ impl Guard<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bvp_core::{Dims, Scheme, SolveStats};
+    use bvp_core::{Dims, PiecewisePolynomial};
     use proptest::prelude::*;
 
     /// The point x ∈ R² as a constant function of two components on [0, 1]
     /// (so that the (C.4) norm is the Euclidean one), λ = 0.
-    fn point(x: [f64; 2]) -> Solution {
-        let mesh = vec![0.0, 0.5, 1.0];
-        Solution {
-            scheme: Scheme::Order4,
+    fn point(x: [f64; 2]) -> PiecewisePolynomial {
+        PiecewisePolynomial {
             dims: Dims { n: 2, n_params: 0 },
-            lambda: 0.0,
-            interval_errors: vec![0.0; 2],
             y: [x, x, x].concat(),
             yp: vec![0.0; 6],
-            mesh,
+            mesh: vec![0.0, 0.5, 1.0],
             ypp: vec![],
             params: vec![],
-            max_error: 0.0,
-            bc_residual: 0.0,
-            newton_determinant: None,
-            parameter_derivative: None,
-            stats: SolveStats::default(),
         }
     }
 
-    fn view(s: &Solution) -> PointView<'_> {
+    fn view(s: &PiecewisePolynomial) -> PointView<'_> {
         PointView::new(s, 0.0)
     }
 

@@ -120,8 +120,8 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for CorrectorProblem<'_, P> {
             }
             out[i] = acc;
         }
-        self.tangent.v.eval_into(s, &mut sc.v);
-        out[n] = dot(&sc.v, dy) + dot(&self.tangent.v.params, dp);
+        self.tangent.function.eval_into(s, &mut sc.v);
+        out[n] = dot(&sc.v, dy) + dot(&self.tangent.function.params, dp);
         Ok(())
     }
     fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) -> Evaluated {
@@ -167,12 +167,12 @@ impl<P: BvpProblem + ?Sized> BvpProblem for CorrectorProblem<'_, P> {
             }
             jac.dp[(i, np)] = sc.jac.fl[i];
         }
-        self.tangent.v.eval_into(s, &mut sc.v);
+        self.tangent.function.eval_into(s, &mut sc.v);
         for k in 0..n {
             jac.dy[(n, k)] = sc.v[k];
         }
         for l in 0..np {
-            jac.dp[(n, l)] = self.tangent.v.params[l];
+            jac.dp[(n, l)] = self.tangent.function.params[l];
         }
         Ok(())
     }

@@ -291,8 +291,22 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
         }
         for &lu in &self.user_points {
             let crosses = samples.windows(2).any(|w| {
-                let a = w[0].solution.params.last().copied().unwrap_or(f64::NAN) - lu;
-                let b = w[1].solution.params.last().copied().unwrap_or(f64::NAN) - lu;
+                let a = w[0]
+                    .solution
+                    .function
+                    .params
+                    .last()
+                    .copied()
+                    .unwrap_or(f64::NAN)
+                    - lu;
+                let b = w[1]
+                    .solution
+                    .function
+                    .params
+                    .last()
+                    .copied()
+                    .unwrap_or(f64::NAN)
+                    - lu;
                 a * b <= 0.0 && b != 0.0
             });
             if crosses {

@@ -162,7 +162,14 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
     // samples if that fails.
     let lambdas: Vec<f64> = samples
         .iter()
-        .map(|s| s.solution.params.last().copied().unwrap_or(f64::NAN))
+        .map(|s| {
+            s.solution
+                .function
+                .params
+                .last()
+                .copied()
+                .unwrap_or(f64::NAN)
+        })
         .collect();
     let mut candidates: Vec<(usize, usize)> = Vec::new();
     match target {
@@ -230,8 +237,8 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         let spacing = nearest_spacing(&ctx.samples, sigma)?;
         if let Some(exact) = march(problem, ctx.solver, point.clone(), l, &mut iterations) {
             let moved = combination_norm(&[
-                (1.0, PointView::new(&exact, l)),
-                (-1.0, PointView::new(&point, lambda)),
+                (1.0, PointView::new(&exact.function, l)),
+                (-1.0, PointView::new(&point.function, lambda)),
             ])?;
             let noise = ctx.rules.noise(ctx.solver, &sol)?;
             let geometry = StepGeometry {
@@ -278,8 +285,8 @@ fn nearest_spacing(samples: &[Sample], sigma: f64) -> Result<f64, SolveError> {
     for j in [k.wrapping_sub(1), k + 1] {
         if let Some(other) = samples.get(j) {
             let d = combination_norm(&[
-                (1.0, PointView::augmented(&samples[k].solution)),
-                (-1.0, PointView::augmented(&other.solution)),
+                (1.0, PointView::augmented(&samples[k].solution.function)),
+                (-1.0, PointView::augmented(&other.solution.function)),
             ])?;
             best = best.min(d);
         }

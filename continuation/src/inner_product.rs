@@ -13,7 +13,7 @@
 //! pointwise, so that the distance between two nearby points does not lose
 //! its digits to cancellation.
 
-use bvp_core::{Solution, SolveError};
+use bvp_core::{PiecewisePolynomial, Solution, SolveError};
 use serde::{Deserialize, Serialize};
 
 use bvp_core::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
@@ -25,7 +25,7 @@ use bvp_core::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
 /// out).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct PointView<'a> {
-    function: &'a Solution,
+    function: &'a PiecewisePolynomial,
     n: usize,
     n_params: usize,
     lambda: f64,
@@ -33,7 +33,7 @@ pub(crate) struct PointView<'a> {
 
 impl<'a> PointView<'a> {
     /// The user-sized function `f` with λ component `lambda`.
-    pub fn new(f: &'a Solution, lambda: f64) -> Self {
+    pub fn new(f: &'a PiecewisePolynomial, lambda: f64) -> Self {
         Self {
             function: f,
             n: f.dims.n,
@@ -42,8 +42,8 @@ impl<'a> PointView<'a> {
         }
     }
 
-    /// The user part of an augmented solution ([y, w], [p, λ]).
-    pub fn augmented(aug: &'a Solution) -> Self {
+    /// The user part of an augmented function ([y, w], [p, λ]).
+    pub fn augmented(aug: &'a PiecewisePolynomial) -> Self {
         let n_params = aug.dims.n_params.saturating_sub(1);
         Self {
             function: aug,
@@ -55,7 +55,7 @@ impl<'a> PointView<'a> {
 
     /// The tangent `t`.
     pub fn tangent(t: &'a Tangent) -> Self {
-        Self::new(&t.v, t.tau)
+        Self::new(&t.function, t.tau)
     }
 }
 
@@ -143,7 +143,12 @@ pub(crate) fn combination_norm(a: &[(f64, PointView<'_>)]) -> Result<f64, SolveE
 }
 
 /// ⟨(y, λ), (z, μ)⟩ of (C.3) with parameters.
-pub fn point_dot(y: &Solution, lambda: f64, z: &Solution, mu: f64) -> Result<f64, SolveError> {
+pub fn point_dot(
+    y: &PiecewisePolynomial,
+    lambda: f64,
+    z: &PiecewisePolynomial,
+    mu: f64,
+) -> Result<f64, SolveError> {
     combination_dot(
         &[(1.0, PointView::new(y, lambda))],
         &[(1.0, PointView::new(z, mu))],
@@ -151,44 +156,16 @@ pub fn point_dot(y: &Solution, lambda: f64, z: &Solution, mu: f64) -> Result<f64
 }
 
 /// The norm (C.4) of (y, λ).
-pub fn point_norm(y: &Solution, lambda: f64) -> Result<f64, SolveError> {
+pub fn point_norm(y: &PiecewisePolynomial, lambda: f64) -> Result<f64, SolveError> {
     combination_norm(&[(1.0, PointView::new(y, lambda))])
 }
 
-/// Multiplies a solution-like function (values, derivatives, parameters) by
-/// `c`; the interpolant scales with it.
-pub fn scale_solution(sol: &mut Solution, c: f64) {
-    for x in sol
-        .y
-        .iter_mut()
-        .chain(sol.yp.iter_mut())
-        .chain(sol.ypp.iter_mut())
-        .chain(sol.params.iter_mut())
-    {
-        *x *= c;
-    }
-}
-
-/// The zero function on the mesh of `like` (same scheme and sizes).
-pub fn zero_like(like: &Solution) -> Solution {
-    let mut z = like.clone();
-    scale_solution(&mut z, 0.0);
-    z.max_error = 0.0;
-    z.bc_residual = 0.0;
-    z.interval_errors.iter_mut().for_each(|e| *e = 0.0);
-    z.newton_determinant = None;
-    z.parameter_derivative = None;
-    z.stats = Default::default();
-    z
-}
-
-/// A tangent (v, v_p, τ) to the solution manifold: `v` holds the function
-/// part v(s) (with its derivative, for the interpolant) and the parameter
-/// part v_p in `v.params`; `tau` is the λ component.
+/// A tangent (v, v_p, τ) to the solution manifold: the function part v(s)
+/// with the parameter part v_p, and the λ component τ.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Tangent {
     /// v(s) and v_p, on the mesh the tangent problem was solved on.
-    pub v: Solution,
+    pub function: PiecewisePolynomial,
     /// τ = dλ/dν.
     pub tau: f64,
     /// Sign of the bordered determinant det[H_x; tᵀ] of the problem at the
@@ -204,7 +181,7 @@ impl Tangent {
     /// (v₀, τ₀) = (0, 1) of Algorithms 1 and 2, on the mesh of `point`.
     pub fn initial(point: &Solution) -> Self {
         Self {
-            v: zero_like(point),
+            function: PiecewisePolynomial::zero(point.dims(), point.mesh().to_vec()),
             tau: 1.0,
             determinant_sign: None,
         }
@@ -212,17 +189,17 @@ impl Tangent {
 
     /// The inner product (C.3) of two tangents, (D.11).
     pub fn dot(&self, other: &Tangent) -> Result<f64, SolveError> {
-        point_dot(&self.v, self.tau, &other.v, other.tau)
+        point_dot(&self.function, self.tau, &other.function, other.tau)
     }
 
     /// The norm (C.4), κ of (C.21).
     pub fn norm(&self) -> Result<f64, SolveError> {
-        point_norm(&self.v, self.tau)
+        point_norm(&self.function, self.tau)
     }
 
     /// Multiplies the tangent by `c` (normalization (C.20), direction (D.10)).
     pub fn scale(&mut self, c: f64) {
-        scale_solution(&mut self.v, c);
+        self.function.scale(c);
         self.tau *= c;
         if c < 0.0 {
             self.determinant_sign = self.determinant_sign.map(|s| -s);
@@ -233,25 +210,17 @@ impl Tangent {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use bvp_core::{Dims, Scheme, SolveStats};
+    use bvp_core::Dims;
 
     /// y = slope·s + offset on `mesh` (one component, one parameter).
-    fn line(mesh: Vec<f64>, slope: f64, offset: f64, p: f64) -> Solution {
-        Solution {
-            scheme: Scheme::Order4,
+    fn line(mesh: Vec<f64>, slope: f64, offset: f64, p: f64) -> PiecewisePolynomial {
+        PiecewisePolynomial {
             dims: Dims { n: 1, n_params: 1 },
-            lambda: 0.0,
-            interval_errors: vec![0.0; mesh.len() - 1],
             y: mesh.iter().map(|s| slope * s + offset).collect(),
             yp: vec![slope; mesh.len()],
             mesh,
             ypp: vec![],
             params: vec![p],
-            max_error: 0.0,
-            bc_residual: 0.0,
-            newton_determinant: None,
-            parameter_derivative: None,
-            stats: SolveStats::default(),
         }
     }
 

@@ -1,7 +1,8 @@
 //! Every augmented problem's Jacobians against central finite differences.
 
 use bvp_core::{
-    AdFunctions, AutoDiff, BvpFunctions, Dims, Evaluated, Scalar, Scheme, Solution, SolveStats,
+    AdFunctions, AutoDiff, BvpFunctions, Dims, Evaluated, PiecewisePolynomial, Scalar, Scheme,
+    Solution, SolveStats,
 };
 
 use crate::augment::fd::max_jacobian_error;
@@ -45,14 +46,16 @@ fn function(
     let yp = mesh.iter().flat_map(|s| df(*s)).collect();
     Solution {
         scheme: Scheme::Order4,
-        dims: d,
         lambda: 0.7,
         interval_errors: vec![0.0; mesh.len() - 1],
-        mesh,
-        y,
-        yp,
-        ypp: vec![],
-        params: p,
+        function: PiecewisePolynomial {
+            dims: d,
+            mesh,
+            y,
+            yp,
+            ypp: vec![],
+            params: p,
+        },
         max_error: 0.0,
         bc_residual: 0.0,
         newton_determinant: None,
@@ -75,7 +78,7 @@ fn fixtures() -> (AutoDiff<Test>, Solution, Tangent) {
         p,
         point,
         Tangent {
-            v,
+            function: v.function,
             tau: 0.6,
             determinant_sign: None,
         },
@@ -123,7 +126,7 @@ fn tangent_problems_match_finite_differences() {
 fn corrector_problem_matches_finite_differences() {
     let (p, point, t) = fixtures();
     let mut it = Combination::predictor(&point, 0.7, &t, 0.3);
-    it.push(0.5, t.v.clone(), 0.1);
+    it.push(0.5, t.function.clone(), 0.1);
     let cp = CorrectorProblem::new(&p, &it, &t).unwrap_or_else(|e| panic!("{e}"));
     for (s, x, xa, xb, q) in XS {
         let q = [q[0], q[1]];

@@ -325,11 +325,11 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
             match correction {
                 Ok((dy, dl)) => {
                     work.iterations += dy.stats.newton_iterations;
-                    let dn = match point_norm(&dy, dl) {
+                    let dn = match point_norm(&dy.function, dl) {
                         Ok(v) => v,
                         Err(e) => return work.failed(e),
                     };
-                    iterate.push(1.0, dy, dl);
+                    iterate.push(1.0, dy.function, dl);
                     // (C.25).
                     if dn / norm1 < options.gamma {
                         converged = Some(k);
@@ -374,7 +374,7 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
             Err(e) => return work.failed(e),
         };
         let predictor = [
-            (1.0, PointView::new(base, base.lambda)),
+            (1.0, PointView::new(&base.function, base.lambda)),
             (sigma, PointView::tangent(t)),
         ];
         let noise = match rules.noise(&run.solver, &sample.solution) {
@@ -382,9 +382,9 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
             Err(e) => return work.failed(e),
         };
         let geometry = match StepGeometry::measure(
-            PointView::new(base, base.lambda),
+            PointView::new(&base.function, base.lambda),
             &predictor,
-            PointView::new(&point, point.lambda),
+            PointView::new(&point.function, point.lambda),
             After::Tangent {
                 scale: 1.0,
                 direction: PointView::tangent(&next),

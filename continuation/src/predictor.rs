@@ -5,7 +5,7 @@
 //! own mesh and interpolant, so the corrector equations see y_k^c and its
 //! derivative exactly, with no re-interpolation error (the paper's interp1).
 
-use bvp_core::{Dims, Scheme, Solution, SolveError, SolveStats};
+use bvp_core::{Dims, PiecewisePolynomial, Scheme, Solution, SolveError, SolveStats};
 
 use crate::inner_product::{combination_dot, PointView};
 use crate::scratch::Pool;
@@ -14,7 +14,7 @@ use crate::scratch::Pool;
 /// the λ component.
 #[derive(Clone, Debug)]
 pub struct Combination {
-    terms: Vec<(f64, Solution)>,
+    terms: Vec<(f64, PiecewisePolynomial)>,
     /// λ component of the combination.
     pub lambda: f64,
     dims: Dims,
@@ -23,7 +23,7 @@ pub struct Combination {
 
 impl Combination {
     /// c·f, with λ component `lambda`.
-    pub fn new(c: f64, f: Solution, lambda: f64) -> Self {
+    pub fn new(c: f64, f: PiecewisePolynomial, lambda: f64) -> Self {
         let dims = f.dims;
         Self {
             terms: vec![(c, f)],
@@ -35,13 +35,13 @@ impl Combination {
 
     /// The tangent predictor (C.22): (y_j, λ_j) + σ (v_j, τ_j).
     pub fn predictor(point: &Solution, lambda: f64, tangent: &crate::Tangent, sigma: f64) -> Self {
-        let mut c = Self::new(1.0, point.clone(), lambda);
-        c.push(sigma, tangent.v.clone(), sigma * tangent.tau);
+        let mut c = Self::new(1.0, point.function.clone(), lambda);
+        c.push(sigma, tangent.function.clone(), sigma * tangent.tau);
         c
     }
 
     /// Adds c·f and `dlambda` to λ.
-    pub fn push(&mut self, c: f64, f: Solution, dlambda: f64) {
+    pub fn push(&mut self, c: f64, f: PiecewisePolynomial, dlambda: f64) {
         self.terms.push((c, f));
         self.lambda += dlambda;
     }
@@ -115,13 +115,15 @@ impl Combination {
         }
         Solution {
             scheme: Scheme::Order4,
-            dims: self.dims,
             lambda: self.lambda,
-            mesh: mesh.to_vec(),
-            y,
-            yp,
-            ypp: Vec::new(),
-            params: self.params(),
+            function: PiecewisePolynomial {
+                dims: self.dims,
+                mesh: mesh.to_vec(),
+                y,
+                yp,
+                ypp: Vec::new(),
+                params: self.params(),
+            },
             interval_errors: vec![0.0; mesh.len().saturating_sub(1)],
             max_error: 0.0,
             bc_residual: 0.0,

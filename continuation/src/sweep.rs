@@ -17,7 +17,7 @@
 
 use bvp_core::{
     BcJacobian, BvpFunctions, BvpProblem, Dims, ErrorControl, Evaluated, InitialGuess, OdeJacobian,
-    Solution, SolveError, Solver,
+    PiecewisePolynomial, Solution, SolveError, Solver,
 };
 use serde::{Deserialize, Serialize};
 
@@ -57,7 +57,7 @@ impl<'a, P: BvpProblem + ?Sized> SweepProblem<'a, P> {
             base,
             tangent,
             dims,
-            vv: dot(&tangent.v.params, &tangent.v.params),
+            vv: dot(&tangent.function.params, &tangent.function.params),
             scratch: Pool::new(Scratch {
                 yj: vec![0.0; dims.n],
                 v: vec![0.0; dims.n],
@@ -80,14 +80,14 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for SweepProblem<'_, P> {
         let sc = &mut *self.scratch.take();
         self.problem.ode(s, &x[..n], &q[..np], q[np], &mut f[..n])?;
         self.base.eval_into(s, &mut sc.yj);
-        self.tangent.v.eval_into(s, &mut sc.v);
+        self.tangent.function.eval_into(s, &mut sc.v);
         let mut w = 0.0;
         for i in 0..n {
             w += sc.v[i] * (x[i] - (sc.yj[i] + sigma * sc.v[i]));
         }
-        let vp = &self.tangent.v.params;
+        let vp = &self.tangent.function.params;
         for l in 0..np {
-            w += vp[l] * (q[l] - (self.base.params[l] + sigma * vp[l]));
+            w += vp[l] * (q[l] - (self.base.function.params[l] + sigma * vp[l]));
         }
         f[n] = w;
         Ok(())
@@ -125,12 +125,12 @@ impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
             }
             jac.dp[(i, np)] = sc.jac.fl[i];
         }
-        self.tangent.v.eval_into(s, &mut sc.v);
+        self.tangent.function.eval_into(s, &mut sc.v);
         for k in 0..n {
             jac.dy[(n, k)] = sc.v[k];
         }
         for l in 0..np {
-            jac.dp[(n, l)] = self.tangent.v.params[l];
+            jac.dp[(n, l)] = self.tangent.function.params[l];
         }
         jac.dlambda[n] = -(dot(&sc.v, &sc.v) + self.vv);
         Ok(())
@@ -250,7 +250,7 @@ impl StepRules<'_, '_> {
     /// atol + rtol·|x| in the (C.4) norm.
     pub fn noise(&self, solver: &Solver, near: &Solution) -> Result<f64, SolveError> {
         let (a, b) = near.interval();
-        let size = combination_norm(&[(1.0, PointView::augmented(near))])?;
+        let size = combination_norm(&[(1.0, PointView::augmented(&near.function))])?;
         let o = solver.options();
         Ok(10.0 * (o.rtol * size + o.atol * (b - a).sqrt()))
     }
@@ -337,7 +337,7 @@ pub(crate) enum Prediction<'s> {
     /// x_near + d x'(σ_near), the derivative an augmented solution.
     Derivative {
         near: &'s Sample,
-        derivative: &'s Solution,
+        derivative: &'s PiecewisePolynomial,
         d: f64,
     },
     /// x_near + d t.
@@ -404,8 +404,8 @@ impl<'s> Prediction<'s> {
     pub fn previous_chord(&self) -> Result<f64, SolveError> {
         match self {
             Prediction::Secant { near, other, .. } => combination_norm(&[
-                (1.0, PointView::augmented(&near.solution)),
-                (-1.0, PointView::augmented(&other.solution)),
+                (1.0, PointView::augmented(&near.solution.function)),
+                (-1.0, PointView::augmented(&other.solution.function)),
             ]),
             Prediction::Tangent { .. } | Prediction::Derivative { .. } => Ok(0.0),
         }
@@ -419,15 +419,15 @@ impl<'s> Prediction<'s> {
                 derivative,
                 d,
             } => vec![
-                (1.0, PointView::augmented(&near.solution)),
+                (1.0, PointView::augmented(&near.solution.function)),
                 (*d, PointView::augmented(derivative)),
             ],
             Prediction::Secant { near, other, r } => vec![
-                (1.0 + r, PointView::augmented(&near.solution)),
-                (-r, PointView::augmented(&other.solution)),
+                (1.0 + r, PointView::augmented(&near.solution.function)),
+                (-r, PointView::augmented(&other.solution.function)),
             ],
             Prediction::Tangent { near, tangent, d } => vec![
-                (1.0, PointView::augmented(&near.solution)),
+                (1.0, PointView::augmented(&near.solution.function)),
                 (*d, PointView::tangent(tangent)),
             ],
         }
@@ -444,6 +444,7 @@ impl<'s> Prediction<'s> {
             } => {
                 let params: Vec<f64> = near
                     .solution
+                    .function
                     .params
                     .iter()
                     .zip(&derivative.params)
@@ -465,15 +466,16 @@ impl<'s> Prediction<'s> {
                         }
                     }
                 };
-                (near.solution.mesh.clone(), Box::new(f), params)
+                (near.solution.function.mesh.clone(), Box::new(f), params)
             }
             Prediction::Secant { near, other, r } => {
-                let na = near.solution.dims.n;
+                let na = near.solution.function.dims.n;
                 let params: Vec<f64> = near
                     .solution
+                    .function
                     .params
                     .iter()
-                    .zip(&other.solution.params)
+                    .zip(&other.solution.function.params)
                     .map(|(a, b)| a + r * (a - b))
                     .collect();
                 let f = move |s: f64, out: &mut [f64]| {
@@ -491,12 +493,12 @@ impl<'s> Prediction<'s> {
                         }
                     }
                 };
-                (near.solution.mesh.clone(), Box::new(f), params)
+                (near.solution.function.mesh.clone(), Box::new(f), params)
             }
             Prediction::Tangent { near, tangent, d } => {
-                let n = tangent.v.dims.n;
-                let mut params = near.solution.params.clone();
-                for (p, v) in params.iter_mut().zip(&tangent.v.params) {
+                let n = tangent.function.dims.n;
+                let mut params = near.solution.function.params.clone();
+                for (p, v) in params.iter_mut().zip(&tangent.function.params) {
                     *p += d * v;
                 }
                 if let Some(l) = params.last_mut() {
@@ -506,18 +508,18 @@ impl<'s> Prediction<'s> {
                     near.solution.eval_into(s, out);
                     let mut tmp = [0.0f64; 64];
                     if n <= tmp.len() {
-                        tangent.v.eval_into(s, &mut tmp[..n]);
+                        tangent.function.eval_into(s, &mut tmp[..n]);
                         for k in 0..n {
                             out[k] += d * tmp[k];
                         }
                     } else {
-                        let v = tangent.v.eval(s);
+                        let v = tangent.function.eval(s);
                         for k in 0..n {
                             out[k] += d * v[k];
                         }
                     }
                 };
-                (near.solution.mesh.clone(), Box::new(f), params)
+                (near.solution.function.mesh.clone(), Box::new(f), params)
             }
         }
     }
@@ -593,9 +595,9 @@ pub(crate) fn solve_at<P: BvpProblem + ?Sized>(
         None => After::Chord { previous },
     };
     let geometry = StepGeometry::measure(
-        PointView::augmented(&near.solution),
+        PointView::augmented(&near.solution.function),
         &prediction.terms(),
-        PointView::augmented(&sol),
+        PointView::augmented(&sol.function),
         after,
         noise,
     )
@@ -640,12 +642,12 @@ fn verify_end<P: BvpProblem + ?Sized>(
     })
     .map_err(StepFailure::Solve)?;
     let moved = [
-        (1.0, PointView::augmented(&sol)),
-        (-1.0, PointView::augmented(&end.solution)),
+        (1.0, PointView::augmented(&sol.function)),
+        (-1.0, PointView::augmented(&end.solution.function)),
     ];
     let chord = [
-        (1.0, PointView::augmented(&end.solution)),
-        (-1.0, PointView::augmented(&prev.solution)),
+        (1.0, PointView::augmented(&end.solution.function)),
+        (-1.0, PointView::augmented(&prev.solution.function)),
     ];
     let noise = rules
         .noise(solver, &end.solution)
@@ -670,8 +672,8 @@ fn path_cosine(a: &Sample, b: &Sample) -> Result<f64, SolveError> {
         Some(d) => Ok(1.0 / combination_norm(&[(1.0, PointView::augmented(d))])?),
         None => {
             let chord = [
-                (1.0, PointView::augmented(&b.solution)),
-                (-1.0, PointView::augmented(&a.solution)),
+                (1.0, PointView::augmented(&b.solution.function)),
+                (-1.0, PointView::augmented(&a.solution.function)),
             ];
             Ok((b.sigma - a.sigma) / combination_norm(&chord)?)
         }

@@ -179,8 +179,14 @@ impl<P: BvpProblem + ?Sized> Continuation<'_, P> {
                 .map_err(|e| solver_err(j + 1, "tangent direction (D.11)", &run, e))?;
             let k = res.samples.len();
             let chord = [
-                (1.0, PointView::augmented(&res.samples[k - 1].solution)),
-                (-1.0, PointView::augmented(&res.samples[k - 2].solution)),
+                (
+                    1.0,
+                    PointView::augmented(&res.samples[k - 1].solution.function),
+                ),
+                (
+                    -1.0,
+                    PointView::augmented(&res.samples[k - 2].solution.function),
+                ),
             ];
             let along = combination_dot(&chord, &[(1.0, PointView::tangent(&next))])
                 .map_err(|e| solver_err(j + 1, "tangent direction (D.11)", &run, e))?;

@@ -64,18 +64,18 @@ impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
     ) -> Result<Self, SolveError> {
         let dims = problem.dims();
         let lambda = point.lambda;
-        let last = point.mesh.len() - 1;
+        let last = point.function.mesh.len() - 1;
         let mut g = BcJac::new(dims);
         g.eval(
             problem,
             point.node(0),
             point.node(last),
-            &point.params,
+            &point.function.params,
             lambda,
         )
         .map_err(|source| SolveError::Problem {
             evaluation: Evaluation::BcJacobian,
-            s: point.mesh[0],
+            s: point.function.mesh[0],
             source,
         })?;
         Ok(Self {
@@ -111,8 +111,13 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         self.point.eval_into(s, &mut sc.y);
-        sc.jac
-            .eval(self.problem, s, &sc.y, &self.point.params, self.lambda)?;
+        sc.jac.eval(
+            self.problem,
+            s,
+            &sc.y,
+            &self.point.function.params,
+            self.lambda,
+        )?;
         let (v, vp, tau) = (&x[..n], &q[..np], q[np]);
         for i in 0..n {
             let mut acc = sc.jac.fl[i] * tau;
@@ -126,8 +131,8 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
         }
         f[n] = match self.normalization {
             Normalization::PseudoArclength(prev) => {
-                prev.v.eval_into(s, &mut sc.u);
-                dot(&sc.u, v) + dot(&prev.v.params, vp)
+                prev.function.eval_into(s, &mut sc.u);
+                dot(&sc.u, v) + dot(&prev.function.params, vp)
             }
             Normalization::Arclength => dot(v, v) + dot(vp, vp),
         };
@@ -170,8 +175,13 @@ impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         self.point.eval_into(s, &mut sc.y);
-        sc.jac
-            .eval(self.problem, s, &sc.y, &self.point.params, self.lambda)?;
+        sc.jac.eval(
+            self.problem,
+            s,
+            &sc.y,
+            &self.point.function.params,
+            self.lambda,
+        )?;
         for i in 0..n {
             for k in 0..n {
                 jac.dy[(i, k)] = sc.jac.y(i, k);
@@ -183,12 +193,12 @@ impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
         }
         match self.normalization {
             Normalization::PseudoArclength(prev) => {
-                prev.v.eval_into(s, &mut sc.u);
+                prev.function.eval_into(s, &mut sc.u);
                 for k in 0..n {
                     jac.dy[(n, k)] = sc.u[k];
                 }
                 for l in 0..np {
-                    jac.dp[(n, l)] = prev.v.params[l];
+                    jac.dp[(n, l)] = prev.function.params[l];
                 }
             }
             Normalization::Arclength => {
@@ -243,15 +253,15 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 /// thrown off by a w guess of 0 against a norm constraint of 1.
 fn w_guess(point: &Solution, normalization: &Normalization<'_>, start: &Tangent) -> Vec<f64> {
     let u = match normalization {
-        Normalization::PseudoArclength(prev) => &prev.v,
-        Normalization::Arclength => &start.v,
+        Normalization::PseudoArclength(prev) => &prev.function,
+        Normalization::Arclength => &start.function,
     };
-    let n = point.dims.n;
+    let n = point.function.dims.n;
     let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
-    let pp = dot(&u.params, &start.v.params);
-    let mut w = Vec::with_capacity(point.mesh.len());
+    let pp = dot(&u.params, &start.function.params);
+    let mut w = Vec::with_capacity(point.function.mesh.len());
     w.push(0.0);
-    for m in point.mesh.windows(2) {
+    for m in point.function.mesh.windows(2) {
         let h = m[1] - m[0];
         // Three-point Gauss on each interval.
         let r = (0.6f64).sqrt();
@@ -259,7 +269,7 @@ fn w_guess(point: &Solution, normalization: &Normalization<'_>, start: &Tangent)
         for (x, wt) in [(-r, 5.0 / 9.0), (0.0, 8.0 / 9.0), (r, 5.0 / 9.0)] {
             let s = m[0] + 0.5 * h * (1.0 + x);
             u.eval_into(s, &mut a);
-            start.v.eval_into(s, &mut b);
+            start.function.eval_into(s, &mut b);
             integral += 0.5 * h * wt * (dot(&a, &b) + pp);
         }
         let last = w[w.len() - 1];
@@ -281,14 +291,14 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
     let w = w_guess(point, &normalization, start);
     let tp = TangentProblem::new(problem, point, normalization)?;
     let n = problem.dims().n;
-    let mesh = &point.mesh;
+    let mesh = &point.function.mesh;
     let guess = |s: f64, out: &mut [f64]| {
-        start.v.eval_into(s, &mut out[..n]);
+        start.function.eval_into(s, &mut out[..n]);
         let k = mesh.partition_point(|m| *m <= s).clamp(1, mesh.len() - 1);
         let theta = (s - mesh[k - 1]) / (mesh[k] - mesh[k - 1]);
         out[n] = w[k - 1] + theta * (w[k] - w[k - 1]);
     };
-    let mut params = start.v.params.clone();
+    let mut params = start.function.params.clone();
     params.push(start.tau);
     // A tangent only orients the next step: it is solved on the point's own
     // mesh, which resolves the point and so the linearization, without
@@ -304,7 +314,7 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
         &tp,
         point.lambda,
         InitialGuess::Function {
-            mesh: point.mesh.clone(),
+            mesh: point.function.mesh.clone(),
             y: &guess,
             params,
         },
@@ -315,7 +325,7 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
     let (v, tau) = strip(&sol, problem.dims(), Some(point.lambda));
     Ok((
         Tangent {
-            v,
+            function: v.function,
             tau,
             determinant_sign: None,
         },

@@ -84,7 +84,7 @@ fn every_point_lies_on_the_exact_branch() {
                     q.lambda
                 );
                 assert!(
-                    (q.solution.params[0] - pi * c).abs() < 1e-7 * c.abs().max(1.0),
+                    (q.solution.function.params[0] - pi * c).abs() < 1e-7 * c.abs().max(1.0),
                     "p at λ = {}",
                     q.lambda
                 );
@@ -114,8 +114,8 @@ fn same_points(a: &[BranchPoint], b: &[BranchPoint]) {
     for (x, y) in a.iter().zip(b) {
         assert_eq!(x.lambda, y.lambda);
         assert_eq!(x.sigma, y.sigma);
-        assert_eq!(x.solution.mesh, y.solution.mesh);
-        assert_eq!(x.solution.y, y.solution.y);
+        assert_eq!(x.solution.function.mesh, y.solution.function.mesh);
+        assert_eq!(x.solution.function.y, y.solution.function.y);
     }
 }
 

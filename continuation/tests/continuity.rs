@@ -296,9 +296,9 @@ fn starts_are_checked() {
     let p = bratu();
     let good = bratu_start(Scheme::Order4);
     let mut shifted = good.clone();
-    let n = shifted.dims.n;
-    for k in 0..shifted.mesh.len() {
-        shifted.y[k * n] += 0.3;
+    let n = shifted.function.dims.n;
+    for k in 0..shifted.function.mesh.len() {
+        shifted.function.y[k * n] += 0.3;
     }
     let cont = Continuation::new(&p, options(Scheme::Order4)).quiet(true);
     let branch = cont

@@ -93,14 +93,14 @@ proptest! {
         prop_assert!((t.norm().unwrap() - 1.0).abs() < 1e-8, "‖t‖ = {}", t.norm().unwrap());
         prop_assume!(t.tau.abs() > 1e-3);
         // The linearized boundary conditions.
-        let (va, vb) = (t.v.eval(0.0), t.v.eval(1.0));
+        let (va, vb) = (t.function.eval(0.0), t.function.eval(1.0));
         prop_assert!((va[0] + r[0] * va[1] - c[0] * t.tau).abs() < 1e-9);
         prop_assert!((r[1] * vb[0] + vb[1] - c[1] * t.tau).abs() < 1e-9);
         // The linearized ODE: v/τ is dy/dλ, compared with a central
         // difference of solutions (error O(h²) ≈ 1e-8 plus solver tolerance).
         for s in [0.0, 0.3, 0.5, 0.8, 1.0] {
             let d = sol_diff(&yp, &ym, s);
-            let v = t.v.eval(s);
+            let v = t.function.eval(s);
             for i in 0..2 {
                 let fd = d[i] / (2.0 * h);
                 prop_assert!((v[i] / t.tau - fd).abs() < 1e-5 * (1.0 + fd.abs()), "s = {s}: {} vs {fd}", v[i] / t.tau);
@@ -118,7 +118,10 @@ proptest! {
         // points along the secant too.
         // ⟨u, (y2 − y0, 0.1)⟩, exact for the interpolants.
         let secant_dot =
-            |u: &Tangent| -> f64 { u.v.dot(&y2).unwrap() - u.v.dot(&y0).unwrap() + u.tau * 0.1 };
+            |u: &Tangent| -> f64 {
+                point_dot(&u.function, u.tau, &y2.function, 0.1).unwrap()
+                    - point_dot(&u.function, 0.0, &y0.function, 0.0).unwrap()
+            };
         let mut t1 = t.clone();
         if secant_dot(&t1) < 0.0 { t1.scale(-1.0); }
         let mut t2 = unit_tangent(&p, &y2, Some(&t1), &mut solver).map_err(|e| TestCaseError::fail(e.to_string()))?;

@@ -59,7 +59,7 @@ pub fn summarize(
             merit: c.merit,
             sigma: p.sigma,
             tau: p.tau,
-            mesh_nodes: p.solution.mesh.len(),
+            mesh_nodes: p.solution.function.mesh.len(),
             newton_iterations: p.newton_iterations,
             seconds: p.seconds,
             rail_angles_end: rails.iter().map(|&k| p.monitors[k]).collect(),

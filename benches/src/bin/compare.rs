@@ -45,7 +45,7 @@ fn main() -> Result<(), Box<dyn Error>> {
                     problem: case.name().to_string(),
                     scheme: scheme_name(scheme).to_string(),
                     tol,
-                    nodes: sol.mesh.len(),
+                    nodes: sol.function.mesh.len(),
                     error: case.error(&sol),
                     time,
                     reps,

@@ -205,9 +205,10 @@ fn measure<P: BvpProblem>(
         }
         let mut jac_time = f64::INFINITY;
         for _ in 0..3 {
-            jac_time = jac_time.min(jacobians(problem, &sol.mesh, args.scheme)?);
+            jac_time = jac_time.min(jacobians(problem, &sol.function.mesh, args.scheme)?);
         }
         let error = sol
+            .function
             .mesh
             .iter()
             .enumerate()

@@ -180,7 +180,7 @@ fn main() {
     println!(
         "disk solve at zero displacement: {:.1} ms, {} intervals",
         start.elapsed().as_secs_f64() * 1e3,
-        sol.mesh.len() - 1
+        sol.function.mesh.len() - 1
     );
     if let Some(path) = std::env::args().nth(1) {
         std::fs::write(&path, dump).unwrap_or_else(|e| panic!("{path}: {e}"));

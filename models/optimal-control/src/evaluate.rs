@@ -86,9 +86,9 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
     /// interpolant.
     pub fn extremal_of(&self, solution: &Solution) -> Result<Extremal, OcpError> {
         self.extremal(
-            &solution.mesh,
-            &solution.y,
-            &solution.params,
+            &solution.function.mesh,
+            &solution.function.y,
+            &solution.function.params,
             solution.lambda,
             &|s| solution.eval(s),
         )

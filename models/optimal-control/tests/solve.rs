@@ -45,9 +45,9 @@ fn residual_max<P: OptimalControlProblem>(
     let n = prob.dims().n;
     let mut g = vec![0.0; prob.dims().n_bc()];
     prob.bc(
-        &sol.y[..n],
-        &sol.y[sol.y.len() - n..],
-        &sol.params,
+        &sol.function.y[..n],
+        &sol.function.y[sol.function.y.len() - n..],
+        &sol.function.params,
         sol.lambda,
         &mut g,
     )
@@ -68,7 +68,7 @@ fn minimum_energy_double_integrator() {
         let j_err = (ext.cost() - 6.0).abs();
         let h_var = ext.hamiltonian_variation();
         let res = residual_max(&prob, &sol);
-        println!("double integrator (newton = {newton}): max|u − (6 − 12t)| = {u_err:e}, |J − 6| = {j_err:e}, Ĥ variation = {h_var:e}, max|G| = {res:e}, nodes = {}", sol.mesh.len());
+        println!("double integrator (newton = {newton}): max|u − (6 − 12t)| = {u_err:e}, |J − 6| = {j_err:e}, Ĥ variation = {h_var:e}, max|G| = {res:e}, nodes = {}", sol.function.mesh.len());
         assert!(u_err < 1e-8, "{u_err}");
         assert!(j_err < 1e-8, "{j_err}");
         // Ĥ = u²/2 + λ₁x₂ + λ₂u is constant (−18) along the autonomous extremal.

@@ -165,6 +165,7 @@ fn disk_rest_solution_at_zero_displacement() {
     )
     .unwrap_or_else(|e| panic!("{e}"));
     let max_costate = sol
+        .function
         .y
         .chunks_exact(20)
         .flat_map(|y| y[10..].iter())
@@ -212,6 +213,7 @@ fn ball_rest_solution_at_zero_displacement() {
     )
     .unwrap_or_else(|e| panic!("{e}"));
     let max_costate = sol
+        .function
         .y
         .chunks_exact(30)
         .flat_map(|y| y[15..].iter())

@@ -1,0 +1,286 @@
+//! A piecewise polynomial y(s) with constant parameters p: what a solution,
+//! a tangent or a derivative with respect to λ is, as a function.
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::interpolant::{hermite_weights, locate, IntervalData};
+use crate::problem::Dims;
+use crate::scheme::Scheme;
+
+/// The Hermite interpolant of nodal values y, derivatives y' and, when
+/// given, second derivatives y'' on a mesh: cubic and C¹ without y'',
+/// quintic and C² with it. Beyond [a, b] the end intervals' polynomials are
+/// extended. The parameters p are constants that go with the function.
+///
+/// Arrays of nodal vectors are node-major: component i at node k is
+/// `y[k * n + i]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PiecewisePolynomial {
+    /// Sizes: n components, n_p parameters.
+    pub dims: Dims,
+    /// Mesh nodes a = s₀ < … < s_N = b.
+    pub mesh: Vec<f64>,
+    /// y at the nodes, (N+1)·n.
+    pub y: Vec<f64>,
+    /// y' at the nodes, (N+1)·n.
+    pub yp: Vec<f64>,
+    /// y'' at the nodes, (N+1)·n for the quintic interpolant, empty for the
+    /// cubic.
+    #[serde(default)]
+    pub ypp: Vec<f64>,
+    /// The constant parameters p.
+    pub params: Vec<f64>,
+}
+
+/// Why a piecewise polynomial read from outside is not a valid one.
+#[derive(Clone, Debug, PartialEq, Error)]
+pub enum InvalidFunction {
+    /// Its sizes are not the problem's.
+    #[error("sizes n = {got_n}, n_p = {got_params} where the problem has n = {n}, n_p = {params}")]
+    Sizes {
+        /// The problem's n.
+        n: usize,
+        /// The problem's n_p.
+        params: usize,
+        /// The function's n.
+        got_n: usize,
+        /// The function's n_p.
+        got_params: usize,
+    },
+    /// Its mesh has fewer than two nodes.
+    #[error("a mesh needs at least 2 nodes, got {0}")]
+    ShortMesh(usize),
+    /// Two mesh nodes are not finite and increasing.
+    #[error("mesh nodes {index} and {} ({left} and {right}) are not finite and increasing", .index + 1)]
+    Mesh {
+        /// The first of the two nodes.
+        index: usize,
+        /// Its value.
+        left: f64,
+        /// The next node's value.
+        right: f64,
+    },
+    /// An array's length does not match the mesh and the sizes.
+    #[error("{what} has {got} entries, the mesh and sizes give {expected}")]
+    Length {
+        /// Which array.
+        what: &'static str,
+        /// The length the mesh and sizes give.
+        expected: usize,
+        /// Its length.
+        got: usize,
+    },
+    /// An entry is NaN or infinite.
+    #[error("{what}: entry {index} is {value}")]
+    NonFinite {
+        /// Which array.
+        what: &'static str,
+        /// The entry.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+}
+
+impl PiecewisePolynomial {
+    /// The zero function on `mesh`, with `dims` sizes, cubic.
+    pub fn zero(dims: Dims, mesh: Vec<f64>) -> Self {
+        let values = mesh.len() * dims.n;
+        Self {
+            dims,
+            y: vec![0.0; values],
+            yp: vec![0.0; values],
+            ypp: Vec::new(),
+            params: vec![0.0; dims.n_params],
+            mesh,
+        }
+    }
+
+    /// Checks that the function is well formed for a problem of sizes
+    /// `dims`: the same sizes, a finite strictly increasing mesh of at
+    /// least two nodes, arrays of the lengths the mesh implies, finite
+    /// values. Everything that reads a function it did not compute itself
+    /// (a guess, a start, a file) calls it first.
+    pub fn validate(&self, dims: Dims) -> Result<(), InvalidFunction> {
+        if self.dims != dims {
+            return Err(InvalidFunction::Sizes {
+                n: dims.n,
+                params: dims.n_params,
+                got_n: self.dims.n,
+                got_params: self.dims.n_params,
+            });
+        }
+        let nodes = self.mesh.len();
+        if nodes < 2 {
+            return Err(InvalidFunction::ShortMesh(nodes));
+        }
+        if let Some(index) = self
+            .mesh
+            .windows(2)
+            .position(|w| !(w[0].is_finite() && w[1].is_finite() && w[0] < w[1]))
+        {
+            return Err(InvalidFunction::Mesh {
+                index,
+                left: self.mesh[index],
+                right: self.mesh[index + 1],
+            });
+        }
+        let values = nodes * dims.n;
+        let check_len = |what: &'static str, got: usize, expected: usize| {
+            if got == expected {
+                Ok(())
+            } else {
+                Err(InvalidFunction::Length {
+                    what,
+                    expected,
+                    got,
+                })
+            }
+        };
+        check_len("y", self.y.len(), values)?;
+        check_len("y'", self.yp.len(), values)?;
+        if !self.ypp.is_empty() {
+            check_len("y''", self.ypp.len(), values)?;
+        }
+        check_len("params", self.params.len(), dims.n_params)?;
+        for (what, v) in [
+            ("y", &self.y),
+            ("y'", &self.yp),
+            ("y''", &self.ypp),
+            ("params", &self.params),
+        ] {
+            if let Some(index) = v.iter().position(|x| !x.is_finite()) {
+                return Err(InvalidFunction::NonFinite {
+                    what,
+                    index,
+                    value: v[index],
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Number of mesh intervals N.
+    pub fn n_intervals(&self) -> usize {
+        self.mesh.len().saturating_sub(1)
+    }
+
+    /// The interval [a, b].
+    pub fn interval(&self) -> (f64, f64) {
+        (self.mesh[0], self.mesh[self.mesh.len() - 1])
+    }
+
+    /// y at node k.
+    pub fn node(&self, k: usize) -> &[f64] {
+        let n = self.dims.n;
+        &self.y[k * n..(k + 1) * n]
+    }
+
+    fn interval_data(&self, k: usize) -> IntervalData<'_> {
+        let n = self.dims.n;
+        let (r0, r1) = (k * n..(k + 1) * n, (k + 1) * n..(k + 2) * n);
+        let second = !self.ypp.is_empty();
+        IntervalData {
+            y0: &self.y[r0.clone()],
+            yp0: &self.yp[r0.clone()],
+            ypp0: if second { &self.ypp[r0] } else { &[] },
+            y1: &self.y[r1.clone()],
+            yp1: &self.yp[r1.clone()],
+            ypp1: if second { &self.ypp[r1] } else { &[] },
+        }
+    }
+
+    fn weights(&self, s: f64) -> (usize, crate::interpolant::HermiteWeights) {
+        let k = locate(&self.mesh, s);
+        let h = self.mesh[k + 1] - self.mesh[k];
+        let degree = if self.ypp.is_empty() {
+            Scheme::Order4
+        } else {
+            Scheme::Order6
+        };
+        (k, hermite_weights(degree, (s - self.mesh[k]) / h, h))
+    }
+
+    /// Writes y(s) into `out` (length n).
+    pub fn eval_into(&self, s: f64, out: &mut [f64]) {
+        let (k, w) = self.weights(s);
+        self.interval_data(k).eval(&w, Some(out), None);
+    }
+
+    /// Writes y'(s) into `out` (length n).
+    pub fn eval_derivative_into(&self, s: f64, out: &mut [f64]) {
+        let (k, w) = self.weights(s);
+        self.interval_data(k).eval(&w, None, Some(out));
+    }
+
+    /// y(s) as a new vector.
+    pub fn eval(&self, s: f64) -> Vec<f64> {
+        let mut out = vec![0.0; self.dims.n];
+        self.eval_into(s, &mut out);
+        out
+    }
+
+    /// y at each of `points`, node-major: the function carried onto
+    /// another mesh.
+    pub fn sample(&self, points: &[f64]) -> Vec<f64> {
+        let n = self.dims.n;
+        let mut out = vec![0.0; points.len() * n];
+        for (s, chunk) in points.iter().zip(out.chunks_exact_mut(n)) {
+            self.eval_into(*s, chunk);
+        }
+        out
+    }
+
+    /// Multiplies the function (values, derivatives, parameters) by `c`.
+    pub fn scale(&mut self, c: f64) {
+        for x in self
+            .y
+            .iter_mut()
+            .chain(self.yp.iter_mut())
+            .chain(self.ypp.iter_mut())
+            .chain(self.params.iter_mut())
+        {
+            *x *= c;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(mesh: Vec<f64>) -> PiecewisePolynomial {
+        PiecewisePolynomial {
+            dims: Dims { n: 1, n_params: 1 },
+            y: mesh.iter().map(|s| 2.0 * s).collect(),
+            yp: vec![2.0; mesh.len()],
+            ypp: vec![],
+            params: vec![0.5],
+            mesh,
+        }
+    }
+
+    #[test]
+    fn interpolates_and_validates() {
+        let f = line(vec![0.0, 0.3, 1.0]);
+        assert!((f.eval(0.7)[0] - 1.4).abs() < 1e-15);
+        assert_eq!(f.validate(Dims { n: 1, n_params: 1 }), Ok(()));
+        let mut bad = f.clone();
+        bad.mesh[1] = f64::NAN;
+        assert!(matches!(
+            bad.validate(f.dims),
+            Err(InvalidFunction::Mesh { index: 0, .. })
+        ));
+        let mut short = f.clone();
+        short.y.pop();
+        assert!(matches!(
+            short.validate(f.dims),
+            Err(InvalidFunction::Length { what: "y", .. })
+        ));
+        assert!(matches!(
+            f.validate(Dims { n: 2, n_params: 1 }),
+            Err(InvalidFunction::Sizes { .. })
+        ));
+    }
+}
