@@ -123,6 +123,11 @@ impl BcJac {
     }
 }
 
+/// The dot product of two slices.
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
 /// Sizes of an augmented problem: one more component (w) and one more
 /// parameter (τ, δλ or λ).
 pub(crate) fn augmented_dims(d: Dims) -> Dims {

@@ -17,8 +17,11 @@ pub enum PointKind {
     /// A turning point (fold in λ, τ = 0), located between two regular
     /// points (AUTO's LP).
     Fold,
-    /// A point at a user-given λ (AUTO's UZ).
-    User,
+    /// A point at a given λ (AUTO's UZ).
+    #[serde(alias = "User")]
+    Lambda,
+    /// A point where a monitor reaches a given value.
+    Monitor,
 }
 
 /// How a point was reached: the continuity measurements of its step,
@@ -53,6 +56,9 @@ pub struct StepDiagnostics {
     /// Pairs (σ before, σ after) of consecutive sweep samples between which
     /// the sign of (D.14)'s Newton determinant changed.
     pub determinant_changes: Vec<[f64; 2]>,
+    /// What else the step noticed.
+    #[serde(default)]
+    pub notes: Vec<String>,
 }
 
 /// One point of the branch.
@@ -123,9 +129,14 @@ impl Branch {
             .collect()
     }
 
-    /// The user points found.
-    pub fn user_points(&self) -> impl Iterator<Item = &BranchPoint> {
-        self.special.iter().filter(|p| p.kind == PointKind::User)
+    /// The points located at given λ.
+    pub fn lambda_points(&self) -> impl Iterator<Item = &BranchPoint> {
+        self.special.iter().filter(|p| p.kind == PointKind::Lambda)
+    }
+
+    /// The points located where a monitor reaches a given value.
+    pub fn monitor_points(&self) -> impl Iterator<Item = &BranchPoint> {
+        self.special.iter().filter(|p| p.kind == PointKind::Monitor)
     }
 
     /// All points, regular and special, ordered along the branch.
@@ -171,7 +182,8 @@ impl Branch {
             let kind = match p.kind {
                 PointKind::Regular => "regular",
                 PointKind::Fold => "fold",
-                PointKind::User => "user",
+                PointKind::Lambda => "lambda",
+                PointKind::Monitor => "monitor",
             };
             let _ = write!(
                 out,

@@ -1,61 +1,43 @@
-//! Checkpoints: the full state of a run after each accepted point, written
-//! atomically (temporary file, then rename), so that a resumed run produces
-//! the same following points as an uninterrupted one.
+//! Checkpoints: the full state of a run after each accepted point, generic
+//! over the algorithm's state, written atomically (a temporary file beside
+//! it, then a rename), so that a resumed run produces the same following
+//! points as an uninterrupted one.
 
 use std::path::Path;
 
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use crate::branch::Branch;
 use crate::continuity::ContinuityOptions;
 use crate::error::ContinuationError;
-use crate::inner_product::Tangent;
-use crate::pac::PacOptions;
+use crate::events::{Event, LocationOptions};
 use crate::step_control::WorkBudget;
-use crate::sweep_pac::SweepPacOptions;
 
-/// The algorithm's state between steps.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub enum State {
-    /// Algorithm 1.
-    Pac {
-        /// Its options.
-        options: PacOptions,
-        /// Current steplength σ.
-        sigma: f64,
-        /// Oriented unit tangent at the last point.
-        tangent: Tangent,
-    },
-    /// Algorithm 2.
-    Sweep {
-        /// Its options.
-        options: SweepPacOptions,
-        /// Last accepted sub-step Δσ.
-        substep: f64,
-        /// Oriented unit tangent at the last point.
-        tangent: Tangent,
-    },
-}
+/// The format version written; older files are refused.
+pub(crate) const VERSION: u32 = 2;
 
-/// A checkpoint file's content.
+/// A checkpoint file's content: everything a run was configured with that
+/// is data (the problem, monitors and guards are code, and come from the
+/// resuming caller), the algorithm's state `S`, and the branch so far.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Checkpoint {
-    /// Format version (1).
+pub struct Checkpoint<S> {
+    /// Format version.
     pub version: u32,
     /// Solver options of the run.
     pub solver: bvp_core::SolverOptions,
-    /// User points to locate.
-    pub user_points: Vec<f64>,
-    /// Whether folds are located.
-    pub locate_folds: bool,
     /// The continuity checks.
-    #[serde(default)]
     pub continuity: ContinuityOptions,
     /// The work budget per step.
-    #[serde(default)]
     pub budget: WorkBudget,
-    /// Algorithm state.
-    pub state: State,
+    /// Event location's tolerances.
+    pub location: LocationOptions,
+    /// The events located.
+    pub events: Vec<Event>,
+    /// λ bounds, if any.
+    pub lambda_bounds: Option<[f64; 2]>,
+    /// The algorithm's state.
+    pub state: S,
     /// The branch so far.
     pub branch: Branch,
 }
@@ -67,7 +49,7 @@ fn err(path: &Path, message: String) -> ContinuationError {
     }
 }
 
-impl Checkpoint {
+impl<S: Serialize + DeserializeOwned> Checkpoint<S> {
     /// Writes the checkpoint atomically: a reader never sees a partial file.
     pub fn write(&self, path: &Path) -> Result<(), ContinuationError> {
         let text = serde_json::to_string(self).map_err(|e| err(path, e.to_string()))?;
@@ -81,9 +63,13 @@ impl Checkpoint {
     /// Reads a checkpoint.
     pub fn read(path: &Path) -> Result<Self, ContinuationError> {
         let text = std::fs::read_to_string(path).map_err(|e| err(path, e.to_string()))?;
-        let cp: Checkpoint = serde_json::from_str(&text).map_err(|e| err(path, e.to_string()))?;
-        if cp.version != 1 {
-            return Err(err(path, format!("unsupported version {}", cp.version)));
+        let cp: Checkpoint<S> =
+            serde_json::from_str(&text).map_err(|e| err(path, e.to_string()))?;
+        if cp.version != VERSION {
+            return Err(err(
+                path,
+                format!("format version {}, this build reads {VERSION}", cp.version),
+            ));
         }
         Ok(cp)
     }

@@ -18,11 +18,11 @@ use bvp_core::{
     OdeJacobian, Solution, SolveError, Solver,
 };
 
+use crate::augment::dot;
 use crate::augment::{augmented_dims, strip, BcJac, OdeJac};
-use crate::inner_product::Tangent;
 use crate::predictor::Combination;
 use crate::scratch::Pool;
-use crate::tangent::dot;
+use crate::tangent::Tangent;
 
 #[derive(Clone, Default)]
 struct Scratch {

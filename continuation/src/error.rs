@@ -1,12 +1,10 @@
-//! Errors of the continuation drivers; every failure after the first point
-//! carries the branch computed so far.
+//! Errors of setting up or resuming a continuation run. Once a run has its
+//! first point it no longer fails: it stops, with a
+//! [`crate::StopReason`], and keeps its branch.
 
-use bvp_core::SolveError;
 use thiserror::Error;
 
-use crate::branch::Branch;
-
-/// Why a continuation run stopped early.
+/// Why a continuation run could not start.
 #[derive(Debug, Error)]
 pub enum ContinuationError {
     /// An option is out of range.
@@ -25,46 +23,22 @@ pub enum ContinuationError {
         /// What is wrong with it.
         reason: String,
     },
-    /// Algorithm 1 reduced σ below σ_min (line 35), or a step spent its
-    /// solve budget.
-    #[error("step {step}: unable to trace the branch because the tangent steplength is too small: σ = {sigma:.3e} < σ_min = {sigma_min:.3e}; last failure: {last_failure} (the branch so far is attached)")]
-    StepTooSmall {
-        /// Step j that failed.
-        step: usize,
-        /// The steplength after the last reduction.
-        sigma: f64,
-        /// σ_min.
-        sigma_min: f64,
-        /// Why the last attempt failed (a solver error or a continuity
-        /// rejection).
-        last_failure: String,
-        /// Points computed before the failure.
-        branch: Box<Branch>,
+    /// An event names a monitor that was not registered.
+    #[error("event on the monitor {name:?}, which is not registered (monitors: {known:?})")]
+    UnknownMonitor {
+        /// The name the event gives.
+        name: String,
+        /// The registered monitors.
+        known: Vec<String>,
     },
-    /// Algorithm 2's sweep could not advance σ beyond 0.
-    #[error("step {step}: the sweep could not advance σ beyond 0 ({reason}); the branch so far is attached")]
-    SweepStuck {
-        /// Step j that failed.
-        step: usize,
-        /// The last solver error.
-        reason: String,
-        /// Points computed before the failure.
-        branch: Box<Branch>,
-    },
-    /// A BVP solve that the algorithm cannot do without failed.
-    #[error("step {step}: {stage} failed: {source}; the branch so far is attached")]
-    Solver {
-        /// Step j that failed.
-        step: usize,
-        /// Which solve ("tangent (D.2)", "start point", …).
-        stage: &'static str,
+    /// The tangent at the start could not be computed.
+    #[error("the tangent at the start failed: {source}")]
+    StartTangent {
         /// The solver's error.
         #[source]
-        source: SolveError,
-        /// Points computed before the failure.
-        branch: Box<Branch>,
+        source: bvp_core::SolveError,
     },
-    /// A checkpoint could not be written or read.
+    /// A checkpoint could not be read, or does not fit this run.
     #[error("checkpoint {path}: {message}")]
     Checkpoint {
         /// The checkpoint file.
@@ -74,24 +48,15 @@ pub enum ContinuationError {
     },
 }
 
-impl ContinuationError {
-    /// The branch computed before the failure, if any.
-    pub fn branch(&self) -> Option<&Branch> {
-        match self {
-            ContinuationError::StepTooSmall { branch, .. }
-            | ContinuationError::SweepStuck { branch, .. }
-            | ContinuationError::Solver { branch, .. } => Some(branch),
-            _ => None,
-        }
-    }
-
-    /// Takes the branch out of the error.
-    pub fn into_branch(self) -> Option<Branch> {
-        match self {
-            ContinuationError::StepTooSmall { branch, .. }
-            | ContinuationError::SweepStuck { branch, .. }
-            | ContinuationError::Solver { branch, .. } => Some(*branch),
-            _ => None,
-        }
+/// Validates a positive finite option.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), ContinuationError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ContinuationError::InvalidOption {
+            name,
+            value,
+            reason: "must be finite and positive",
+        })
     }
 }

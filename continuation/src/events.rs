@@ -1,33 +1,132 @@
-//! Special points on a step's segment of the branch: turning points (folds
-//! in λ) and user points at given λ (AUTO's LP and UZ).
+//! Events on a step's segment of the branch: turning points (folds in λ,
+//! AUTO's LP), λ reaching a value (AUTO's UZ), a monitor reaching a value
+//! (BifurcationKit's events), each optionally stopping the run there.
 //!
 //! Between the point (y_j, λ_j) and the next one, the branch is the family
 //! of solutions of the sweep problem (D.14) through (y_j, λ_j) along t_j,
 //! parameterized by σ (the hyperplanes are transversal to the branch there,
 //! also at a fold in λ). On this family the pseudo-arclength tangent (C.12)
 //! with t_{j-1} = t_j is exactly d(y, p, λ)/dσ (differentiate (D.13) in σ),
-//! so its τ is dλ/dσ: a fold is a root of τ(σ) and a user point a root of
-//! λ(σ) − λ_u. Both are found by the Illinois variant of regula falsi on a
-//! bracket from the step's samples, each evaluation a solve of (D.14).
+//! so its τ is dλ/dσ: a fold is a root of τ(σ), a λ event a root of
+//! λ(σ) − λ_u and a monitor event one of m(x(σ)) − m_u. Each is found by the
+//! Illinois variant of regula falsi on a bracket from the step's samples,
+//! every evaluation a solve of (D.14) checked for continuity.
 
 use bvp_core::{BvpProblem, InitialGuess, Solution, SolveError, Solver};
+use serde::{Deserialize, Serialize};
 
 use crate::augment::strip;
-use crate::continuity::{Rejection, StepGeometry};
-use crate::inner_product::{combination_norm, PointView, Tangent};
-use crate::sweep::{solve_at, Sample, StepFailure, StepRules};
-use crate::tangent::pseudo_arclength_tangent;
+use crate::continuity::StepGeometry;
+use crate::inner_product::{combination_norm, PointView};
+use crate::rules::{StepFailure, StepRules};
+use crate::sweep::{solve_at, Sample};
+use crate::tangent::Tangent;
+use crate::tangent_problem::pseudo_arclength_tangent;
 
-/// How many solves an [`approach`] to a σ or a λ may take.
-const APPROACH_ATTEMPTS: usize = 16;
+/// What an event watches for.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum EventKind {
+    /// λ reaches the value (AUTO's UZ on λ). The located point lies at
+    /// that λ exactly.
+    Lambda(f64),
+    /// The monitor of this name (see `Continuation::monitor`) reaches the
+    /// value.
+    Monitor {
+        /// The monitor's name.
+        name: String,
+        /// The value.
+        value: f64,
+    },
+    /// τ = dλ/ds changes sign: a turning point (fold) in λ.
+    TurningPoint,
+}
+
+/// A special point to locate on the branch whenever a step crosses it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// What to watch for.
+    pub kind: EventKind,
+    /// Whether the run stops at the located point, which then ends the
+    /// branch.
+    pub stop: bool,
+}
+
+impl Event {
+    /// λ reaching `value`.
+    pub fn lambda(value: f64) -> Self {
+        Self {
+            kind: EventKind::Lambda(value),
+            stop: false,
+        }
+    }
+
+    /// The monitor `name` reaching `value`.
+    pub fn monitor(name: &str, value: f64) -> Self {
+        Self {
+            kind: EventKind::Monitor {
+                name: name.to_string(),
+                value,
+            },
+            stop: false,
+        }
+    }
+
+    /// Turning points in λ.
+    pub fn turning_points() -> Self {
+        Self {
+            kind: EventKind::TurningPoint,
+            stop: false,
+        }
+    }
+
+    /// The same event, stopping the run where it is located.
+    pub fn and_stop(mut self) -> Self {
+        self.stop = true;
+        self
+    }
+}
+
+/// Tolerances and budgets of event location, with measured defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LocationOptions {
+    /// The bracket in σ is narrowed to this fraction of the step's σ (or to
+    /// this σ when the step is shorter than 1). Default 1e-12.
+    pub sigma_tolerance: f64,
+    /// A turning point is located when |τ| of the normalized tangent at
+    /// the located point is below this. Default 1e-10.
+    pub turning_point_tolerance: f64,
+    /// A λ or monitor event is located when the value is within this
+    /// fraction of max(1, |value|). Default 1e-13.
+    pub value_tolerance: f64,
+    /// Most regula-falsi iterations per event. Default 80.
+    pub max_iterations: usize,
+    /// Most solves when a σ (or, for a λ event's final solve, a λ) cannot
+    /// be reached from the samples in one solve and is approached in
+    /// halving steps. Default 16.
+    pub approach_attempts: usize,
+}
+
+impl Default for LocationOptions {
+    fn default() -> Self {
+        Self {
+            sigma_tolerance: 1e-12,
+            turning_point_tolerance: 1e-10,
+            value_tolerance: 1e-13,
+            max_iterations: 80,
+            approach_attempts: 16,
+        }
+    }
+}
 
 /// What to locate.
-#[derive(Clone, Copy, Debug)]
-pub(crate) enum Target {
+#[derive(Clone, Copy)]
+pub(crate) enum Target<'m> {
     /// λ(σ) = λ_u.
     Lambda(f64),
     /// τ(σ) = dλ/dσ = 0.
     Fold,
+    /// m(x(σ)) = value.
+    Monitor(&'m dyn Fn(&Solution) -> f64, f64),
 }
 
 /// A located special point.
@@ -35,8 +134,8 @@ pub(crate) struct Located {
     pub sigma: f64,
     pub point: Solution,
     pub lambda: f64,
-    pub tau: f64,
-    pub determinant_sign: Option<i8>,
+    /// The unit tangent at the point, oriented along the step's.
+    pub tangent: Tangent,
     pub newton_iterations: usize,
     pub evaluations: usize,
 }
@@ -46,13 +145,15 @@ struct Ctx<'a, 'r, 'g, P: ?Sized> {
     base: &'a Solution,
     tangent: &'a Tangent,
     rules: &'a StepRules<'r, 'g>,
+    options: &'a LocationOptions,
     solver: &'a mut Solver,
     samples: Vec<Sample>,
     iterations: usize,
 }
 
 impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
-    fn value(&mut self, target: Target, sol: &Solution) -> Result<(f64, f64), SolveError> {
+    /// The target's function g at an augmented sample, and its λ.
+    fn value(&mut self, target: Target<'_>, sol: &Solution) -> Result<(f64, f64), SolveError> {
         let d = self.problem.dims();
         let (point, lambda) = strip(sol, d, None);
         Ok(match target {
@@ -61,6 +162,7 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
                 let t = pseudo_arclength_tangent(self.problem, &point, self.tangent, self.solver)?;
                 (t.tau, lambda)
             }
+            Target::Monitor(m, value) => (m(&point) - value, lambda),
         })
     }
 
@@ -69,8 +171,8 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
     /// sub-steps can be far apart where the branch bends fast), σ is
     /// approached from the nearest sample below in steps that halve after a
     /// failure, each accepted one becoming a sample that improves the next
-    /// prediction ([`approach`], at most [`APPROACH_ATTEMPTS`] solves).
-    fn solve(&mut self, sigma: f64) -> Result<Solution, SolveError> {
+    /// prediction ([`approach`]).
+    fn solve(&mut self, sigma: f64) -> Result<Solution, StepFailure> {
         let first = match self.solve_once(sigma) {
             Ok(sol) => return Ok(sol),
             Err(e) => e,
@@ -82,12 +184,10 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
             .filter(|&s| s < sigma)
             .fold(f64::NEG_INFINITY, f64::max);
         if !below.is_finite() {
-            return Err(into_solve_error(first));
+            return Err(first);
         }
-        approach(below, sigma, APPROACH_ATTEMPTS, |at| {
-            self.solve_once(at).ok()
-        })
-        .ok_or_else(|| into_solve_error(first))
+        let attempts = self.options.approach_attempts;
+        approach(below, sigma, attempts, |at| self.solve_once(at).ok()).ok_or(first)
     }
 
     fn solve_once(&mut self, sigma: f64) -> Result<Solution, StepFailure> {
@@ -113,52 +213,43 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
     }
 }
 
-/// A rejection reported where a solver error is expected: the location
-/// gives up on that σ as if the solve had failed.
-fn into_solve_error(f: StepFailure) -> SolveError {
-    match f {
-        StepFailure::Solve(e) => e,
-        StepFailure::Rejected(r) => SolveError::InvalidOption {
-            name: "continuity of an event solve",
-            value: f64::NAN,
-            reason: match r {
-                Rejection::Distance { .. } => "the solution lies too far from its predictor",
-                Rejection::Angle { .. } => "the path turned too much",
-                Rejection::Guard { .. } => "a guarded quantity jumped",
-            },
-        },
-    }
-}
-
-/// Locates `target` between samples `lo` and `hi` of the step (indices into
-/// `samples`, σ increasing) whose values have opposite signs (or are found
-/// to); returns None when no sign change is found.
+/// Locates `target` on the step from `base` along `tangent` whose samples
+/// (σ increasing) are `samples`, within a bracket of samples whose values
+/// have opposite signs; returns None when no sign change is found.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn locate<P: BvpProblem + ?Sized>(
     problem: &P,
     base: &Solution,
     tangent: &Tangent,
     samples: &[Sample],
-    target: Target,
+    target: Target<'_>,
     rules: &StepRules<'_, '_>,
+    options: &LocationOptions,
     solver: &mut Solver,
-    sigma_tol: f64,
-    value_tol: f64,
-) -> Result<Option<Located>, SolveError> {
+) -> Result<Option<Located>, StepFailure> {
     if samples.len() < 2 {
         return Ok(None);
     }
+    let sigma_end = samples[samples.len() - 1].sigma;
+    let sigma_tol = options.sigma_tolerance * sigma_end.max(1.0);
+    let value_tol = match target {
+        Target::Lambda(l) => options.value_tolerance * l.abs().max(1.0),
+        Target::Monitor(_, v) => options.value_tolerance * v.abs().max(1.0),
+        Target::Fold => options.turning_point_tolerance,
+    };
     let mut ctx = Ctx {
         problem,
         base,
         tangent,
         rules,
+        options,
         solver,
         samples: samples.to_vec(),
         iterations: 0,
     };
-    // Bracket: for a user point, consecutive samples with a sign change of
-    // λ − λ_u; for a fold, around the λ-extremal sample, widened to all
+    let solve_error = StepFailure::Solve;
+    // Bracket: consecutive samples with a sign change of the target's
+    // function; for a fold, around the λ-extremal sample, widened to all
     // samples if that fails.
     let lambdas: Vec<f64> = samples
         .iter()
@@ -173,9 +264,13 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         .collect();
     let mut candidates: Vec<(usize, usize)> = Vec::new();
     match target {
-        Target::Lambda(l) => {
+        Target::Lambda(_) | Target::Monitor(..) => {
+            let mut values = Vec::with_capacity(samples.len());
+            for s in samples {
+                values.push(ctx.value(target, &s.solution).map_err(solve_error)?.0);
+            }
             for k in 0..samples.len() - 1 {
-                if (lambdas[k] - l) * (lambdas[k + 1] - l) <= 0.0 {
+                if values[k] * values[k + 1] <= 0.0 {
                     candidates.push((k, k + 1));
                 }
             }
@@ -197,14 +292,18 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
     let mut found = None;
     for (lo, hi) in candidates {
         let (sa, sb) = (samples[lo].sigma, samples[hi].sigma);
-        let (ga, la) = ctx.value(target, &samples[lo].solution)?;
-        let (gb, lb) = ctx.value(target, &samples[hi].solution)?;
+        let (ga, la) = ctx
+            .value(target, &samples[lo].solution)
+            .map_err(solve_error)?;
+        let (gb, lb) = ctx
+            .value(target, &samples[hi].solution)
+            .map_err(solve_error)?;
         if ga == 0.0 {
-            found = Some((sa, samples[lo].solution.clone(), ga, la));
+            found = Some((sa, samples[lo].solution.clone(), la));
             break;
         }
         if gb == 0.0 {
-            found = Some((sb, samples[hi].solution.clone(), gb, lb));
+            found = Some((sb, samples[hi].solution.clone(), lb));
             break;
         }
         if ga * gb > 0.0 {
@@ -222,7 +321,7 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
     }
     let evaluations = ctx.samples.len() - samples.len();
     let mut iterations = ctx.iterations;
-    let Some((sigma, sol, _, lambda)) = found else {
+    let Some((sigma, sol, lambda)) = found else {
         return Ok(None);
     };
     let (mut point, _) = strip(&sol, problem.dims(), None);
@@ -234,13 +333,22 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         // of the problem itself at λ_u from it (τ ≠ 0 here, so λ is a
         // valid local parameter), kept only if it moved by less than the
         // distance limit times the spacing of the samples around it.
-        let spacing = nearest_spacing(&ctx.samples, sigma)?;
-        if let Some(exact) = march(problem, ctx.solver, point.clone(), l, &mut iterations) {
+        let spacing = nearest_spacing(&ctx.samples, sigma).map_err(solve_error)?;
+        let attempts = options.approach_attempts;
+        if let Some(exact) = march(
+            problem,
+            ctx.solver,
+            point.clone(),
+            l,
+            attempts,
+            &mut iterations,
+        ) {
             let moved = combination_norm(&[
                 (1.0, PointView::new(&exact.function, l)),
                 (-1.0, PointView::new(&point.function, lambda)),
-            ])?;
-            let noise = ctx.rules.noise(ctx.solver, &sol)?;
+            ])
+            .map_err(solve_error)?;
+            let noise = ctx.rules.noise(ctx.solver, &sol).map_err(solve_error)?;
             let geometry = StepGeometry {
                 distance_ratio: (moved - noise).max(0.0) / spacing,
                 angle_degrees: 0.0,
@@ -254,17 +362,16 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
     // The unit tangent at the located point, oriented along the step's: its
     // τ (zero at a fold, to the location's accuracy) and the sign of the
     // bordered determinant.
-    let mut at = point.clone();
-    at.lambda = lambda;
-    let mut t = pseudo_arclength_tangent(problem, &at, tangent, ctx.solver)?;
-    let kappa = t.norm()?;
+    point.lambda = lambda;
+    let mut t =
+        pseudo_arclength_tangent(problem, &point, tangent, ctx.solver).map_err(solve_error)?;
+    let kappa = t.norm().map_err(solve_error)?;
     t.scale(1.0 / kappa);
     Ok(Some(Located {
         sigma,
         point,
         lambda,
-        tau: t.tau,
-        determinant_sign: t.determinant_sign,
+        tangent: t,
         newton_iterations: iterations,
         evaluations,
     }))
@@ -340,6 +447,7 @@ fn march<P: BvpProblem + ?Sized>(
     solver: &mut Solver,
     from: Solution,
     target: f64,
+    attempts: usize,
     iterations: &mut usize,
 ) -> Option<Solution> {
     if let Ok(sol) = solver.solve(problem, target, InitialGuess::Solution(&from)) {
@@ -347,7 +455,7 @@ fn march<P: BvpProblem + ?Sized>(
         return Some(sol);
     }
     let mut at = from;
-    approach(at.lambda, target, APPROACH_ATTEMPTS, |lambda| {
+    approach(at.lambda, target, attempts, |lambda| {
         let sol = solver
             .solve(problem, lambda, InitialGuess::Solution(&at))
             .ok()?;
@@ -361,23 +469,23 @@ fn march<P: BvpProblem + ?Sized>(
 /// Illinois regula falsi on g(σ) with g(a)·g(b) < 0.
 fn illinois<P: BvpProblem + ?Sized>(
     ctx: &mut Ctx<'_, '_, '_, P>,
-    target: Target,
+    target: Target<'_>,
     (mut a, mut ga): (f64, f64),
     (mut b, mut gb): (f64, f64),
     sigma_tol: f64,
     value_tol: f64,
-) -> Result<(f64, Solution, f64, f64), SolveError> {
+) -> Result<(f64, Solution, f64), StepFailure> {
     let mut side = 0i8;
-    let mut best: Option<(f64, Solution, f64, f64)> = None;
-    for _ in 0..80 {
+    let mut best: Option<(f64, Solution, f64)> = None;
+    for _ in 0..ctx.options.max_iterations.max(1) {
         let mut c = (a * gb - b * ga) / (gb - ga);
         if !(c > a && c < b) {
             c = 0.5 * (a + b);
         }
         let sol = ctx.solve(c)?;
-        let (g, lambda) = ctx.value(target, &sol)?;
+        let (g, lambda) = ctx.value(target, &sol).map_err(StepFailure::Solve)?;
         let done = g.abs() <= value_tol || (b - a) <= sigma_tol;
-        best = Some((c, sol, g, lambda));
+        best = Some((c, sol, lambda));
         if done {
             break;
         }
@@ -397,11 +505,11 @@ fn illinois<P: BvpProblem + ?Sized>(
             side = -1;
         }
     }
-    best.ok_or(SolveError::InvalidOption {
-        name: "event iterations",
+    best.ok_or(StepFailure::Solve(SolveError::InvalidOption {
+        name: "location.max_iterations",
         value: 0.0,
         reason: "no iteration ran",
-    })
+    }))
 }
 
 #[cfg(test)]

@@ -7,10 +7,10 @@ use bvp_core::{
 
 use crate::augment::fd::max_jacobian_error;
 use crate::corrector::CorrectorProblem;
-use crate::inner_product::Tangent;
 use crate::predictor::Combination;
-use crate::sweep::SweepProblem;
-use crate::tangent::{Normalization, TangentProblem};
+use crate::sweep_problem::SweepProblem;
+use crate::tangent::Tangent;
+use crate::tangent_problem::{Normalization, TangentProblem};
 
 /// A nonlinear problem with a parameter and λ everywhere.
 struct Test;

@@ -4,62 +4,64 @@
 
 //! Continuation of two-point boundary value problems in a scalar parameter
 //! λ: the predictor-corrector method of Putkaradze & Rogers, Appendix C
-//! (Algorithm 1, [`Continuation::pac`]) and the sweep predictor-corrector
-//! method of Appendix D (Algorithm 2, [`Continuation::sweep_pac`]), on the
-//! bvp-core collocation solver, with turning-point and user-point location,
-//! monitors, branch files and checkpoints.
+//! (Algorithm 1, [`Algorithm::PredictorCorrector`]) and the sweep
+//! predictor-corrector method of Appendix D (Algorithm 2,
+//! [`Algorithm::Sweep`]), on the bvp-core collocation solver.
+//!
+//! A run is configured by a [`Continuation`] and stepped as an iterator
+//! ([`Stepper`]): every step's point is checked for continuity with the
+//! path it was predicted from ([`ContinuityOptions`], [`Guard`]), events
+//! on the step's segment are located ([`Event`]: turning points, λ or a
+//! monitor reaching a value, optionally stopping the run there), and the
+//! run ends with the branch and a [`StopReason`]; it never loses the
+//! points it computed. Checkpoints let a run resume where it stopped.
 //!
 //! Every augmented problem of the appendices is a [`bvp_core::BvpProblem`]
-//! wrapping the user's problem: [`TangentProblem`] ((C.12), (D.2)),
-//! [`CorrectorProblem`] ((C.24)), [`SweepProblem`] ((D.14), (C.35)). The
-//! unknown constants p of the user's problem enter the inner product (C.3)
-//! as constant functions: ⟨(y,p,λ),(ỹ,p̃,λ̃)⟩ = ∫ y·ỹ + (b − a) p·p̃ + λλ̃.
-//!
-//! ```no_run
-//! # use continuation::*;
-//! # fn demo<P: bvp_core::BvpProblem>(problem: &P, start: &bvp_core::Solution) -> Result<(), ContinuationError> {
-//! let opts = bvp_core::SolverOptions::with_tolerance(bvp_core::Scheme::Order4, 1e-8);
-//! let branch = Continuation::new(problem, opts)
-//!     .user_points(vec![2.0])
-//!     .monitor("y(0)", |s| s.eval(0.0)[0])
-//!     .sweep_pac(start, &SweepPacOptions::new(vec![0.5; 20]))?;
-//! for fold in branch.folds() {
-//!     println!("fold at λ = {}", fold.lambda);
-//! }
-//! # Ok(()) }
-//! ```
+//! wrapping the user's problem: the tangent problems (C.12) and (D.2), the
+//! corrector (C.24) and the sweep problem (D.14), which is also the polish
+//! (C.35). The unknown constants p of the user's problem enter the inner
+//! product (C.3) as constant functions:
+//! ⟨(y,p,λ),(ỹ,p̃,λ̃)⟩ = ∫ y·ỹ + (b − a) p·p̃ + λλ̃.
 
 mod augment;
-pub mod branch;
-pub mod checkpoint;
-pub mod continuity;
-pub mod corrector;
-mod driver;
-pub mod error;
+mod branch;
+mod builder;
+mod checkpoint;
+mod continuity;
+mod corrector;
+mod direction;
+mod error;
 mod events;
-pub mod inner_product;
-pub mod pac;
-pub mod predictor;
+mod inner_product;
+mod predictor;
+mod predictor_corrector;
 mod progress;
+mod rules;
 mod scratch;
-pub mod step_control;
-pub mod sweep;
-pub mod sweep_pac;
-pub mod tangent;
+mod step;
+mod step_control;
+mod stepper;
+mod sweep;
+mod sweep_predictor_corrector;
+mod sweep_problem;
+mod tangent;
+mod tangent_problem;
 
 pub use branch::{Branch, BranchPoint, PointKind, StepDiagnostics};
-pub use checkpoint::{Checkpoint, State};
-pub use continuity::{ContinuityOptions, Guard, Rejection, StepGeometry};
-pub use corrector::{newton_correction, CorrectorProblem};
-pub use driver::{Continuation, Direction};
+pub use builder::{Algorithm, Continuation};
+pub use continuity::{ContinuityOptions, Rejection, StepGeometry};
+pub use direction::Direction;
 pub use error::ContinuationError;
-pub use inner_product::{point_dot, point_norm, Tangent};
-pub use pac::PacOptions;
-pub use predictor::Combination;
-pub use step_control::{StepControl, WorkBudget};
-pub use sweep::{SubSolverOptions, SweepDiagnostics, SweepProblem, SweepStop};
-pub use sweep_pac::SweepPacOptions;
-pub use tangent::{pseudo_arclength_tangent, unit_tangent, Normalization, TangentProblem};
+pub use events::{Event, EventKind, LocationOptions};
+pub use inner_product::{point_dot, point_norm};
+pub use predictor_corrector::PredictorCorrectorOptions;
+pub use step::StopReason;
+pub use step_control::WorkBudget;
+pub use stepper::{ContinuationResult, StepReport, Stepper};
+pub use sweep::{SubstepOptions, SweepStop};
+pub use sweep_predictor_corrector::SweepOptions;
+pub use tangent::Tangent;
+pub use tangent_problem::{pseudo_arclength_tangent, unit_tangent};
 
 #[cfg(test)]
 mod jacobian_tests;

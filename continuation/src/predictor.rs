@@ -46,11 +46,6 @@ impl Combination {
         self.lambda += dlambda;
     }
 
-    /// Sizes of the functions.
-    pub fn dims(&self) -> Dims {
-        self.dims
-    }
-
     /// Writes the combination's value at s.
     pub fn eval_into(&self, s: f64, out: &mut [f64]) {
         let mut sc = self.scratch.take();

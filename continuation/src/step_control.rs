@@ -38,9 +38,10 @@ impl StepControl {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 pub struct WorkBudget {
     /// Largest mesh of a solve, as a multiple of the intervals of the point
-    /// it is predicted from (for a sweep sub-step, the sample before it).
-    /// Default 4: the meshes of the paper runs grow by at most 3× from one
-    /// point to the next.
+    /// the step starts from (the sweep's end-point verification, which
+    /// halves a mesh accepted by the residual indicators, may use this
+    /// factor squared). Default 4: the meshes of the paper runs grow by at
+    /// most 3× from one point to the next.
     pub mesh_growth: f64,
     /// The mesh cap is never below this many intervals. Default 200.
     pub min_intervals: usize,

@@ -1,175 +1,25 @@
-//! The sweep problem (D.14) and the polish problem (C.35), and the
-//! monotone-σ sub-solver of Algorithm 2 (line 14), in the manner of
-//! ACDC/ACDCC.
-//!
-//! Unknowns x = [y, w], constants [p, λ], the BVP's continuation parameter
-//! is σ:
-//!
-//! ```text
-//! y' = F(s, y, p, λ)
-//! w' = v_j·(y − (y_j + σ v_j)) + v_p·(p − (p_j + σ v_p))
-//! G(y(a), y(b), p, λ) = 0,   w(a) = 0,   w(b) + τ_j (λ − (λ_j + σ τ_j)) = 0
-//! ```
-//!
-//! H^q of (D.16) with Jacobian (D.17); K^q of (D.19) with (D.20)-(D.21).
-//! (C.35) is the same problem at the fixed σ of the tangent predictor
-//! (C.22), since y_1^c = y_j + σ v_j.
+//! The monotone-σ sub-solver of Algorithm 2 (line 14), in the manner of
+//! ACDC/ACDCC: σ of the sweep problem (D.14) increases from 0 towards
+//! σ_max(j) in adaptive sub-steps, each predicted along the path's
+//! derivative and checked for continuity, until σ_max, a turning point in
+//! σ, or the step floor.
 
 use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, ErrorControl, Evaluated, InitialGuess, OdeJacobian,
-    PiecewisePolynomial, Solution, SolveError, Solver,
+    BvpProblem, ErrorControl, InitialGuess, PiecewisePolynomial, Solution, SolveError, Solver,
 };
 use serde::{Deserialize, Serialize};
 
-use crate::augment::{augmented_dims, lift, strip, BcJac, OdeJac};
-use crate::continuity::{After, ContinuityOptions, Guard, Rejection, StepGeometry};
-use crate::inner_product::{combination_norm, PointView, Tangent};
-use crate::scratch::Pool;
-use crate::step_control::WorkBudget;
-use crate::tangent::dot;
-
-#[derive(Clone, Default)]
-struct Scratch {
-    yj: Vec<f64>,
-    v: Vec<f64>,
-    jac: OdeJac,
-    bc: BcJac,
-}
-
-/// The sweep problem (D.14) (and polish problem (C.35)) as a
-/// [`BvpProblem`] whose λ argument is σ.
-pub struct SweepProblem<'a, P: ?Sized> {
-    problem: &'a P,
-    base: &'a Solution,
-    tangent: &'a Tangent,
-    dims: Dims,
-    vv: f64,
-    scratch: Pool<Scratch>,
-}
-
-impl<'a, P: BvpProblem + ?Sized> SweepProblem<'a, P> {
-    /// (D.14) through the point `base` (λ_j = `base.lambda`) along the unit
-    /// tangent `tangent`.
-    pub fn new(problem: &'a P, base: &'a Solution, tangent: &'a Tangent) -> Self {
-        let dims = problem.dims();
-        Self {
-            problem,
-            base,
-            tangent,
-            dims,
-            vv: dot(&tangent.function.params, &tangent.function.params),
-            scratch: Pool::new(Scratch {
-                yj: vec![0.0; dims.n],
-                v: vec![0.0; dims.n],
-                jac: OdeJac::new(dims),
-                bc: BcJac::new(dims),
-            }),
-        }
-    }
-}
-
-impl<P: BvpProblem + ?Sized> BvpFunctions for SweepProblem<'_, P> {
-    fn dims(&self) -> Dims {
-        augmented_dims(self.dims)
-    }
-    fn interval(&self) -> (f64, f64) {
-        self.problem.interval()
-    }
-    fn ode(&self, s: f64, x: &[f64], q: &[f64], sigma: f64, f: &mut [f64]) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let sc = &mut *self.scratch.take();
-        self.problem.ode(s, &x[..n], &q[..np], q[np], &mut f[..n])?;
-        self.base.eval_into(s, &mut sc.yj);
-        self.tangent.function.eval_into(s, &mut sc.v);
-        let mut w = 0.0;
-        for i in 0..n {
-            w += sc.v[i] * (x[i] - (sc.yj[i] + sigma * sc.v[i]));
-        }
-        let vp = &self.tangent.function.params;
-        for l in 0..np {
-            w += vp[l] * (q[l] - (self.base.function.params[l] + sigma * vp[l]));
-        }
-        f[n] = w;
-        Ok(())
-    }
-    fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], sigma: f64, r: &mut [f64]) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let m = n + np;
-        self.problem
-            .bc(&xa[..n], &xb[..n], &q[..np], q[np], &mut r[..m])?;
-        let t = self.tangent.tau;
-        r[m] = xa[n];
-        r[m + 1] = xb[n] + t * (q[np] - (self.base.lambda + sigma * t));
-        Ok(())
-    }
-}
-
-impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
-    fn ode_jacobian(
-        &self,
-        s: f64,
-        x: &[f64],
-        q: &[f64],
-        _sigma: f64,
-        mut jac: OdeJacobian<'_>,
-    ) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let sc = &mut *self.scratch.take();
-        sc.jac.eval(self.problem, s, &x[..n], &q[..np], q[np])?;
-        for i in 0..n {
-            for k in 0..n {
-                jac.dy[(i, k)] = sc.jac.y(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = sc.jac.p(i, l);
-            }
-            jac.dp[(i, np)] = sc.jac.fl[i];
-        }
-        self.tangent.function.eval_into(s, &mut sc.v);
-        for k in 0..n {
-            jac.dy[(n, k)] = sc.v[k];
-        }
-        for l in 0..np {
-            jac.dp[(n, l)] = self.tangent.function.params[l];
-        }
-        jac.dlambda[n] = -(dot(&sc.v, &sc.v) + self.vv);
-        Ok(())
-    }
-    fn bc_jacobian(
-        &self,
-        xa: &[f64],
-        xb: &[f64],
-        q: &[f64],
-        _sigma: f64,
-        mut jac: BcJacobian<'_>,
-    ) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let m = n + np;
-        let sc = &mut *self.scratch.take();
-        sc.bc
-            .eval(self.problem, &xa[..n], &xb[..n], &q[..np], q[np])?;
-        for i in 0..m {
-            for k in 0..n {
-                jac.dya[(i, k)] = sc.bc.a(i, k);
-                jac.dyb[(i, k)] = sc.bc.b(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = sc.bc.p(i, l);
-            }
-            jac.dp[(i, np)] = sc.bc.gl[i];
-        }
-        jac.dya[(m, n)] = 1.0;
-        jac.dyb[(m + 1, n)] = 1.0;
-        let t = self.tangent.tau;
-        jac.dp[(m + 1, np)] = t;
-        jac.dlambda[m + 1] = -t * t;
-        Ok(())
-    }
-}
+use crate::augment::{lift, strip};
+use crate::continuity::{After, StepGeometry};
+use crate::error::{positive, ContinuationError};
+use crate::inner_product::{combination_norm, PointView};
+use crate::rules::{with_mesh_cap, StepFailure, StepRules};
+use crate::sweep_problem::SweepProblem;
+use crate::tangent::Tangent;
 
 /// Options of the monotone-σ sub-solver (the ACDC role in Algorithm 2).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct SubSolverOptions {
+pub struct SubstepOptions {
     /// First Δσ of the first sweep, as a fraction of σ_max(1). Later sweeps
     /// start from the last accepted Δσ of the previous one. Default 0.1.
     pub initial_fraction: f64,
@@ -191,7 +41,31 @@ pub struct SubSolverOptions {
     pub max_substeps: usize,
 }
 
-impl Default for SubSolverOptions {
+impl SubstepOptions {
+    pub(crate) fn validate(&self) -> Result<(), ContinuationError> {
+        positive("substeps.initial_fraction", self.initial_fraction)?;
+        positive("substeps.min_fraction", self.min_fraction)?;
+        let bad = |name, value: f64, reason| {
+            Err(ContinuationError::InvalidOption {
+                name,
+                value,
+                reason,
+            })
+        };
+        if !(self.grow >= 1.0 && self.grow.is_finite()) {
+            return bad("substeps.grow", self.grow, "must be at least 1");
+        }
+        if !(self.shrink > 0.0 && self.shrink < 1.0) {
+            return bad("substeps.shrink", self.shrink, "must lie in (0, 1)");
+        }
+        if self.max_substeps == 0 {
+            return bad("substeps.max_substeps", 0.0, "must be at least 1");
+        }
+        Ok(())
+    }
+}
+
+impl Default for SubstepOptions {
     fn default() -> Self {
         Self {
             initial_fraction: 0.1,
@@ -228,59 +102,6 @@ pub struct Sample {
     pub sigma: f64,
     /// The augmented solution ([y, w], [p, λ]).
     pub solution: Solution,
-}
-
-/// What a step's solves are held to: the continuity checks, the user's
-/// guards and the work budget.
-pub(crate) struct StepRules<'r, 'a> {
-    pub continuity: &'r ContinuityOptions,
-    pub guards: &'r [Guard<'a>],
-    pub budget: &'r WorkBudget,
-}
-
-impl StepRules<'_, '_> {
-    /// The mesh cap of a solve predicted from a point on `intervals`.
-    pub fn mesh_cap(&self, intervals: usize, solver_cap: usize) -> usize {
-        let grown = (self.budget.mesh_growth * intervals as f64).ceil() as usize;
-        grown.max(self.budget.min_intervals).min(solver_cap)
-    }
-
-    /// The distance below which two solves of `solver` near the point
-    /// `near` (augmented) cannot be told apart: ten times the tolerance
-    /// atol + rtol·|x| in the (C.4) norm.
-    pub fn noise(&self, solver: &Solver, near: &Solution) -> Result<f64, SolveError> {
-        let (a, b) = near.interval();
-        let size = combination_norm(&[(1.0, PointView::augmented(&near.function))])?;
-        let o = solver.options();
-        Ok(10.0 * (o.rtol * size + o.atol * (b - a).sqrt()))
-    }
-
-    /// The guards' verdict on the step from `before` to `after` (user
-    /// solutions).
-    pub fn guards_pass(&self, before: &Solution, after: &Solution) -> Result<(), Rejection> {
-        if !self.continuity.enabled {
-            return Ok(());
-        }
-        self.guards.iter().try_for_each(|g| g.check(before, after))
-    }
-}
-
-/// Why a solve of a step did not give the next point.
-#[derive(Debug)]
-pub(crate) enum StepFailure {
-    /// The BVP solve failed.
-    Solve(SolveError),
-    /// It converged, but not to a continuation of the path.
-    Rejected(Rejection),
-}
-
-impl std::fmt::Display for StepFailure {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            StepFailure::Solve(e) => write!(f, "{e}"),
-            StepFailure::Rejected(r) => write!(f, "rejected: {r}"),
-        }
-    }
 }
 
 /// The diagnostics of one sweep.
@@ -525,19 +346,6 @@ impl<'s> Prediction<'s> {
     }
 }
 
-/// Runs `solve` with the solver's mesh limited to `cap` intervals.
-pub(crate) fn with_mesh_cap<T>(
-    solver: &mut Solver,
-    cap: usize,
-    solve: impl FnOnce(&mut Solver) -> T,
-) -> T {
-    let saved = solver.options().max_intervals;
-    solver.options_mut().max_intervals = cap;
-    let out = solve(solver);
-    solver.options_mut().max_intervals = saved;
-    out
-}
-
 /// Runs a solve of the sweep problem: mesh limited to `cap`, and its
 /// derivative dx/dσ computed for the predictors and checks that follow.
 fn with_sweep_options<T>(
@@ -569,7 +377,7 @@ pub(crate) fn solve_at<P: BvpProblem + ?Sized>(
     let prediction = Prediction::new(samples, tangent, sigma);
     let near = prediction.near();
     let (mesh, f, params) = prediction.guess();
-    let cap = rules.mesh_cap(near.solution.n_intervals(), solver.options().max_intervals);
+    let cap = rules.mesh_cap(base.n_intervals(), solver.options().max_intervals);
     let sol = with_sweep_options(solver, cap, |solver| {
         solver.solve(
             &sp,
@@ -634,7 +442,7 @@ fn verify_end<P: BvpProblem + ?Sized>(
     // of the budget's growth factor. A failure here shortens nothing, it
     // leaves the end point unverified.
     let cap = rules.mesh_cap(
-        rules.mesh_cap(end.solution.n_intervals(), usize::MAX),
+        rules.mesh_cap(base.n_intervals(), usize::MAX),
         solver.options().max_intervals,
     );
     let sol = with_sweep_options(solver, cap, |solver| {
@@ -699,7 +507,7 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
     tangent: &Tangent,
     sigma_max: f64,
     first_step: f64,
-    options: &SubSolverOptions,
+    options: &SubstepOptions,
     rules: &StepRules<'_, '_>,
     solver: &mut Solver,
 ) -> SweepResult {

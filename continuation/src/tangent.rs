@@ -1,421 +1,54 @@
-//! The tangent problems: the pseudo-arclength tangent (C.12) of Algorithm 1
-//! and the unit tangent (D.2) of Algorithm 2, extended with parameters.
-//!
-//! Unknowns x = [v, w], constants [v_p, τ]:
-//!
-//! ```text
-//! v' = F_y v + F_p v_p + F_λ τ                 (at the point (y_j, p_j, λ_j))
-//! w' = u·v + u_p·v_p                            u = v_{j-1} (C.12), u = v (D.2)
-//! G_ya v(a) + G_yb v(b) + G_p v_p + G_λ τ = 0
-//! w(a) = 0
-//! w(b) + τ_{j-1} τ − 1 = 0   (C.12)   or   w(b) + τ² − 1 = 0   (D.2)
-//! ```
-//!
-//! so w(b) is the ∫ part of the inner product (C.3) with parameters, and the
-//! last row is (C.11) or (D.1). bvp-core carries constants as parameters,
-//! not as components of x(a) and x(b), so the "special care" of (C.18)-(C.19)
-//! (one copy of τ only) holds by construction.
+//! A tangent (v, v_p, τ) to the solution manifold at a point: the unit
+//! vector that Algorithms 1 and 2 step along.
 
-use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Evaluation, InitialGuess, Linearity,
-    OdeJacobian, Solution, SolveError, Solver,
-};
+use bvp_core::{PiecewisePolynomial, Solution, SolveError};
+use serde::{Deserialize, Serialize};
 
-use crate::augment::{augmented_dims, strip, BcJac, OdeJac};
-use crate::inner_product::Tangent;
-use crate::scratch::Pool;
+use crate::inner_product::{point_dot, point_norm};
 
-/// Which constraint closes the tangent problem.
-#[derive(Clone, Copy, Debug)]
-pub enum Normalization<'a> {
-    /// Pseudo-arclength (C.11): ⟨t_{j-1}, t⟩ = 1; the problem is linear.
-    PseudoArclength(&'a Tangent),
-    /// Arclength (D.1): ‖t‖ = 1; nonlinear.
-    Arclength,
+/// A tangent (v, v_p, τ) to the solution manifold: the function part v(s)
+/// with the parameter part v_p, and the λ component τ.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Tangent {
+    /// v(s) and v_p, on the mesh the tangent problem was solved on.
+    pub function: PiecewisePolynomial,
+    /// τ = dλ/dν.
+    pub tau: f64,
+    /// Sign of the bordered determinant det[H_x; tᵀ] of the problem at the
+    /// point, bordered by this tangent (AUTO's branch-point test function:
+    /// it keeps its sign along a branch through turning points and changes
+    /// it at simple branch points); `None` where it was not computed. It
+    /// follows the tangent's orientation.
+    #[serde(default)]
+    pub determinant_sign: Option<i8>,
 }
 
-#[derive(Clone, Default)]
-struct Scratch {
-    y: Vec<f64>,
-    u: Vec<f64>,
-    jac: OdeJac,
-}
-
-/// The tangent problem (C.12) or (D.2) at a point (y_j, p_j, λ_j) as a
-/// [`BvpProblem`]; H^t of (C.14)/(D.4) with Jacobian (C.15)/(D.5) and
-/// boundary function (C.17)/(D.7) with Jacobians (C.18)-(C.19)/(D.8)-(D.9).
-/// The BVP's own λ argument is ignored (λ_j is fixed).
-pub struct TangentProblem<'a, P: ?Sized> {
-    problem: &'a P,
-    point: &'a Solution,
-    lambda: f64,
-    normalization: Normalization<'a>,
-    dims: Dims,
-    g: BcJac,
-    scratch: Pool<Scratch>,
-}
-
-impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
-    /// The tangent problem at `point` (a solution at λ = `point.lambda`).
-    pub fn new(
-        problem: &'a P,
-        point: &'a Solution,
-        normalization: Normalization<'a>,
-    ) -> Result<Self, SolveError> {
-        let dims = problem.dims();
-        let lambda = point.lambda;
-        let last = point.function.mesh.len() - 1;
-        let mut g = BcJac::new(dims);
-        g.eval(
-            problem,
-            point.node(0),
-            point.node(last),
-            &point.function.params,
-            lambda,
-        )
-        .map_err(|source| SolveError::Problem {
-            evaluation: Evaluation::BcJacobian,
-            s: point.function.mesh[0],
-            source,
-        })?;
-        Ok(Self {
-            problem,
-            point,
-            lambda,
-            normalization,
-            dims,
-            g,
-            scratch: Pool::new(Scratch {
-                y: vec![0.0; dims.n],
-                u: vec![0.0; dims.n],
-                jac: OdeJac::new(dims),
-            }),
-        })
-    }
-}
-
-impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
-    fn dims(&self) -> Dims {
-        augmented_dims(self.dims)
-    }
-    fn interval(&self) -> (f64, f64) {
-        self.problem.interval()
-    }
-    fn linearity(&self) -> Linearity {
-        match self.normalization {
-            Normalization::PseudoArclength(_) => Linearity::Linear,
-            Normalization::Arclength => Linearity::Nonlinear,
-        }
-    }
-    fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, f: &mut [f64]) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let sc = &mut *self.scratch.take();
-        self.point.eval_into(s, &mut sc.y);
-        sc.jac.eval(
-            self.problem,
-            s,
-            &sc.y,
-            &self.point.function.params,
-            self.lambda,
-        )?;
-        let (v, vp, tau) = (&x[..n], &q[..np], q[np]);
-        for i in 0..n {
-            let mut acc = sc.jac.fl[i] * tau;
-            for k in 0..n {
-                acc += sc.jac.y(i, k) * v[k];
-            }
-            for l in 0..np {
-                acc += sc.jac.p(i, l) * vp[l];
-            }
-            f[i] = acc;
-        }
-        f[n] = match self.normalization {
-            Normalization::PseudoArclength(prev) => {
-                prev.function.eval_into(s, &mut sc.u);
-                dot(&sc.u, v) + dot(&prev.function.params, vp)
-            }
-            Normalization::Arclength => dot(v, v) + dot(vp, vp),
-        };
-        Ok(())
-    }
-    fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let m = n + np;
-        let (vp, tau) = (&q[..np], q[np]);
-        for i in 0..m {
-            let mut acc = self.g.gl[i] * tau;
-            for k in 0..n {
-                acc += self.g.a(i, k) * xa[k] + self.g.b(i, k) * xb[k];
-            }
-            for l in 0..np {
-                acc += self.g.p(i, l) * vp[l];
-            }
-            r[i] = acc;
-        }
-        r[m] = xa[n];
-        r[m + 1] = xb[n]
-            + match self.normalization {
-                Normalization::PseudoArclength(prev) => prev.tau * tau,
-                Normalization::Arclength => tau * tau,
-            }
-            - 1.0;
-        Ok(())
-    }
-}
-
-impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
-    fn ode_jacobian(
-        &self,
-        s: f64,
-        x: &[f64],
-        q: &[f64],
-        _mu: f64,
-        mut jac: OdeJacobian<'_>,
-    ) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let sc = &mut *self.scratch.take();
-        self.point.eval_into(s, &mut sc.y);
-        sc.jac.eval(
-            self.problem,
-            s,
-            &sc.y,
-            &self.point.function.params,
-            self.lambda,
-        )?;
-        for i in 0..n {
-            for k in 0..n {
-                jac.dy[(i, k)] = sc.jac.y(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = sc.jac.p(i, l);
-            }
-            jac.dp[(i, np)] = sc.jac.fl[i];
-        }
-        match self.normalization {
-            Normalization::PseudoArclength(prev) => {
-                prev.function.eval_into(s, &mut sc.u);
-                for k in 0..n {
-                    jac.dy[(n, k)] = sc.u[k];
-                }
-                for l in 0..np {
-                    jac.dp[(n, l)] = prev.function.params[l];
-                }
-            }
-            Normalization::Arclength => {
-                for k in 0..n {
-                    jac.dy[(n, k)] = 2.0 * x[k];
-                }
-                for l in 0..np {
-                    jac.dp[(n, l)] = 2.0 * q[l];
-                }
-            }
-        }
-        Ok(())
-    }
-    fn bc_jacobian(
-        &self,
-        _xa: &[f64],
-        _xb: &[f64],
-        q: &[f64],
-        _mu: f64,
-        mut jac: BcJacobian<'_>,
-    ) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let m = n + np;
-        for i in 0..m {
-            for k in 0..n {
-                jac.dya[(i, k)] = self.g.a(i, k);
-                jac.dyb[(i, k)] = self.g.b(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = self.g.p(i, l);
-            }
-            jac.dp[(i, np)] = self.g.gl[i];
-        }
-        jac.dya[(m, n)] = 1.0;
-        jac.dyb[(m + 1, n)] = 1.0;
-        jac.dp[(m + 1, np)] = match self.normalization {
-            Normalization::PseudoArclength(prev) => prev.tau,
-            Normalization::Arclength => 2.0 * q[np],
-        };
-        Ok(())
-    }
-}
-
-pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// The guess of w(s) = ∫ₐˢ (u·v + u_p·v_p) at the mesh nodes of `point`,
-/// u the normalization's weight (the previous tangent for (C.11), `start`
-/// itself for (D.1)): with it the guess satisfies the w equation, as the
-/// paper's cumtrapz initialization does, so that Newton on (D.2) is not
-/// thrown off by a w guess of 0 against a norm constraint of 1.
-fn w_guess(point: &Solution, normalization: &Normalization<'_>, start: &Tangent) -> Vec<f64> {
-    let u = match normalization {
-        Normalization::PseudoArclength(prev) => &prev.function,
-        Normalization::Arclength => &start.function,
-    };
-    let n = point.function.dims.n;
-    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
-    let pp = dot(&u.params, &start.function.params);
-    let mut w = Vec::with_capacity(point.function.mesh.len());
-    w.push(0.0);
-    for m in point.function.mesh.windows(2) {
-        let h = m[1] - m[0];
-        // Three-point Gauss on each interval.
-        let r = (0.6f64).sqrt();
-        let mut integral = 0.0;
-        for (x, wt) in [(-r, 5.0 / 9.0), (0.0, 8.0 / 9.0), (r, 5.0 / 9.0)] {
-            let s = m[0] + 0.5 * h * (1.0 + x);
-            u.eval_into(s, &mut a);
-            start.function.eval_into(s, &mut b);
-            integral += 0.5 * h * wt * (dot(&a, &b) + pp);
-        }
-        let last = w[w.len() - 1];
-        w.push(last + integral);
-    }
-    w
-}
-
-/// Solves a tangent problem from `start` (its v, v_p, τ; w from
-/// [`w_guess`]) on the mesh of the point and returns the tangent, not
-/// normalized, with the sign of its Newton matrix's determinant.
-fn solve_tangent<P: BvpProblem + ?Sized>(
-    problem: &P,
-    point: &Solution,
-    normalization: Normalization<'_>,
-    start: &Tangent,
-    solver: &mut Solver,
-) -> Result<(Tangent, Option<i8>), SolveError> {
-    let w = w_guess(point, &normalization, start);
-    let tp = TangentProblem::new(problem, point, normalization)?;
-    let n = problem.dims().n;
-    let mesh = &point.function.mesh;
-    let guess = |s: f64, out: &mut [f64]| {
-        start.function.eval_into(s, &mut out[..n]);
-        let k = mesh.partition_point(|m| *m <= s).clamp(1, mesh.len() - 1);
-        let theta = (s - mesh[k - 1]) / (mesh[k] - mesh[k - 1]);
-        out[n] = w[k - 1] + theta * (w[k] - w[k - 1]);
-    };
-    let mut params = start.function.params.clone();
-    params.push(start.tau);
-    // A tangent only orients the next step: it is solved on the point's own
-    // mesh, which resolves the point and so the linearization, without
-    // adapting or verifying a mesh of its own. It is a unit vector in the
-    // (C.4) norm, so its absolute tolerance is the relative one: a tiny atol
-    // would make Newton chase rounding in components near zero.
-    let saved = solver.options().clone();
-    let opts = solver.options_mut();
-    opts.adapt_mesh = false;
-    opts.atol = opts.atol.max(opts.rtol);
-    opts.bc_tol = opts.bc_tol.max(opts.rtol);
-    let sol = solver.solve(
-        &tp,
-        point.lambda,
-        InitialGuess::Function {
-            mesh: point.function.mesh.clone(),
-            y: &guess,
-            params,
-        },
-    );
-    *solver.options_mut() = saved;
-    let sol = sol?;
-    let sign = sol.newton_determinant.map(|d| d.sign);
-    let (v, tau) = strip(&sol, problem.dims(), Some(point.lambda));
-    Ok((
-        Tangent {
-            function: v.function,
-            tau,
+impl Tangent {
+    /// (v₀, τ₀) = (0, 1) of Algorithms 1 and 2, on the mesh of `point`.
+    pub fn initial(point: &Solution) -> Self {
+        Self {
+            function: PiecewisePolynomial::zero(point.dims(), point.mesh().to_vec()),
+            tau: 1.0,
             determinant_sign: None,
-        },
-        sign,
-    ))
-}
-
-/// Tangent (C.12) at `point` from the previous unit tangent `prev`, with
-/// (C.11) ⟨prev, t⟩ = 1; the guess is `prev` itself (the problem is linear,
-/// so the guess only fixes the starting mesh). Not normalized: apply
-/// (C.20)-(C.21) with [`Tangent::norm`] and [`Tangent::scale`]. Its
-/// determinant sign is that of (C.12)'s matrix, [H_x; prevᵀ], which has the
-/// sign of [H_x; tᵀ] since ⟨prev, t⟩ > 0.
-pub fn pseudo_arclength_tangent<P: BvpProblem + ?Sized>(
-    problem: &P,
-    point: &Solution,
-    prev: &Tangent,
-    solver: &mut Solver,
-) -> Result<Tangent, SolveError> {
-    let (mut t, sign) = solve_tangent(
-        problem,
-        point,
-        Normalization::PseudoArclength(prev),
-        prev,
-        solver,
-    )?;
-    t.determinant_sign = sign;
-    Ok(t)
-}
-
-/// The tangent (C.12) bordered by `border`, normalized by (C.20).
-fn normalized_pseudo_arclength<P: BvpProblem + ?Sized>(
-    problem: &P,
-    point: &Solution,
-    border: &Tangent,
-    solver: &mut Solver,
-) -> Option<Tangent> {
-    let mut t = pseudo_arclength_tangent(problem, point, border, solver).ok()?;
-    match t.norm() {
-        Ok(kappa) if kappa.is_finite() && kappa > 0.0 => {
-            t.scale(1.0 / kappa);
-            Some(t)
         }
-        _ => None,
     }
-}
 
-/// Unit tangent (D.2) at `point` (line 4 of Algorithm 2).
-///
-/// Newton's method on (D.2) from (0, 1) takes its first step to the tangent
-/// with τ = 1, whose norm is huge when λ is badly scaled against y (a weight
-/// homotopy moving λ by 1e-4 per unit change of y): the quadratic norm
-/// constraint is then far off and the damped iteration crawls or fails.
-/// The linear (C.12), bordered by the previous unit tangent `previous`
-/// (or by (v₀, τ₀) = (0, 1) at the first point, or when that fails), gives
-/// the tangent's direction in one factorization; normalized by (C.20) it is
-/// a start from which Newton on (D.2) converges at once, and the answer if
-/// Newton still fails. If both linear problems are singular, Newton starts
-/// from (0, 1) as in the paper, and then from `previous`. The sign is
-/// whatever Newton converged to: orient it with (D.10)-(D.11). Its
-/// determinant sign is carried over from the linear problem it started
-/// from (`None` when it started from neither).
-pub fn unit_tangent<P: BvpProblem + ?Sized>(
-    problem: &P,
-    point: &Solution,
-    previous: Option<&Tangent>,
-    solver: &mut Solver,
-) -> Result<Tangent, SolveError> {
-    let initial = Tangent::initial(point);
-    let normalized = previous
-        .and_then(|prev| normalized_pseudo_arclength(problem, point, prev, solver))
-        .or_else(|| normalized_pseudo_arclength(problem, point, &initial, solver));
-    let start = normalized.as_ref().unwrap_or(&initial);
-    match solve_tangent(problem, point, Normalization::Arclength, start, solver) {
-        Ok((mut t, _)) => {
-            t.determinant_sign = match start.determinant_sign {
-                Some(s) => start.dot(&t).ok().map(|k| if k < 0.0 { -s } else { s }),
-                None => None,
-            };
-            Ok(t)
+    /// The inner product (C.3) of two tangents, (D.11).
+    pub fn dot(&self, other: &Tangent) -> Result<f64, SolveError> {
+        point_dot(&self.function, self.tau, &other.function, other.tau)
+    }
+
+    /// The norm (C.4), κ of (C.21).
+    pub fn norm(&self) -> Result<f64, SolveError> {
+        point_norm(&self.function, self.tau)
+    }
+
+    /// Multiplies the tangent by `c` (normalization (C.20), direction (D.10)).
+    pub fn scale(&mut self, c: f64) {
+        self.function.scale(c);
+        self.tau *= c;
+        if c < 0.0 {
+            self.determinant_sign = self.determinant_sign.map(|s| -s);
         }
-        // The normalized (C.12) tangent solves (D.2) up to the quadrature of
-        // its norm; it stands in when Newton on (D.2) fails from it (seen
-        // where the linearized BVP is nearly singular at rest states).
-        Err(e) => match (normalized, previous) {
-            (Some(t), _) => Ok(t),
-            (None, Some(prev)) => {
-                solve_tangent(problem, point, Normalization::Arclength, prev, solver).map(|r| r.0)
-            }
-            (None, None) => Err(e),
-        },
     }
 }

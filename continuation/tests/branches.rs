@@ -61,18 +61,8 @@ fn every_point_lies_on_the_exact_branch() {
         let cont = Continuation::new(&p, options(scheme))
             .quiet(true)
             .monitor("u(1/2)", |s| s.eval(0.5)[0]);
-        let a = cont
-            .sweep_pac(&start, &SweepPacOptions::new(vec![0.6; 6]))
-            .expect("sweep");
-        let b = cont
-            .pac(
-                &start,
-                &PacOptions {
-                    steps: 8,
-                    ..PacOptions::default()
-                },
-            )
-            .expect("pac");
+        let a = completed(cont.run(&start, sweep(vec![0.6; 6], Direction::Forward)));
+        let b = completed(cont.run(&start, predictor_corrector(8)));
         for branch in [&a, &b] {
             let last = branch.points.last().map(|q| q.lambda).unwrap_or(f64::NAN);
             assert!(last > 0.0, "the branch advanced in λ (reached {last})");
@@ -119,6 +109,9 @@ fn same_points(a: &[BranchPoint], b: &[BranchPoint]) {
     }
 }
 
+/// A run interrupted after k points (its stepper dropped) and resumed from
+/// its checkpoint gives the same points as an uninterrupted one, for both
+/// algorithms, and its branch file round-trips.
 #[test]
 fn checkpoint_resume_reproduces_the_uninterrupted_run() {
     let p = bratu();
@@ -126,68 +119,43 @@ fn checkpoint_resume_reproduces_the_uninterrupted_run() {
     let dir = std::env::temp_dir().join(format!("contbvp-ckpt-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let k = 3;
-    // Algorithm 2.
-    let full_opts = SweepPacOptions::new(vec![1.0; 6]);
-    let full = Continuation::new(&p, options(Scheme::Order6))
-        .quiet(true)
-        .user_points(vec![3.0])
-        .sweep_pac(&start, &full_opts)
-        .expect("full run");
-    let path = dir.join("sweep.json");
-    let cont = Continuation::new(&p, options(Scheme::Order6))
-        .quiet(true)
-        .user_points(vec![3.0])
-        .checkpoint(&path);
-    cont.sweep_pac(&start, &SweepPacOptions::new(vec![1.0; k]))
-        .expect("first part");
-    // The state after point k does not depend on J: extending the schedule
-    // in the file is exactly an interruption after point k.
-    let mut cp = Checkpoint::read(&path).expect("read");
-    if let State::Sweep { options, .. } = &mut cp.state {
-        options.sigma_max = full_opts.sigma_max.clone();
+    for (name, algorithm) in [
+        ("sweep", sweep(vec![1.0; 6], Direction::Forward)),
+        ("pc", predictor_corrector(6)),
+    ] {
+        let full = completed(
+            Continuation::new(&p, options(Scheme::Order6))
+                .quiet(true)
+                .event(Event::lambda(3.0))
+                .run(&start, algorithm.clone()),
+        );
+        let path = dir.join(format!("{name}.json"));
+        let cont = Continuation::new(&p, options(Scheme::Order6))
+            .quiet(true)
+            .event(Event::lambda(3.0))
+            .checkpoint(&path);
+        let mut stepper = cont.start(&start, algorithm).expect("start");
+        for _ in 0..k {
+            assert!(stepper.next().is_some(), "{name}: step");
+        }
+        drop(stepper);
+        let mut resumed = cont.resume(&path).expect("resume");
+        for _ in resumed.by_ref() {}
+        let resumed = resumed.finish();
+        assert!(resumed.stop.is_success(), "{name}: {}", resumed.stop);
+        same_points(&full.points, &resumed.branch.points);
+        assert_eq!(full.special.len(), resumed.branch.special.len());
+        for (x, y) in full.special.iter().zip(&resumed.branch.special) {
+            assert_eq!(x.lambda, y.lambda);
+        }
+        // The branch file round-trips.
+        let back = Branch::from_json(&resumed.branch.to_json().expect("json")).expect("parse");
+        same_points(&back.points, &resumed.branch.points);
+        assert_eq!(
+            resumed.branch.to_csv().lines().count(),
+            1 + resumed.branch.points.len() + resumed.branch.special.len()
+        );
     }
-    cp.write(&path).expect("write");
-    let resumed = cont.resume(&path).expect("resume");
-    same_points(&full.points, &resumed.points);
-    assert_eq!(full.special.len(), resumed.special.len());
-    for (x, y) in full.special.iter().zip(&resumed.special) {
-        assert_eq!(x.lambda, y.lambda);
-    }
-    // Algorithm 1.
-    let full_pac = PacOptions {
-        steps: 6,
-        ..PacOptions::default()
-    };
-    let full = Continuation::new(&p, options(Scheme::Order6))
-        .quiet(true)
-        .pac(&start, &full_pac)
-        .expect("full pac");
-    let path = dir.join("pac.json");
-    let cont = Continuation::new(&p, options(Scheme::Order6))
-        .quiet(true)
-        .checkpoint(&path);
-    cont.pac(
-        &start,
-        &PacOptions {
-            steps: k,
-            ..full_pac.clone()
-        },
-    )
-    .expect("first part");
-    let mut cp = Checkpoint::read(&path).expect("read");
-    if let State::Pac { options, .. } = &mut cp.state {
-        options.steps = 6;
-    }
-    cp.write(&path).expect("write");
-    let resumed = cont.resume(&path).expect("resume");
-    same_points(&full.points, &resumed.points);
-    // The branch file round-trips.
-    let back = Branch::from_json(&resumed.to_json().expect("json")).expect("parse");
-    same_points(&back.points, &resumed.points);
-    assert_eq!(
-        resumed.to_csv().lines().count(),
-        1 + resumed.points.len() + resumed.special.len()
-    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 
@@ -219,32 +187,26 @@ fn a_branch_that_ends_returns_the_branch_so_far() {
     let p = AutoDiff::new(Ends);
     let start = solve_at(&p, 0.0, Scheme::Order4, 0);
     let cont = Continuation::new(&p, options(Scheme::Order4)).quiet(true);
-    let err = cont
-        .pac(
-            &start,
-            &PacOptions {
-                steps: 100,
-                direction: Direction::IncreasingLambda,
-                ..PacOptions::default()
-            },
-        )
-        .expect_err("Algorithm 1 cannot pass λ = 1");
-    eprintln!("{err}");
-    assert!(
-        matches!(err, ContinuationError::StepTooSmall { .. }),
-        "{err}"
-    );
-    let branch = err.branch().expect("branch attached");
-    assert!(branch.points.len() > 2);
-    let last = branch.points.last().map(|q| q.lambda).unwrap_or(f64::NAN);
-    assert!(last > 0.9 && last <= 1.0, "ended at λ = {last}");
-    let mut opts = SweepPacOptions::new(vec![0.5; 100]);
-    opts.direction = Direction::IncreasingLambda;
-    let err = cont
-        .sweep_pac(&start, &opts)
-        .expect_err("Algorithm 2 cannot pass λ = 1");
-    eprintln!("{err}");
-    let branch = err.branch().expect("branch attached");
-    let last = branch.points.last().map(|q| q.lambda).unwrap_or(f64::NAN);
-    assert!(last > 0.9 && last <= 1.0, "ended at λ = {last}");
+    let pc = Algorithm::PredictorCorrector(PredictorCorrectorOptions {
+        max_steps: 100,
+        direction: Direction::IncreasingLambda,
+        ..PredictorCorrectorOptions::default()
+    });
+    for algorithm in [pc, sweep(vec![0.5; 100], Direction::IncreasingLambda)] {
+        let result = cont.run(&start, algorithm).expect("starts");
+        eprintln!("{}", result.stop);
+        assert!(
+            matches!(result.stop, StopReason::StepFloor { .. }),
+            "{}",
+            result.stop
+        );
+        assert!(result.branch.points.len() > 2);
+        let last = result
+            .branch
+            .points
+            .last()
+            .map(|q| q.lambda)
+            .unwrap_or(f64::NAN);
+        assert!(last > 0.9 && last <= 1.0, "ended at λ = {last}");
+    }
 }

@@ -29,7 +29,7 @@ fn check_branch(branch: &Branch, label: &str) -> (f64, f64) {
         "{label}: fold at {} (error {err:e})",
         fold.lambda
     );
-    let users: Vec<_> = branch.user_points().collect();
+    let users: Vec<_> = branch.lambda_points().collect();
     assert_eq!(users.len(), 2, "{label}: λ = 2 crossed on both branches");
     let mut slopes: Vec<f64> = users.iter().map(|p| p.monitors[0]).collect();
     slopes.sort_by(f64::total_cmp);
@@ -67,30 +67,22 @@ fn check_branch(branch: &Branch, label: &str) -> (f64, f64) {
     (slopes[0], slopes[1])
 }
 
-fn run_sweep(scheme: Scheme) -> Branch {
+fn run(scheme: Scheme, algorithm: Algorithm) -> Branch {
     let p = bratu();
     let start = bratu_start(scheme);
-    let mut opts = SweepPacOptions::new(vec![1.5; 8]);
-    opts.direction = Direction::IncreasingLambda;
     let cont = Continuation::new(&p, options(scheme))
         .quiet(true)
-        .user_points(vec![2.0])
+        .event(Event::lambda(2.0))
         .monitor("u'(0)", |s| s.eval(0.0)[1]);
-    cont.sweep_pac(&start, &opts).expect("sweep continuation")
+    completed(cont.run(&start, algorithm))
+}
+
+fn run_sweep(scheme: Scheme) -> Branch {
+    run(scheme, sweep(vec![1.5; 8], Direction::IncreasingLambda))
 }
 
 fn run_pac(scheme: Scheme) -> Branch {
-    let p = bratu();
-    let start = bratu_start(scheme);
-    let opts = PacOptions {
-        steps: 30,
-        ..PacOptions::default()
-    };
-    let cont = Continuation::new(&p, options(scheme))
-        .quiet(true)
-        .user_points(vec![2.0])
-        .monitor("u'(0)", |s| s.eval(0.0)[1]);
-    cont.pac(&start, &opts).expect("pac continuation")
+    run(scheme, predictor_corrector(30))
 }
 
 #[test]

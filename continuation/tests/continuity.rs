@@ -75,33 +75,35 @@ fn sheets_of(branch: &Branch) -> Vec<i64> {
         .collect()
 }
 
-fn pac_with(continuity: ContinuityOptions) -> Result<Branch, ContinuationError> {
-    let p = AutoDiff::new(Sheets);
-    let start = sheets_start(0.0);
-    let opts = PacOptions {
-        steps: 12,
-        sigma_init: 2.0,
-        sigma_max: 2.0,
+/// Algorithm 1 with long steps, σ = 2, from the crest.
+fn long_pc_steps() -> Algorithm {
+    Algorithm::PredictorCorrector(PredictorCorrectorOptions {
+        max_steps: 12,
+        initial_step: 2.0,
+        max_step: 2.0,
         direction: Direction::IncreasingLambda,
-        ..PacOptions::default()
-    };
-    let branch = Continuation::new(&p, options(Scheme::Order4))
-        .quiet(true)
-        .continuity(continuity)
-        .pac(&start, &opts);
-    branch
+        ..PredictorCorrectorOptions::default()
+    })
 }
 
-fn sweep_with(continuity: ContinuityOptions) -> Result<Branch, ContinuationError> {
+fn pac_with(continuity: ContinuityOptions) -> Branch {
     let p = AutoDiff::new(Sheets);
     let start = sheets_start(0.0);
-    let mut opts = SweepPacOptions::new(vec![4.0; 6]);
-    opts.direction = Direction::IncreasingLambda;
-    let branch = Continuation::new(&p, options(Scheme::Order4))
+    let result = Continuation::new(&p, options(Scheme::Order4))
         .quiet(true)
         .continuity(continuity)
-        .sweep_pac(&start, &opts);
-    branch
+        .run(&start, long_pc_steps());
+    completed(result)
+}
+
+fn sweep_with(continuity: ContinuityOptions) -> Branch {
+    let p = AutoDiff::new(Sheets);
+    let start = sheets_start(0.0);
+    let result = Continuation::new(&p, options(Scheme::Order4))
+        .quiet(true)
+        .continuity(continuity)
+        .run(&start, sweep(vec![4.0; 6], Direction::IncreasingLambda));
+    completed(result)
 }
 
 /// From the crest of y = 2 cos λ, a tangent step of σ = 2 predicts y = 2
@@ -115,13 +117,13 @@ fn long_steps_leave_the_branch_only_without_the_checks() {
         ("pac", pac_with as fn(ContinuityOptions) -> _),
         ("sweep", sweep_with),
     ] {
-        let unchecked = run(ContinuityOptions::off()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let unchecked = run(ContinuityOptions::off());
         let ks = sheets_of(&unchecked);
         assert!(
             ks.iter().any(|&k| k != 0),
             "{name}: without the checks some step should land on another sheet: {ks:?}"
         );
-        let checked = run(ContinuityOptions::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let checked = run(ContinuityOptions::default());
         let ks = sheets_of(&checked);
         assert!(
             ks.iter().all(|&k| k == 0),
@@ -156,13 +158,6 @@ fn a_guard_rejects_a_jump_the_geometry_lets_through() {
         max_angle_degrees: 89.0,
         ..ContinuityOptions::default()
     };
-    let opts = PacOptions {
-        steps: 12,
-        sigma_init: 2.0,
-        sigma_max: 2.0,
-        direction: Direction::IncreasingLambda,
-        ..PacOptions::default()
-    };
     let run = |guarded: bool| {
         let mut c = Continuation::new(&p, options(Scheme::Order4))
             .quiet(true)
@@ -170,7 +165,7 @@ fn a_guard_rejects_a_jump_the_geometry_lets_through() {
         if guarded {
             c = c.guard("sheet", 0.5, sheet);
         }
-        c.pac(&start, &opts).unwrap_or_else(|e| panic!("{e}"))
+        completed(c.run(&start, long_pc_steps()))
     };
     assert!(sheets_of(&run(false)).iter().any(|&k| k != 0));
     assert!(sheets_of(&run(true)).iter().all(|&k| k == 0));
@@ -208,19 +203,15 @@ fn catenary_fold_is_located_exactly() {
         let cont = Continuation::new(&p, options(scheme))
             .quiet(true)
             .monitor("sag", |s| s.eval(0.0)[0]);
-        let mut sweep = SweepPacOptions::new(vec![0.3; 8]);
-        sweep.direction = Direction::IncreasingLambda;
-        let pac = PacOptions {
-            steps: 14,
-            direction: Direction::Forward,
-            ..PacOptions::default()
-        };
         let branches = [
-            ("sweep", cont.sweep_pac(&start, &sweep)),
-            ("pac", cont.pac(&start, &pac)),
+            (
+                "sweep",
+                cont.run(&start, sweep(vec![0.3; 8], Direction::IncreasingLambda)),
+            ),
+            ("pac", cont.run(&start, predictor_corrector(14))),
         ];
         for (name, branch) in branches {
-            let branch = branch.unwrap_or_else(|e| panic!("{name} {scheme:?}: {e}"));
+            let branch = completed(branch);
             let folds: Vec<_> = branch.folds().collect();
             assert_eq!(folds.len(), 1, "{name} {scheme:?}: one fold");
             let err = (folds[0].lambda - exact).abs();
@@ -255,26 +246,21 @@ fn a_branch_that_becomes_singular_stops_within_the_budget() {
     let p = AutoDiff::new(Catenary);
     let start = catenary_start(0.3, Scheme::Order6);
     let budget = WorkBudget::default();
-    let opts = PacOptions {
-        steps: 200,
-        ..PacOptions::default()
-    };
     let solver = bvp_core::SolverOptions {
         max_intervals: 500,
         ..options(Scheme::Order6)
     };
-    let outcome = Continuation::new(&p, solver).quiet(true).pac(&start, &opts);
-    let branch = match outcome {
-        Err(e @ ContinuationError::StepTooSmall { .. }) => {
-            eprintln!("{e}");
-            e.into_branch().unwrap_or_default()
-        }
-        Err(e) => panic!("expected the step to become too small, got {e}"),
-        Ok(b) => panic!(
-            "the deep branch cannot be followed to L = 0 ({} points)",
-            b.points.len()
-        ),
-    };
+    let result = Continuation::new(&p, solver)
+        .quiet(true)
+        .run(&start, predictor_corrector(200))
+        .unwrap_or_else(|e| panic!("{e}"));
+    eprintln!("{}", result.stop);
+    assert!(
+        matches!(result.stop, StopReason::StepFloor { .. }),
+        "the deep branch cannot be followed to L = 0: {}",
+        result.stop
+    );
+    let branch = result.branch;
     assert!(branch.folds().count() == 1, "it passed the fold");
     let last = branch.points.last().map_or(1.0, |q| q.lambda);
     assert!(last < 0.1, "it followed the deep branch down to L = {last}");
@@ -301,9 +287,7 @@ fn starts_are_checked() {
         shifted.function.y[k * n] += 0.3;
     }
     let cont = Continuation::new(&p, options(Scheme::Order4)).quiet(true);
-    let branch = cont
-        .sweep_pac(&shifted, &SweepPacOptions::new(vec![0.5; 2]))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let branch = completed(cont.run(&shifted, sweep(vec![0.5; 2], Direction::Forward)));
     let first = &branch.points[0].solution;
     let r =
         bvp_core::residuals(&p, first, &options(Scheme::Order4)).unwrap_or_else(|e| panic!("{e}"));
@@ -317,8 +301,8 @@ fn starts_are_checked() {
     let mut beyond = good.clone();
     beyond.lambda = 4.0;
     for c in [
-        cont.sweep_pac(&beyond, &SweepPacOptions::new(vec![0.5; 2])),
-        cont.pac(&beyond, &PacOptions::default()),
+        cont.run(&beyond, sweep(vec![0.5; 2], Direction::Forward)),
+        cont.run(&beyond, predictor_corrector(50)),
     ] {
         assert!(
             matches!(c, Err(ContinuationError::InvalidStart { .. })),

@@ -6,7 +6,8 @@ use std::time::Instant;
 
 use bvp_core::{uniform_mesh, BvpProblem, Solution, SolveError, Solver, SolverOptions};
 use continuation::{
-    Branch, Continuation, ContinuationError, ContinuityOptions, Direction, SweepPacOptions,
+    Algorithm, Branch, Continuation, ContinuationError, ContinuityOptions, Direction, Event,
+    SweepOptions,
 };
 use optimal_control::{IndirectProblem, OcpError, OptimalControlProblem};
 
@@ -72,8 +73,14 @@ pub enum RunError {
     #[error(transparent)]
     Continuation(#[from] ContinuationError),
     /// A start homotopy did not reach 1.
-    #[error("the start homotopy stopped at {reached:.6} before reaching 1 ({points} points)")]
-    StartNotReached { reached: f64, points: usize },
+    #[error(
+        "the start homotopy stopped at {reached:.6} before reaching 1 ({points} points): {why}"
+    )]
+    StartNotReached {
+        reached: f64,
+        points: usize,
+        why: String,
+    },
     /// Output could not be written.
     #[error("writing output: {0}")]
     Io(#[from] std::io::Error),
@@ -125,13 +132,15 @@ pub fn continue_to_one<P: OptimalControlProblem>(
     let mut solver = Solver::new(settings.solver.clone());
     let tangent = continuation::unit_tangent(problem, from, None, &mut solver)?;
     let reach = 2.0 / tangent.tau.abs().max(1e-12);
-    let cont = settings.continuation(problem).user_points(vec![1.0]);
-    let mut sweep = SweepPacOptions::new(vec![reach; 200]);
-    sweep.direction = Direction::IncreasingLambda;
-    sweep.lambda_bounds = Some([-0.5, 1.0]);
-    let branch = cont.sweep_pac(from, &sweep)?;
+    let cont = settings
+        .continuation(problem)
+        .event(Event::lambda(1.0).and_stop())
+        .lambda_bounds(-0.5, 1.5);
+    let sweep = SweepOptions::new(vec![reach; 200]).with_direction(Direction::IncreasingLambda);
+    let result = cont.run(from, Algorithm::Sweep(sweep))?;
+    let branch = result.branch;
     let solution = match branch
-        .user_points()
+        .lambda_points()
         .find(|p| (p.lambda - 1.0).abs() < 1e-12)
     {
         Some(p) => p.solution.clone(),
@@ -140,6 +149,7 @@ pub fn continue_to_one<P: OptimalControlProblem>(
             return Err(RunError::StartNotReached {
                 reached,
                 points: branch.points.len(),
+                why: result.stop.to_string(),
             });
         }
     };
@@ -155,12 +165,22 @@ pub fn continue_to_one<P: OptimalControlProblem>(
 pub struct Schedule {
     /// σ_max(j) of each step.
     pub sigma_max: Vec<f64>,
-    /// The round stops after the first point whose μ leaves these bounds.
-    pub mu_bounds: Option<[f64; 2]>,
+    /// The round ends at the point located at this μ, if it gets there.
+    pub stop_at: Option<f64>,
+}
+
+/// A round of the paper's continuation.
+pub struct PaperRun {
+    /// The branch traced.
+    pub branch: Branch,
+    /// Wall time, s.
+    pub seconds: f64,
+    /// Why it stopped, when it stopped before the end of its schedule.
+    pub failure: Option<String>,
 }
 
 /// The paper's sweep continuation from `start` (whose λ field must hold the
-/// scenario's μ₁), with user points at `located` values of μ.
+/// scenario's μ₁), with points located at the `located` values of μ.
 pub fn paper_continuation<P: OptimalControlProblem>(
     problem: &IndirectProblem<P>,
     start: &Solution,
@@ -168,12 +188,25 @@ pub fn paper_continuation<P: OptimalControlProblem>(
     direction: Direction,
     located: Vec<f64>,
     settings: &RunSettings,
-) -> Result<(Branch, f64), RunError> {
+) -> Result<PaperRun, RunError> {
     let begin = Instant::now();
-    let cont = settings.continuation(problem).user_points(located);
-    let mut sweep = SweepPacOptions::new(schedule.sigma_max);
-    sweep.direction = direction;
-    sweep.lambda_bounds = schedule.mu_bounds;
-    let branch = cont.sweep_pac(start, &sweep)?;
-    Ok((branch, begin.elapsed().as_secs_f64()))
+    let mut cont = settings.continuation(problem);
+    for &mu in &located {
+        let event = Event::lambda(mu);
+        cont = cont.event(if schedule.stop_at == Some(mu) {
+            event.and_stop()
+        } else {
+            event
+        });
+    }
+    if let Some(mu) = schedule.stop_at.filter(|mu| !located.contains(mu)) {
+        cont = cont.event(Event::lambda(mu).and_stop());
+    }
+    let sweep = SweepOptions::new(schedule.sigma_max).with_direction(direction);
+    let result = cont.run(start, Algorithm::Sweep(sweep))?;
+    Ok(PaperRun {
+        failure: (!result.stop.is_success()).then(|| result.stop.to_string()),
+        branch: result.branch,
+        seconds: begin.elapsed().as_secs_f64(),
+    })
 }

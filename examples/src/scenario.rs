@@ -75,7 +75,7 @@ pub fn summarize(
         })
         .collect();
     let located = branch
-        .user_points()
+        .lambda_points()
         .map(|p| (ch.characterize)(&p.solution))
         .collect::<Result<_, _>>()?;
     let start = (ch.characterize)(first)?;
@@ -183,24 +183,6 @@ pub fn plot_branch(dir: &Path, summary: &Summary, weight_name: &str) -> Result<(
         )?;
     }
     Ok(())
-}
-
-/// Splits a continuation outcome into the branch traced and the failure
-/// message, if it stopped early; a failure without a branch is an error.
-pub fn branch_or_partial(
-    outcome: Result<(Branch, f64), RunError>,
-) -> Result<(Branch, f64, Option<String>), RunError> {
-    match outcome {
-        Ok((b, s)) => Ok((b, s, None)),
-        Err(RunError::Continuation(e)) => {
-            let message = e.to_string();
-            match e.into_branch() {
-                Some(b) => Ok((b, f64::NAN, Some(message))),
-                None => Err(RunError::Model(message)),
-            }
-        }
-        Err(e) => Err(e),
-    }
 }
 
 /// Formats a value for the comparison table.

@@ -38,18 +38,19 @@ fn branch(scheme: Scheme, rtol: f64) -> (IndirectProblem<DiskTracking>, Branch) 
         IndirectProblem::new(model(DiskHomotopy::PathWeight)).unwrap_or_else(|e| panic!("{e}"));
     let mut first = start.solution;
     first.lambda = 0.95;
-    let (b, _) = paper_continuation(
+    let b = paper_continuation(
         &problem,
         &first,
         Schedule {
             sigma_max: SCHEDULE.to_vec(),
-            mu_bounds: None,
+            stop_at: None,
         },
         Direction::DecreasingLambda,
         vec![],
         &settings,
     )
-    .unwrap_or_else(|e| panic!("continuation: {e}"));
+    .unwrap_or_else(|e| panic!("continuation: {e}"))
+    .branch;
     (problem, b)
 }
 

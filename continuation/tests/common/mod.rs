@@ -28,3 +28,27 @@ pub fn bratu_start(scheme: Scheme) -> Solution {
         )
         .expect("the trivial Bratu solution")
 }
+
+/// The branch of a run that must have started and ended as configured.
+pub fn completed(
+    result: Result<continuation::ContinuationResult, continuation::ContinuationError>,
+) -> continuation::Branch {
+    match result {
+        Ok(r) if r.stop.is_success() => r.branch,
+        Ok(r) => panic!("the run stopped early: {}", r.stop),
+        Err(e) => panic!("the run did not start: {e}"),
+    }
+}
+
+/// Algorithm 2 with the schedule `schedule` and first direction `d`.
+pub fn sweep(schedule: Vec<f64>, d: continuation::Direction) -> continuation::Algorithm {
+    continuation::Algorithm::Sweep(continuation::SweepOptions::new(schedule).with_direction(d))
+}
+
+/// Algorithm 1 with `steps` steps and the paper's other defaults.
+pub fn predictor_corrector(steps: usize) -> continuation::Algorithm {
+    continuation::Algorithm::PredictorCorrector(continuation::PredictorCorrectorOptions {
+        max_steps: steps,
+        ..continuation::PredictorCorrectorOptions::default()
+    })
+}

@@ -18,10 +18,10 @@ use bvp_core::{Solution, SolverOptions};
 use contbvp_examples::ball::{characterize, plot_solution, trajectory};
 use contbvp_examples::ball_start::{model, start, StartPath, GAMMA};
 use contbvp_examples::cli;
-use contbvp_examples::pipeline::{paper_continuation, RunError, RunSettings, Schedule};
+use contbvp_examples::pipeline::{paper_continuation, PaperRun, RunError, RunSettings, Schedule};
 use contbvp_examples::report::{print_comparison, work_line, Comparison, Summary};
 use contbvp_examples::scenario::{
-    branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer, Outcome,
+    fmt, plot_branch, summarize, write_solutions, Characterizer, Outcome,
 };
 use continuation::{Branch, Direction};
 use optimal_control::IndirectProblem;
@@ -62,7 +62,7 @@ fn round(
     settings: &RunSettings,
 ) -> Result<Round, RunError> {
     std::fs::create_dir_all(dir)?;
-    let outcome = paper_continuation(
+    let run = paper_continuation(
         problem,
         first,
         schedule,
@@ -70,7 +70,11 @@ fn round(
         located,
         settings,
     );
-    let (branch, seconds, failure) = branch_or_partial(outcome)?;
+    let PaperRun {
+        branch,
+        seconds,
+        failure,
+    } = run?;
     let characterize = |sol: &Solution| characterize(problem, sol);
     let ch = Characterizer {
         characterize: &characterize,
@@ -104,7 +108,7 @@ fn round(
             &trajectory(problem, &last.solution)?,
         )?;
     }
-    for (k, p) in branch.user_points().enumerate() {
+    for (k, p) in branch.lambda_points().enumerate() {
         let label = format!("{weight_name} = {} (located)", fmt(weight(p.lambda)));
         plot_solution(
             dir,
@@ -140,7 +144,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             &first,
             Schedule {
                 sigma_max: cli::schedule(&[500.0; 4], args.steps),
-                mu_bounds: None,
+                stop_at: None,
             },
             vec![mu_of_height(H_SIGMOID)],
             &height,
@@ -210,7 +214,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             // second round starts at that h.
             Schedule {
                 sigma_max: [20000.0].into_iter().chain([100000.0; 9]).collect(),
-                mu_bounds: Some([mu_of_height(H_RELU), 1.0]),
+                stop_at: Some(mu_of_height(H_RELU)),
             },
             vec![mu_of_height(H_RELU)],
             &height,
@@ -223,7 +227,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         // a regular point of the branch (one that folds back runs on to
         // h < 0, where the obstacles attract; a fold itself is a singular
         // point of the TPBVP, so the γ continuation could not start there).
-        let (mut second_start, h) = match r1.branch.user_points().next() {
+        let (mut second_start, h) = match r1.branch.lambda_points().next() {
             Some(p) => (p.solution.clone(), H_RELU),
             None => {
                 let highest = r1
@@ -250,7 +254,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             &second_start,
             Schedule {
                 sigma_max: cli::schedule(&[5000.0, 200.0, 1.0, 1.0], args.steps),
-                mu_bounds: None,
+                stop_at: None,
             },
             vec![mu_of_gamma(GAMMA_RELU)],
             &gamma,

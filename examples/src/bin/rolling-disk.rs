@@ -9,10 +9,12 @@
 use bvp_core::SolverOptions;
 use contbvp_examples::cli;
 use contbvp_examples::disk::{characterize, plot_solution, trajectory};
-use contbvp_examples::pipeline::{displacement_start, paper_continuation, RunError, Schedule};
+use contbvp_examples::pipeline::{
+    displacement_start, paper_continuation, PaperRun, RunError, Schedule,
+};
 use contbvp_examples::report::{print_comparison, work_line, Comparison, Summary};
 use contbvp_examples::scenario::{
-    branch_or_partial, fmt, plot_branch, summarize, write_solutions, Characterizer, Outcome,
+    fmt, plot_branch, summarize, write_solutions, Characterizer, Outcome,
 };
 use continuation::Direction;
 use optimal_control::IndirectProblem;
@@ -72,18 +74,22 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
         &SECTION_2_2[..]
     };
     let schedule = cli::schedule(paper, args.steps);
-    let outcome = paper_continuation(
+    let run = paper_continuation(
         &problem,
         &first,
         Schedule {
             sigma_max: schedule,
-            mu_bounds: None,
+            stop_at: None,
         },
         Direction::DecreasingLambda,
         vec![mu_of_alpha(ALPHA_REPORTED)],
         &settings,
     );
-    let (branch, seconds, failure) = branch_or_partial(outcome)?;
+    let PaperRun {
+        branch,
+        seconds,
+        failure,
+    } = run?;
     let characterize = |sol: &bvp_core::Solution| characterize(&problem, sol);
     let ch = Characterizer {
         characterize: &characterize,
@@ -114,7 +120,7 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             &end_tr,
         )?;
     }
-    for (k, p) in branch.user_points().enumerate() {
+    for (k, p) in branch.lambda_points().enumerate() {
         let tr = trajectory(&problem, &p.solution)?;
         plot_solution(
             &args.out,

@@ -1,0 +1,423 @@
+//! Algorithm 1, PAC_BVP (C.10): pseudo-arclength tangent (C.12),
+//! normalization (C.20)-(C.21), tangent predictor (C.22), Newton corrector
+//! (C.24) with the convergence test (C.25), steplength control
+//! (C.26)-(C.27), optional polish (C.35), and the continuity checks of
+//! every accepted point.
+
+use bvp_core::{BvpProblem, InitialGuess, Solution, SolveError, Solver};
+use serde::{Deserialize, Serialize};
+
+use crate::augment::{lift, strip};
+use crate::branch::StepDiagnostics;
+use crate::continuity::{After, StepGeometry};
+use crate::corrector::newton_correction;
+use crate::direction::Direction;
+use crate::error::{positive, ContinuationError};
+use crate::inner_product::{point_norm, PointView};
+use crate::predictor::Combination;
+use crate::rules::with_mesh_cap;
+use crate::step::{StepContext, StepOutcome, StepPoint, StopReason};
+use crate::step_control::StepControl;
+use crate::sweep::Sample;
+use crate::sweep_problem::SweepProblem;
+use crate::tangent::Tangent;
+use crate::tangent_problem::pseudo_arclength_tangent;
+
+/// Options of Algorithm 1, with the paper's values as defaults (Appendix C;
+/// each field names its symbol).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct PredictorCorrectorOptions {
+    /// J, the number of points after the first. Default 50.
+    pub max_steps: usize,
+    /// σ_init, the first steplength. Default 0.1.
+    pub initial_step: f64,
+    /// σ_min; a step that needs a shorter one ends the run (line 34).
+    /// Default 1e-4 (C.7).
+    pub min_step: f64,
+    /// σ_max. Default 0.5 (C.7).
+    pub max_step: f64,
+    /// σ_r, the steplength's reduction after a failed try (C.26). Default
+    /// 1/4.
+    pub step_reduction: f64,
+    /// σ_i, the steplength's increase after fast convergence (C.27).
+    /// Default 2.
+    pub step_increase: f64,
+    /// K, the most Newton corrections (C.24) per predictor. Default 5.
+    pub max_corrections: usize,
+    /// k_fast: convergence in at most this many corrections increases the
+    /// steplength. Default 3.
+    pub fast_corrections: usize,
+    /// γ of the convergence test (C.25): the correction relative to the
+    /// predictor. Default 1e-3.
+    pub correction_tolerance: f64,
+    /// d, the direction of the first tangent (lines 8-10). Default
+    /// [`Direction::Forward`], λ increasing.
+    pub direction: Direction,
+    /// Polish the converged corrector by solving (C.35) (lines 20-21).
+    /// Default true: the stored point is then a collocation solution with
+    /// its own error estimate and adapted mesh; without polishing it is the
+    /// Newton iterate y_{k+1}^c on the finest mesh of its terms with a cubic
+    /// Hermite interpolant, and its error estimate is not known (zero).
+    pub polish: bool,
+}
+
+impl Default for PredictorCorrectorOptions {
+    fn default() -> Self {
+        Self {
+            max_steps: 50,
+            initial_step: 0.1,
+            min_step: 1e-4,
+            max_step: 0.5,
+            step_reduction: 0.25,
+            step_increase: 2.0,
+            max_corrections: 5,
+            fast_corrections: 3,
+            correction_tolerance: 1e-3,
+            direction: Direction::Forward,
+            polish: true,
+        }
+    }
+}
+
+impl PredictorCorrectorOptions {
+    pub(crate) fn validate(&self) -> Result<(), ContinuationError> {
+        positive("min_step", self.min_step)?;
+        positive("max_step", self.max_step)?;
+        positive("initial_step", self.initial_step)?;
+        positive("correction_tolerance", self.correction_tolerance)?;
+        let bad = |name, value: f64, reason| {
+            Err(ContinuationError::InvalidOption {
+                name,
+                value,
+                reason,
+            })
+        };
+        if self.initial_step < self.min_step || self.initial_step > self.max_step {
+            return bad(
+                "initial_step",
+                self.initial_step,
+                "must lie in [min_step, max_step]",
+            );
+        }
+        if !(self.step_reduction > 0.0 && self.step_reduction < 1.0) {
+            return bad("step_reduction", self.step_reduction, "must lie in (0, 1)");
+        }
+        if !(self.step_increase >= 1.0 && self.step_increase.is_finite()) {
+            return bad("step_increase", self.step_increase, "must be at least 1");
+        }
+        if self.max_corrections == 0
+            || self.fast_corrections == 0
+            || self.fast_corrections > self.max_corrections
+        {
+            return bad(
+                "fast_corrections",
+                self.fast_corrections as f64,
+                "need 1 ≤ fast_corrections ≤ max_corrections (K)",
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Algorithm 1's state between steps.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub(crate) struct PredictorCorrectorState {
+    /// The current steplength σ.
+    pub step: f64,
+    /// The oriented unit tangent at the last point.
+    pub tangent: Tangent,
+}
+
+/// Tangent (C.12) from `prev`, normalized by (C.20)-(C.21) with the sign
+/// `sign(τ)`.
+fn normalized_tangent<P: BvpProblem + ?Sized>(
+    problem: &P,
+    point: &Solution,
+    prev: &Tangent,
+    sign: impl Fn(f64) -> f64,
+    solver: &mut Solver,
+) -> Result<Tangent, SolveError> {
+    let mut t = pseudo_arclength_tangent(problem, point, prev, solver)?;
+    let kappa = t.norm()? * sign(t.tau);
+    t.scale(1.0 / kappa);
+    Ok(t)
+}
+
+/// Line 4 and lines 6-11 for j = 1: the tangent at the start from
+/// (v₀, τ₀) = (0, 1), which forces τ₁ = 1 before normalization, oriented
+/// by d.
+pub(crate) fn first_state<P: BvpProblem + ?Sized>(
+    problem: &P,
+    start: &Solution,
+    options: &PredictorCorrectorOptions,
+    solver: &mut Solver,
+) -> Result<PredictorCorrectorState, SolveError> {
+    let dir = options.direction;
+    let tangent = normalized_tangent(
+        problem,
+        start,
+        &Tangent::initial(start),
+        |tau| dir.sign(tau),
+        solver,
+    )?;
+    Ok(PredictorCorrectorState {
+        step: options.initial_step,
+        tangent,
+    })
+}
+
+/// What one step of Algorithm 1 has spent over its tries.
+#[derive(Default)]
+struct StepWork {
+    solves: usize,
+    iterations: usize,
+    rejected: usize,
+    last_failure: Option<String>,
+}
+
+impl StepWork {
+    /// Records why a try failed.
+    fn failed<T>(&mut self, why: impl std::fmt::Display) -> Option<T> {
+        self.last_failure = Some(why.to_string());
+        None
+    }
+}
+
+/// An accepted try.
+struct Accepted {
+    point: Solution,
+    sample: Sample,
+    next: Tangent,
+    sigma: f64,
+    corrections: usize,
+    geometry: StepGeometry,
+}
+
+/// Step j (lines 13-39) from `base` with the state `state`: tries at the
+/// current steplength, shortened after every failure, until a point is
+/// accepted, σ falls below σ_min or the step's budget is spent. The state
+/// carries the next steplength and tangent on.
+pub(crate) fn step<P: BvpProblem + ?Sized>(
+    ctx: &mut StepContext<'_, '_, '_, P>,
+    j: usize,
+    base: &Solution,
+    state: &mut PredictorCorrectorState,
+    options: &PredictorCorrectorOptions,
+) -> StepOutcome {
+    let mut ctl = StepControl {
+        step: state.step,
+        min: options.min_step,
+        max: options.max_step,
+        reduce: options.step_reduction,
+        increase: options.step_increase,
+    };
+    let mut work = StepWork::default();
+    let accepted = loop {
+        match attempt(ctx, base, &state.tangent, ctl.step, options, &mut work) {
+            Some(a) => break a,
+            None => {
+                let last_failure = work.last_failure.clone().unwrap_or_default();
+                if work.solves >= ctx.rules.budget.max_solves {
+                    return StepOutcome::Stopped(StopReason::Budget {
+                        step: j,
+                        solves: work.solves,
+                        last_failure,
+                    });
+                }
+                if !ctl.reduce() {
+                    return StepOutcome::Stopped(StopReason::StepFloor {
+                        step: j,
+                        sigma: ctl.step,
+                        last_failure,
+                    });
+                }
+            }
+        }
+    };
+    if accepted.corrections <= options.fast_corrections {
+        ctl.increase();
+    }
+    state.step = ctl.step;
+    let diagnostics = StepDiagnostics {
+        distance_ratio: Some(accepted.geometry.distance_ratio),
+        angle_degrees: Some(accepted.geometry.angle_degrees),
+        tangent_angle_degrees: accepted
+            .next
+            .dot(&state.tangent)
+            .ok()
+            .map(|k| k.clamp(-1.0, 1.0).acos().to_degrees()),
+        rejected: work.rejected,
+        last_failure: work.last_failure,
+        determinant_sign: accepted.next.determinant_sign,
+        ..StepDiagnostics::default()
+    };
+    let base_sample = Sample {
+        sigma: 0.0,
+        solution: lift(base, base.lambda),
+    };
+    StepOutcome::Point(Box::new(StepPoint {
+        point: accepted.point,
+        sigma: accepted.sigma,
+        tangent: accepted.next,
+        samples: vec![base_sample, accepted.sample],
+        diagnostics,
+        newton_iterations: work.iterations,
+        substeps: accepted.corrections,
+    }))
+}
+
+/// One try of lines 14-31 at steplength σ: the tangent predictor (C.22), at
+/// most K Newton corrections (C.24) with the test (C.25), the polish
+/// (C.35), the tangent (C.12) at the new point, and the continuity checks
+/// of the step. Every solve is held to the work budget's mesh cap and
+/// counted in `work`; a failure or rejection is recorded there and gives
+/// None.
+fn attempt<P: BvpProblem + ?Sized>(
+    ctx: &mut StepContext<'_, '_, '_, P>,
+    base: &Solution,
+    t: &Tangent,
+    sigma: f64,
+    options: &PredictorCorrectorOptions,
+    work: &mut StepWork,
+) -> Option<Accepted> {
+    let cap = ctx
+        .rules
+        .mesh_cap(base.n_intervals(), ctx.solver.options().max_intervals);
+    // Line 14, the tangent predictor (C.22).
+    let mut iterate = Combination::predictor(base, base.lambda, t, sigma);
+    let norm1 = match iterate.norm() {
+        Ok(v) => v,
+        Err(e) => return work.failed(e),
+    };
+    let mut converged = None;
+    for k in 1..=options.max_corrections {
+        work.solves += 1;
+        let correction = with_mesh_cap(ctx.solver, cap, |solver| {
+            newton_correction(ctx.problem, &iterate, t, solver)
+        });
+        match correction {
+            Ok((dy, dl)) => {
+                work.iterations += dy.stats.newton_iterations;
+                let dn = match point_norm(&dy.function, dl) {
+                    Ok(v) => v,
+                    Err(e) => return work.failed(e),
+                };
+                iterate.push(1.0, dy.function, dl);
+                // (C.25).
+                if dn / norm1 < options.correction_tolerance {
+                    converged = Some(k);
+                    break;
+                }
+            }
+            Err(e) => return work.failed(e),
+        }
+    }
+    let Some(corrections) = converged else {
+        return work.failed(format!(
+            "the corrector (C.24) did not meet (C.25) in K = {} corrections",
+            options.max_corrections
+        ));
+    };
+    let (point, sample) = if options.polish {
+        work.solves += 1;
+        let polished = with_mesh_cap(ctx.solver, cap, |solver| {
+            polish(ctx.problem, base, t, &iterate, sigma, solver)
+        });
+        match polished {
+            Ok((p, s)) => {
+                work.iterations += s.solution.stats.newton_iterations;
+                (p, s)
+            }
+            Err(e) => return work.failed(e),
+        }
+    } else {
+        let mut p = iterate.materialize(iterate.finest_mesh());
+        p.lambda = iterate.lambda;
+        let s = Sample {
+            sigma,
+            solution: lift(&p, p.lambda),
+        };
+        (p, s)
+    };
+    // Line 6 of the next step: its tangent from t_j; (C.11) makes
+    // ⟨t_j, t_{j+1}⟩ > 0, so no sign choice is needed.
+    work.solves += 1;
+    let next = match normalized_tangent(ctx.problem, &point, t, |_| 1.0, ctx.solver) {
+        Ok(next) => next,
+        Err(e) => return work.failed(e),
+    };
+    let predictor = [
+        (1.0, PointView::new(&base.function, base.lambda)),
+        (sigma, PointView::tangent(t)),
+    ];
+    let noise = match ctx.rules.noise(ctx.solver, &sample.solution) {
+        Ok(v) => v,
+        Err(e) => return work.failed(e),
+    };
+    let geometry = match StepGeometry::measure(
+        PointView::new(&base.function, base.lambda),
+        &predictor,
+        PointView::new(&point.function, point.lambda),
+        After::Tangent {
+            scale: 1.0,
+            direction: PointView::tangent(&next),
+        },
+        noise,
+    ) {
+        Ok(g) => g,
+        Err(e) => return work.failed(e),
+    };
+    if let Err(r) = geometry
+        .verdict(ctx.rules.continuity)
+        .and_then(|()| ctx.rules.guards_pass(base, &point))
+    {
+        work.rejected += 1;
+        return work.failed(format!("σ = {sigma:.4e}: {r}"));
+    }
+    Some(Accepted {
+        point,
+        sample,
+        next,
+        sigma,
+        corrections,
+        geometry,
+    })
+}
+
+/// Polish (C.35): the sweep problem at the predictor's σ, from the
+/// converged corrector.
+fn polish<P: BvpProblem + ?Sized>(
+    problem: &P,
+    base: &Solution,
+    t: &Tangent,
+    iterate: &Combination,
+    sigma: f64,
+    solver: &mut Solver,
+) -> Result<(Solution, Sample), SolveError> {
+    let d = problem.dims();
+    let sp = SweepProblem::new(problem, base, t);
+    let n = d.n;
+    let guess = |s: f64, out: &mut [f64]| {
+        iterate.eval_into(s, &mut out[..n]);
+        out[n] = 0.0;
+    };
+    let mut params = iterate.params();
+    params.push(iterate.lambda);
+    let aug = solver.solve(
+        &sp,
+        sigma,
+        InitialGuess::Function {
+            mesh: iterate.finest_mesh().to_vec(),
+            y: &guess,
+            params,
+        },
+    )?;
+    let (p, _) = strip(&aug, d, None);
+    Ok((
+        p,
+        Sample {
+            sigma,
+            solution: aug,
+        },
+    ))
+}

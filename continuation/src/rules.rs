@@ -1,0 +1,76 @@
+//! What every solve of a continuation step is held to: the continuity
+//! checks, the user's guards and the work budget.
+
+use bvp_core::{Solution, SolveError, Solver};
+
+use crate::continuity::{ContinuityOptions, Guard, Rejection};
+use crate::inner_product::{combination_norm, PointView};
+use crate::step_control::WorkBudget;
+
+/// What a step's solves are held to: the continuity checks, the user's
+/// guards and the work budget.
+pub(crate) struct StepRules<'r, 'a> {
+    pub continuity: &'r ContinuityOptions,
+    pub guards: &'r [Guard<'a>],
+    pub budget: &'r WorkBudget,
+}
+
+impl StepRules<'_, '_> {
+    /// The mesh cap of the solves of a step from a point on `intervals`:
+    /// every sub-step of a sweep is held to it, so that meshes cannot grow
+    /// geometrically over the sub-steps of one step.
+    pub fn mesh_cap(&self, intervals: usize, solver_cap: usize) -> usize {
+        let grown = (self.budget.mesh_growth * intervals as f64).ceil() as usize;
+        grown.max(self.budget.min_intervals).min(solver_cap)
+    }
+
+    /// The distance below which two solves of `solver` near the point
+    /// `near` (augmented) cannot be told apart: ten times the tolerance
+    /// atol + rtol·|x| in the (C.4) norm.
+    pub fn noise(&self, solver: &Solver, near: &Solution) -> Result<f64, SolveError> {
+        let (a, b) = near.interval();
+        let size = combination_norm(&[(1.0, PointView::augmented(&near.function))])?;
+        let o = solver.options();
+        Ok(10.0 * (o.rtol * size + o.atol * (b - a).sqrt()))
+    }
+
+    /// The guards' verdict on the step from `before` to `after` (user
+    /// solutions).
+    pub fn guards_pass(&self, before: &Solution, after: &Solution) -> Result<(), Rejection> {
+        if !self.continuity.enabled {
+            return Ok(());
+        }
+        self.guards.iter().try_for_each(|g| g.check(before, after))
+    }
+}
+
+/// Why a solve of a step did not give the next point.
+#[derive(Debug)]
+pub(crate) enum StepFailure {
+    /// The BVP solve failed.
+    Solve(SolveError),
+    /// It converged, but not to a continuation of the path.
+    Rejected(Rejection),
+}
+
+impl std::fmt::Display for StepFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StepFailure::Solve(e) => write!(f, "{e}"),
+            StepFailure::Rejected(r) => write!(f, "rejected: {r}"),
+        }
+    }
+}
+
+/// Runs `solve` with the solver's mesh limited to `cap` intervals.
+pub(crate) fn with_mesh_cap<T>(
+    solver: &mut Solver,
+    cap: usize,
+    solve: impl FnOnce(&mut Solver) -> T,
+) -> T {
+    let saved = solver.options().max_intervals;
+    solver.options_mut().max_intervals = cap;
+    let out = solve(solver);
+    solver.options_mut().max_intervals = saved;
+    out
+}

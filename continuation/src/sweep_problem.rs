@@ -1,0 +1,160 @@
+//! The sweep problem (D.14) and the polish problem (C.35).
+//!
+//! Unknowns x = [y, w], constants [p, λ], the BVP's continuation parameter
+//! is σ:
+//!
+//! ```text
+//! y' = F(s, y, p, λ)
+//! w' = v_j·(y − (y_j + σ v_j)) + v_p·(p − (p_j + σ v_p))
+//! G(y(a), y(b), p, λ) = 0,   w(a) = 0,   w(b) + τ_j (λ − (λ_j + σ τ_j)) = 0
+//! ```
+//!
+//! H^q of (D.16) with Jacobian (D.17); K^q of (D.19) with (D.20)-(D.21).
+//! (C.35) is the same problem at the fixed σ of the tangent predictor
+//! (C.22), since y_1^c = y_j + σ v_j.
+
+use bvp_core::{BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian, Solution};
+
+use crate::augment::dot;
+use crate::augment::{augmented_dims, BcJac, OdeJac};
+use crate::scratch::Pool;
+use crate::tangent::Tangent;
+
+#[derive(Clone, Default)]
+struct Scratch {
+    yj: Vec<f64>,
+    v: Vec<f64>,
+    jac: OdeJac,
+    bc: BcJac,
+}
+
+/// The sweep problem (D.14) (and polish problem (C.35)) as a
+/// [`BvpProblem`] whose λ argument is σ.
+pub struct SweepProblem<'a, P: ?Sized> {
+    problem: &'a P,
+    base: &'a Solution,
+    tangent: &'a Tangent,
+    dims: Dims,
+    vv: f64,
+    scratch: Pool<Scratch>,
+}
+
+impl<'a, P: BvpProblem + ?Sized> SweepProblem<'a, P> {
+    /// (D.14) through the point `base` (λ_j = `base.lambda`) along the unit
+    /// tangent `tangent`.
+    pub fn new(problem: &'a P, base: &'a Solution, tangent: &'a Tangent) -> Self {
+        let dims = problem.dims();
+        Self {
+            problem,
+            base,
+            tangent,
+            dims,
+            vv: dot(&tangent.function.params, &tangent.function.params),
+            scratch: Pool::new(Scratch {
+                yj: vec![0.0; dims.n],
+                v: vec![0.0; dims.n],
+                jac: OdeJac::new(dims),
+                bc: BcJac::new(dims),
+            }),
+        }
+    }
+}
+
+impl<P: BvpProblem + ?Sized> BvpFunctions for SweepProblem<'_, P> {
+    fn dims(&self) -> Dims {
+        augmented_dims(self.dims)
+    }
+    fn interval(&self) -> (f64, f64) {
+        self.problem.interval()
+    }
+    fn ode(&self, s: f64, x: &[f64], q: &[f64], sigma: f64, f: &mut [f64]) -> Evaluated {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let sc = &mut *self.scratch.take();
+        self.problem.ode(s, &x[..n], &q[..np], q[np], &mut f[..n])?;
+        self.base.eval_into(s, &mut sc.yj);
+        self.tangent.function.eval_into(s, &mut sc.v);
+        let mut w = 0.0;
+        for i in 0..n {
+            w += sc.v[i] * (x[i] - (sc.yj[i] + sigma * sc.v[i]));
+        }
+        let vp = &self.tangent.function.params;
+        for l in 0..np {
+            w += vp[l] * (q[l] - (self.base.function.params[l] + sigma * vp[l]));
+        }
+        f[n] = w;
+        Ok(())
+    }
+    fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], sigma: f64, r: &mut [f64]) -> Evaluated {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let m = n + np;
+        self.problem
+            .bc(&xa[..n], &xb[..n], &q[..np], q[np], &mut r[..m])?;
+        let t = self.tangent.tau;
+        r[m] = xa[n];
+        r[m + 1] = xb[n] + t * (q[np] - (self.base.lambda + sigma * t));
+        Ok(())
+    }
+}
+
+impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
+    fn ode_jacobian(
+        &self,
+        s: f64,
+        x: &[f64],
+        q: &[f64],
+        _sigma: f64,
+        mut jac: OdeJacobian<'_>,
+    ) -> Evaluated {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let sc = &mut *self.scratch.take();
+        sc.jac.eval(self.problem, s, &x[..n], &q[..np], q[np])?;
+        for i in 0..n {
+            for k in 0..n {
+                jac.dy[(i, k)] = sc.jac.y(i, k);
+            }
+            for l in 0..np {
+                jac.dp[(i, l)] = sc.jac.p(i, l);
+            }
+            jac.dp[(i, np)] = sc.jac.fl[i];
+        }
+        self.tangent.function.eval_into(s, &mut sc.v);
+        for k in 0..n {
+            jac.dy[(n, k)] = sc.v[k];
+        }
+        for l in 0..np {
+            jac.dp[(n, l)] = self.tangent.function.params[l];
+        }
+        jac.dlambda[n] = -(dot(&sc.v, &sc.v) + self.vv);
+        Ok(())
+    }
+    fn bc_jacobian(
+        &self,
+        xa: &[f64],
+        xb: &[f64],
+        q: &[f64],
+        _sigma: f64,
+        mut jac: BcJacobian<'_>,
+    ) -> Evaluated {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let m = n + np;
+        let sc = &mut *self.scratch.take();
+        sc.bc
+            .eval(self.problem, &xa[..n], &xb[..n], &q[..np], q[np])?;
+        for i in 0..m {
+            for k in 0..n {
+                jac.dya[(i, k)] = sc.bc.a(i, k);
+                jac.dyb[(i, k)] = sc.bc.b(i, k);
+            }
+            for l in 0..np {
+                jac.dp[(i, l)] = sc.bc.p(i, l);
+            }
+            jac.dp[(i, np)] = sc.bc.gl[i];
+        }
+        jac.dya[(m, n)] = 1.0;
+        jac.dyb[(m + 1, n)] = 1.0;
+        let t = self.tangent.tau;
+        jac.dp[(m + 1, np)] = t;
+        jac.dlambda[m + 1] = -t * t;
+        Ok(())
+    }
+}
