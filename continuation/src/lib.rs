@@ -65,3 +65,8 @@ pub use tangent_problem::{pseudo_arclength_tangent, unit_tangent};
 
 #[cfg(test)]
 mod jacobian_tests;
+
+/// The README's examples, run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+struct ReadmeExamples;

@@ -1,0 +1,195 @@
+//! A problem written as two closures, F and G, for the common case where
+//! defining a type and implementing a trait is more ceremony than the
+//! problem itself. Its Jacobians are central differences ([`FiniteDiff`]);
+//! a problem whose F and G can be written generically over a
+//! [`crate::Scalar`] gets exact ones from [`crate::AutoDiff`] instead
+//! (closures cannot be generic, hence two ways).
+
+use crate::finite_diff::FiniteDiff;
+use crate::problem::{BvpFunctions, Dims, Evaluated, Linearity, ProblemError};
+
+/// What a closure of [`from_closures`] may return: nothing, for a function
+/// that cannot fail, or a `Result` whose error says why it could not be
+/// evaluated (any error type, or a message).
+pub trait ClosureOutput {
+    /// The outcome as the solver takes it.
+    fn into_evaluated(self) -> Evaluated;
+}
+
+impl ClosureOutput for () {
+    fn into_evaluated(self) -> Evaluated {
+        Ok(())
+    }
+}
+
+impl<E: Into<ProblemError>> ClosureOutput for Result<(), E> {
+    fn into_evaluated(self) -> Evaluated {
+        self.map_err(Into::into)
+    }
+}
+
+/// F and G of (C.1) as closures; build one with [`from_closures`].
+#[derive(Clone, Debug)]
+pub struct ClosureFunctions<F, G> {
+    dims: Dims,
+    interval: (f64, f64),
+    ode: F,
+    bc: G,
+    linearity: Linearity,
+}
+
+impl<F, G> ClosureFunctions<F, G> {
+    /// Declares the problem linear (one factorization per mesh, no
+    /// damping); the default is nonlinear.
+    pub fn linear(mut self) -> Self {
+        self.linearity = Linearity::Linear;
+        self
+    }
+}
+
+/// The problem y' = F(s, y, p, λ) on `interval`, G(y(a), y(b), p, λ) = 0,
+/// with `dims.n` components and `dims.n_params` unknown constants, from
+/// `ode(s, y, p, λ, f)` writing F into `f` and `bc(y(a), y(b), p, λ, g)`
+/// writing the n + n_p residuals of G into `g`. Jacobians by central
+/// differences (about 1e-10 relative accuracy for smooth, well-scaled F
+/// and G).
+///
+/// ```
+/// use bvp_core::Dims;
+/// // Bratu: u'' + λ e^u = 0, u(0) = u(1) = 0, as y = (u, u').
+/// let bratu = bvp_core::from_closures(
+///     Dims { n: 2, n_params: 0 },
+///     (0.0, 1.0),
+///     |_s, y, _p, lambda, f| {
+///         f[0] = y[1];
+///         f[1] = -lambda * y[0].exp();
+///     },
+///     |ya, yb, _p, _lambda, g| {
+///         g[0] = ya[0];
+///         g[1] = yb[0];
+///     },
+/// );
+/// # let _ = bratu;
+/// ```
+pub fn from_closures<F, G, RF, RG>(
+    dims: Dims,
+    interval: (f64, f64),
+    ode: F,
+    bc: G,
+) -> FiniteDiff<ClosureFunctions<F, G>>
+where
+    F: Fn(f64, &[f64], &[f64], f64, &mut [f64]) -> RF + Sync,
+    G: Fn(&[f64], &[f64], &[f64], f64, &mut [f64]) -> RG + Sync,
+    RF: ClosureOutput,
+    RG: ClosureOutput,
+{
+    FiniteDiff::new(ClosureFunctions {
+        dims,
+        interval,
+        ode,
+        bc,
+        linearity: Linearity::Nonlinear,
+    })
+}
+
+impl<F, G, RF, RG> BvpFunctions for ClosureFunctions<F, G>
+where
+    F: Fn(f64, &[f64], &[f64], f64, &mut [f64]) -> RF + Sync,
+    G: Fn(&[f64], &[f64], &[f64], f64, &mut [f64]) -> RG + Sync,
+    RF: ClosureOutput,
+    RG: ClosureOutput,
+{
+    fn dims(&self) -> Dims {
+        self.dims
+    }
+    fn interval(&self) -> (f64, f64) {
+        self.interval
+    }
+    fn ode(&self, s: f64, y: &[f64], p: &[f64], lambda: f64, f: &mut [f64]) -> Evaluated {
+        (self.ode)(s, y, p, lambda, f).into_evaluated()
+    }
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) -> Evaluated {
+        (self.bc)(ya, yb, p, lambda, g).into_evaluated()
+    }
+    fn linearity(&self) -> Linearity {
+        self.linearity
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{uniform_mesh, InitialGuess, Scheme, SolveError, SolverOptions};
+
+    fn zero(_s: f64, y: &mut [f64]) {
+        y.fill(0.0);
+    }
+
+    #[test]
+    fn closures_solve_bratu_to_its_closed_form() {
+        let bratu = from_closures(
+            Dims { n: 2, n_params: 0 },
+            (0.0, 1.0),
+            |_s, y, _p, lambda, f| {
+                f[0] = y[1];
+                f[1] = -lambda * y[0].exp();
+            },
+            |ya, yb, _p, _lambda, g| {
+                g[0] = ya[0];
+                g[1] = yb[0];
+            },
+        );
+        let sol = crate::solve(
+            &bratu,
+            1.0,
+            InitialGuess::Function {
+                mesh: uniform_mesh(0.0, 1.0, 10),
+                y: &zero,
+                params: vec![],
+            },
+            &SolverOptions::with_tolerance(Scheme::Order6, 1e-8),
+        )
+        .unwrap();
+        // u'(0) = θ tanh(θ/4) with θ = √(2λ) cosh(θ/4) (lower branch).
+        let mut theta = 1.0_f64;
+        for _ in 0..200 {
+            theta = (2.0_f64).sqrt() * (theta / 4.0).cosh();
+        }
+        let exact = theta * (theta / 4.0).tanh();
+        assert!((sol.node(0)[1] - exact).abs() < 1e-8, "{}", sol.node(0)[1]);
+    }
+
+    #[test]
+    fn an_error_from_a_closure_stops_the_solve_with_its_message() {
+        let failing = from_closures(
+            Dims { n: 1, n_params: 0 },
+            (0.0, 1.0),
+            |s, y, _p, _lambda, f| {
+                if s > 0.5 {
+                    return Err("undefined beyond s = 0.5");
+                }
+                f[0] = -y[0];
+                Ok(())
+            },
+            |ya, _yb, _p, _lambda, g| {
+                g[0] = ya[0] - 1.0;
+            },
+        );
+        let err = crate::solve(
+            &failing,
+            0.0,
+            InitialGuess::Function {
+                mesh: uniform_mesh(0.0, 1.0, 4),
+                y: &zero,
+                params: vec![],
+            },
+            &SolverOptions::default(),
+        )
+        .unwrap_err();
+        assert!(matches!(err, SolveError::Problem { .. }), "{err}");
+        assert!(
+            err.to_string().contains("undefined beyond s = 0.5"),
+            "{err}"
+        );
+    }
+}
