@@ -1,11 +1,15 @@
-//! Chunked forward-mode differentiation without allocation in steady state.
+//! Chunked forward-mode differentiation without allocation in steady state:
+//! the one engine behind [`crate::AutoDiff`]'s Jacobians and the
+//! optimal-control layer's gradients and Hessians of H.
 //!
 //! Directions are seeded `CHUNK` at a time into fixed-size dual numbers
-//! (`DualSVec64<CHUNK>` for first derivatives), and `BLOCK` × `BLOCK` at a
-//! time into hyper-dual numbers (`HyperDualSVec64<BLOCK, BLOCK>` for blocks
-//! of second derivatives), so the types are `Copy` and
-//! the sizes of the user's problem stay runtime values. The dual-valued
-//! argument and work vectors live in thread-local buffers that grow once.
+//! (`DualSVec64<CHUNK>` for first derivatives, ForwardDiff.jl's chunking),
+//! and `BLOCK` × `BLOCK` at a time into hyper-dual numbers
+//! (`HyperDualSVec64<BLOCK, BLOCK>` for blocks of second derivatives), so
+//! the types are `Copy` and the sizes of the user's problem stay runtime
+//! values: a Jacobian along k directions costs ⌈k / CHUNK⌉ evaluations. The
+//! dual-valued argument and work vectors live in thread-local buffers that
+//! grow once.
 
 use std::cell::RefCell;
 use std::ops::Range;
@@ -13,23 +17,22 @@ use std::thread::LocalKey;
 
 use num_dual::{DualSVec64, HyperDualSVec64};
 
-use crate::problem::Scalar;
+use crate::Scalar;
 
 /// Number of directions seeded per evaluation.
 const CHUNK: usize = 8;
 
 /// Number of directions per side of a hyper-dual block. Small blocks mean
-/// more passes of the user's functions, large ones bigger values to copy:
-/// on `rolling-disk` (16 directions) 4 took 31 s, 2 took 40 s, 3 45 s,
-/// 5 39 s and 8 42.6 s. The size changes the rounding of some second
-/// derivatives (the ball's, by 1e-15 relative; not the disk's).
+/// more passes of the user's functions, large ones bigger values to copy;
+/// 4 is the fastest on the paper's problems (docs/performance.md). The
+/// size changes the rounding of some second derivatives.
 const BLOCK: usize = 4;
 
 type First = DualSVec64<CHUNK>;
 type Second = HyperDualSVec64<BLOCK, BLOCK>;
 
 /// A scalar function of a vector, generic over the scalar type.
-pub(crate) trait ScalarFunction {
+pub trait ScalarFunction {
     /// Length of the work vector `eval` needs.
     fn work_len(&self) -> usize;
 
@@ -42,7 +45,7 @@ pub(crate) trait ScalarFunction {
 /// H = L + λᵀf is in λ. Its derivatives along the coefficients are g and
 /// g's derivatives, so the coefficients need never be seeded: they enter
 /// as plain `f64` constants.
-pub(crate) trait AffineFunction {
+pub trait AffineFunction {
     /// The coefficient slots of z; their number is the length of g.
     fn coefficients(&self) -> Range<usize>;
 
@@ -52,12 +55,15 @@ pub(crate) trait AffineFunction {
 }
 
 /// A vector function of a vector, generic over the scalar type.
-pub(crate) trait VectorFunction {
+pub trait VectorFunction {
+    /// Why an evaluation may fail (`std::convert::Infallible` if it cannot).
+    type Error;
+
     /// Number of outputs.
     fn n_out(&self) -> usize;
 
     /// Writes the value at `z` into `out`.
-    fn eval<D: Scalar>(&self, z: &[D], out: &mut [D]);
+    fn eval<D: Scalar>(&self, z: &[D], out: &mut [D]) -> Result<(), Self::Error>;
 }
 
 thread_local! {
@@ -68,7 +74,7 @@ thread_local! {
 
 /// Runs `body` on a thread-local buffer of `len` elements; a re-entrant call
 /// (the buffer already borrowed) gets a fresh one instead of panicking.
-pub(crate) fn with_buffer<T: Copy + 'static, R>(
+pub fn with_buffer<T: Copy + 'static, R>(
     key: &'static LocalKey<RefCell<Vec<T>>>,
     len: usize,
     fill: T,
@@ -91,17 +97,12 @@ fn seed_range(part: usize, size: usize, len: usize) -> Range<usize> {
 }
 
 /// Value of `f` at `z`.
-pub(crate) fn value<F: ScalarFunction>(f: &F, z: &[f64]) -> f64 {
+pub fn value<F: ScalarFunction>(f: &F, z: &[f64]) -> f64 {
     with_buffer(&REAL, f.work_len(), 0.0, |work| f.eval(z, work))
 }
 
 /// Value of `f` at `z` and its gradient along the coordinates `dirs`.
-pub(crate) fn gradient<F: ScalarFunction>(
-    f: &F,
-    z: &[f64],
-    dirs: &[usize],
-    grad: &mut [f64],
-) -> f64 {
+pub fn gradient<F: ScalarFunction>(f: &F, z: &[f64], dirs: &[usize], grad: &mut [f64]) -> f64 {
     let nz = z.len();
     with_buffer(&FIRST, nz + f.work_len(), First::from_re(0.0), |buf| {
         let (zd, work) = buf.split_at_mut(nz);
@@ -127,7 +128,7 @@ pub(crate) fn gradient<F: ScalarFunction>(
 /// Value, gradient and Hessian (row-major, `dirs.len()²`) of `f` at `z`
 /// along the coordinates `dirs`; only the blocks on and above the diagonal
 /// are evaluated, the rest by symmetry.
-pub(crate) fn hessian<F: ScalarFunction>(
+pub fn hessian<F: ScalarFunction>(
     f: &F,
     z: &[f64],
     dirs: &[usize],
@@ -176,12 +177,7 @@ pub(crate) fn hessian<F: ScalarFunction>(
 /// Gradient of the affine `f` at `z` (length `z.len()`, in z's indexing):
 /// along `dirs` by dual numbers, along the coefficients as g. Other entries
 /// are left as they are.
-pub(crate) fn affine_gradient<F: AffineFunction>(
-    f: &F,
-    z: &[f64],
-    dirs: &[usize],
-    grad: &mut [f64],
-) {
+pub fn affine_gradient<F: AffineFunction>(f: &F, z: &[f64], dirs: &[usize], grad: &mut [f64]) {
     let nz = z.len();
     let coef = f.coefficients();
     let lambda = &z[coef.clone()];
@@ -215,7 +211,7 @@ pub(crate) fn affine_gradient<F: AffineFunction>(
 /// lying wholly in `dirs[rows..]` are skipped), the coefficient rows and
 /// columns from the first derivatives of g in the same passes, and the
 /// coefficient block is zero. Entries not computed are NaN.
-pub(crate) fn affine_hessian<F: AffineFunction>(
+pub fn affine_hessian<F: AffineFunction>(
     f: &F,
     z: &[f64],
     dirs: &[usize],
@@ -279,13 +275,26 @@ pub(crate) fn affine_hessian<F: AffineFunction>(
 
 /// Value (into `out`) and Jacobian (row-major, `n_out × dirs.len()`) of `f`
 /// at `z` along the coordinates `dirs`.
-pub(crate) fn jacobian<F: VectorFunction>(
+pub fn jacobian<F: VectorFunction>(
     f: &F,
     z: &[f64],
     dirs: &[usize],
     out: &mut [f64],
     jac: &mut [f64],
-) {
+) -> Result<(), F::Error> {
+    let k = dirs.len();
+    jacobian_entries(f, z, dirs, out, |i, c, d| jac[i * k + c] = d)
+}
+
+/// Value (into `out`) and Jacobian of `f` at `z` along the coordinates
+/// `dirs`, handing each entry ∂f_i/∂z_{dirs[c]} to `entry(i, c, value)`.
+pub fn jacobian_entries<F: VectorFunction>(
+    f: &F,
+    z: &[f64],
+    dirs: &[usize],
+    out: &mut [f64],
+    mut entry: impl FnMut(usize, usize, f64),
+) -> Result<(), F::Error> {
     let nz = z.len();
     let k = dirs.len();
     with_buffer(&FIRST, nz + f.n_out(), First::from_re(0.0), |buf| {
@@ -298,13 +307,14 @@ pub(crate) fn jacobian<F: VectorFunction>(
             for (j, &d) in dirs[range.clone()].iter().enumerate() {
                 zd[d] = zd[d].derivative(j);
             }
-            f.eval(zd, od);
+            f.eval(zd, od)?;
             for (i, o) in od.iter().enumerate() {
                 out[i] = o.re;
                 for (j, c) in range.clone().enumerate() {
-                    jac[i * k + c] = o.eps.0.as_ref().map_or(0.0, |e| e[j]);
+                    entry(i, c, o.eps.0.as_ref().map_or(0.0, |e| e[j]));
                 }
             }
         }
+        Ok(())
     })
 }

@@ -1,17 +1,16 @@
 //! Exact Jacobians by forward-mode automatic differentiation.
 //!
 //! The user writes F and G once, generically over a num-dual scalar; the
-//! adaptor evaluates them with vector dual numbers carrying `CHUNK`
-//! directional derivatives at a time (ForwardDiff.jl's chunking), so a
-//! Jacobian with v input variables costs ⌈v / CHUNK⌉ evaluations and no
-//! allocation after the first call on a thread.
+//! adaptor differentiates them with the chunked forward mode of
+//! [`crate::ad`], without allocation after the first call on a thread.
 
 use std::cell::RefCell;
 
-use num_dual::{Dual64, DualNum, DualSVec64};
+use num_dual::{Dual64, DualNum};
 
+use crate::ad::{self, VectorFunction};
 use crate::problem::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity, OdeJacobian,
+    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity, OdeJacobian, ProblemError,
 };
 
 /// The scalar type of functions written once for values and derivatives:
@@ -23,10 +22,6 @@ use crate::problem::{
 pub trait Scalar: DualNum<Primitive = f64> + Copy {}
 
 impl<D: DualNum<Primitive = f64> + Copy> Scalar for D {}
-
-/// Directions carried per evaluation.
-const CHUNK: usize = 8;
-type Chunk = DualSVec64<CHUNK>;
 
 /// F and G of a BVP written generically over a [`Scalar`] `D`.
 ///
@@ -67,33 +62,73 @@ impl<P> AutoDiff<P> {
     }
 }
 
+/// F at a fixed s as a function of z = (y, p, λ).
+struct OdeAt<'a, P> {
+    problem: &'a P,
+    s: f64,
+    dims: Dims,
+}
+
+impl<P: AdFunctions> VectorFunction for OdeAt<'_, P> {
+    type Error = ProblemError;
+
+    fn n_out(&self) -> usize {
+        self.dims.n
+    }
+    fn eval<D: Scalar>(&self, z: &[D], out: &mut [D]) -> Evaluated {
+        let Dims { n, n_params: np } = self.dims;
+        self.problem
+            .ode(D::from(self.s), &z[..n], &z[n..n + np], z[n + np], out)
+    }
+}
+
+/// G as a function of z = (y(a), y(b), p, λ).
+struct BcOf<'a, P> {
+    problem: &'a P,
+    dims: Dims,
+}
+
+impl<P: AdFunctions> VectorFunction for BcOf<'_, P> {
+    type Error = ProblemError;
+
+    fn n_out(&self) -> usize {
+        self.dims.n_bc()
+    }
+    fn eval<D: Scalar>(&self, z: &[D], out: &mut [D]) -> Evaluated {
+        let Dims { n, n_params: np } = self.dims;
+        let (ya, rest) = z.split_at(n);
+        let (yb, rest) = rest.split_at(n);
+        self.problem.bc(ya, yb, &rest[..np], rest[np], out)
+    }
+}
+
+/// Scratch of the Jacobian passes: the point z, the directions 0..len(z),
+/// the values, and the scalar duals of dF/ds.
 #[derive(Default)]
 struct Scratch {
-    inputs: Vec<Chunk>,
-    outputs: Vec<Chunk>,
+    z: Vec<f64>,
+    dirs: Vec<usize>,
+    values: Vec<f64>,
     scalar_inputs: Vec<Dual64>,
     scalar_outputs: Vec<Dual64>,
 }
 
-thread_local! {
-    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
-}
-
-/// Seeds `values` as dual numbers, marking the variables with global index
-/// in [first, first + CHUNK) (global index = `offset` + position).
-fn seed(out: &mut [Chunk], values: &[f64], offset: usize, first: usize) {
-    for (i, (o, v)) in out.iter_mut().zip(values).enumerate() {
-        let g = offset + i;
-        *o = if g >= first && g < first + CHUNK {
-            Chunk::from_re(*v).derivative(g - first)
-        } else {
-            Chunk::from_re(*v)
-        };
+impl Scratch {
+    /// Sets z to the concatenation of `parts` and the directions to all of
+    /// its coordinates, with room for `n_out` values.
+    fn load(&mut self, parts: &[&[f64]], n_out: usize) {
+        self.z.clear();
+        for part in parts {
+            self.z.extend_from_slice(part);
+        }
+        self.dirs.clear();
+        self.dirs.extend(0..self.z.len());
+        self.values.resize(n_out, 0.0);
     }
 }
 
-fn derivative(x: &Chunk, k: usize) -> f64 {
-    x.eps.0.as_ref().map_or(0.0, |m| m[k])
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
 }
 
 impl<P: AdFunctions> BvpFunctions for AutoDiff<P> {
@@ -123,37 +158,28 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
         lambda: f64,
         mut jac: OdeJacobian<'_>,
     ) -> Evaluated {
-        let Dims { n, n_params: np } = self.problem.dims();
-        let vars = n + np + 1;
+        let dims = self.problem.dims();
+        let (n, np) = (dims.n, dims.n_params);
+        let f = OdeAt {
+            problem: &self.problem,
+            s,
+            dims,
+        };
         SCRATCH.with(|cell| {
             let mut scratch = cell.borrow_mut();
+            scratch.load(&[y, p, &[lambda]], n);
             let Scratch {
-                inputs, outputs, ..
+                z, dirs, values, ..
             } = &mut *scratch;
-            inputs.resize(n + np + 1, Chunk::from_re(0.0));
-            outputs.resize(n, Chunk::from_re(0.0));
-            for first in (0..vars).step_by(CHUNK) {
-                let (yd, rest) = inputs.split_at_mut(n);
-                let (pd, ld) = rest.split_at_mut(np);
-                seed(yd, y, 0, first);
-                seed(pd, p, n, first);
-                seed(ld, &[lambda], n + np, first);
-                self.problem
-                    .ode(Chunk::from_re(s), yd, pd, ld[0], outputs)?;
-                for v in first..(first + CHUNK).min(vars) {
-                    for (i, out) in outputs.iter().enumerate() {
-                        let d = derivative(out, v - first);
-                        if v < n {
-                            jac.dy[(i, v)] = d;
-                        } else if v < n + np {
-                            jac.dp[(i, v - n)] = d;
-                        } else {
-                            jac.dlambda[i] = d;
-                        }
-                    }
+            ad::jacobian_entries(&f, z, dirs, values, |i, v, d| {
+                if v < n {
+                    jac.dy[(i, v)] = d;
+                } else if v < n + np {
+                    jac.dp[(i, v - n)] = d;
+                } else {
+                    jac.dlambda[i] = d;
                 }
-            }
-            Ok(())
+            })
         })
     }
 
@@ -165,40 +191,29 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
         lambda: f64,
         mut jac: BcJacobian<'_>,
     ) -> Evaluated {
-        let Dims { n, n_params: np } = self.problem.dims();
-        let vars = 2 * n + np + 1;
+        let dims = self.problem.dims();
+        let (n, np) = (dims.n, dims.n_params);
+        let g = BcOf {
+            problem: &self.problem,
+            dims,
+        };
         SCRATCH.with(|cell| {
             let mut scratch = cell.borrow_mut();
+            scratch.load(&[ya, yb, p, &[lambda]], dims.n_bc());
             let Scratch {
-                inputs, outputs, ..
+                z, dirs, values, ..
             } = &mut *scratch;
-            inputs.resize(vars, Chunk::from_re(0.0));
-            outputs.resize(n + np, Chunk::from_re(0.0));
-            for first in (0..vars).step_by(CHUNK) {
-                let (ad, rest) = inputs.split_at_mut(n);
-                let (bd, rest) = rest.split_at_mut(n);
-                let (pd, ld) = rest.split_at_mut(np);
-                seed(ad, ya, 0, first);
-                seed(bd, yb, n, first);
-                seed(pd, p, 2 * n, first);
-                seed(ld, &[lambda], 2 * n + np, first);
-                self.problem.bc(ad, bd, pd, ld[0], outputs)?;
-                for v in first..(first + CHUNK).min(vars) {
-                    for (i, out) in outputs.iter().enumerate() {
-                        let d = derivative(out, v - first);
-                        if v < n {
-                            jac.dya[(i, v)] = d;
-                        } else if v < 2 * n {
-                            jac.dyb[(i, v - n)] = d;
-                        } else if v < 2 * n + np {
-                            jac.dp[(i, v - 2 * n)] = d;
-                        } else {
-                            jac.dlambda[i] = d;
-                        }
-                    }
+            ad::jacobian_entries(&g, z, dirs, values, |i, v, d| {
+                if v < n {
+                    jac.dya[(i, v)] = d;
+                } else if v < 2 * n {
+                    jac.dyb[(i, v - n)] = d;
+                } else if v < 2 * n + np {
+                    jac.dp[(i, v - 2 * n)] = d;
+                } else {
+                    jac.dlambda[i] = d;
                 }
-            }
-            Ok(())
+            })
         })
     }
 

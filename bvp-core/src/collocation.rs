@@ -473,7 +473,20 @@ impl Collocation {
             })?;
         check_finite(&self.bc_block, Evaluation::BcJacobian, self.mesh[0])?;
         self.system.set_bc_block(&self.bc_block);
-        self.system.factorize().map_err(|e| linear_error(e, big_n))
+        self.system
+            .factorize()
+            .map_err(|e| match linear_error(e, big_n) {
+                SolveError::SingularJacobian {
+                    intervals,
+                    detail,
+                    last,
+                } => SolveError::SingularJacobian {
+                    intervals,
+                    detail: detail + &stationary_conditions_hint(&self.bc_block, nbc),
+                    last,
+                },
+                other => other,
+            })
     }
 
     /// ∂x/∂λ of the discrete solution: one solve with the last
@@ -817,6 +830,22 @@ fn condense(
     lu_solve(dmat, mn, piv, kint, width);
     gemm_acc(block, n, width, emat, mn, kint, -1.0);
     Ok(())
+}
+
+/// Names the boundary conditions whose rows of ∂G/∂(y(a), y(b), p) are zero
+/// (`bc_block` column-major with `rows` rows), which alone make the Newton
+/// matrix singular: the iterate makes them stationary, as zero costates do
+/// to a free time's transversality condition. Empty when there are none.
+fn stationary_conditions_hint(bc_block: &[f64], rows: usize) -> String {
+    let zero: Vec<usize> = (0..rows)
+        .filter(|&i| bc_block.iter().skip(i).step_by(rows).all(|&v| v == 0.0))
+        .collect();
+    if zero.is_empty() {
+        return String::new();
+    }
+    format!(
+        "; boundary conditions {zero:?} (rows of G) have zero derivatives with respect to y(a), y(b) and p at this iterate, so no Newton step can change them: the initial guess makes them stationary and needs changing (zero costates or multipliers often do this)"
+    )
 }
 
 pub(crate) fn linear_error(e: LinearSolveError, intervals: usize) -> SolveError {

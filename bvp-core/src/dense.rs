@@ -169,15 +169,14 @@ pub(crate) fn gemm_acc(
 /// after a call into faer's matrix kernels.
 ///
 /// faer's x86 matrix-multiply kernels (the assembly of its
-/// `private-gemm-x86` dependency; on the AVX-512 development machine a
-/// 34 × 34 × 35 product reached them, 24 × 8 × 8 did not) return without
-/// `vzeroupper`. Until something clears it, the dirty upper state makes
-/// every legacy-SSE instruction after it pay a transition penalty: in a
-/// portable (SSE2) build, glibc's `sincos` called from Rust took 148 ns a
-/// call instead of 9 and plain SSE arithmetic 13 % longer, which slowed the
-/// problem evaluations that followed a condensation on the same thread.
-/// Code built for x86-64-v3 (this workspace's default, VEX-encoded) showed
-/// no penalty; the call keeps portable builds fast. A no-op off x86-64 and
+/// `private-gemm-x86` dependency, reached by the larger products only)
+/// return without `vzeroupper`. Until something clears it, the dirty upper
+/// state makes every legacy-SSE instruction after it pay a transition
+/// penalty, in glibc's `sincos` called from Rust and in plain SSE
+/// arithmetic, which slows the problem evaluations that follow a
+/// condensation on the same thread (docs/performance.md). Code built for
+/// x86-64-v3 (this workspace's default, VEX-encoded) pays no penalty; the
+/// call keeps portable builds fast. A no-op off x86-64 and
 /// on CPUs without AVX.
 #[inline]
 pub(crate) fn clear_upper_simd_state() {

@@ -7,12 +7,14 @@
 //! boundary residual meet the requested tolerances, or a [`SolveError`]
 //! carrying what was computed.
 
-pub mod autodiff;
+pub mod ad;
+mod autodiff;
 mod check;
+mod closures;
 mod collocation;
 mod dense;
 mod determinant;
-pub mod error;
+mod error;
 mod error_estimate;
 mod finite_diff;
 mod guess;
@@ -20,19 +22,20 @@ mod interpolant;
 mod linear_solve;
 mod mesh_selection;
 mod newton;
-pub mod options;
+mod options;
 mod piecewise;
-pub mod problem;
+mod problem;
 pub mod quadrature;
 mod residuals;
-pub mod scheme;
-pub mod solution;
+mod scheme;
+mod solution;
 mod solver;
-pub mod stats;
-pub mod threading;
+mod stats;
+mod threading;
 
 pub use autodiff::{AdFunctions, AutoDiff, Scalar};
 pub use check::{check_jacobians, CheckPoint, JacobianEntry, JacobianReport};
+pub use closures::{from_closures, ClosureFunctions, ClosureOutput};
 pub use determinant::Determinant;
 pub use error::{Evaluation, NewtonFailure, NewtonRecord, SolveError};
 pub use finite_diff::FiniteDiff;
@@ -50,4 +53,4 @@ pub use scheme::Scheme;
 pub use solution::Solution;
 pub use solver::{solve, Solver};
 pub use stats::{work_totals, MeshRecord, SolveStats, WorkTotals};
-pub use threading::Threading;
+pub use threading::{Threading, AUTO_MIN_PASS};

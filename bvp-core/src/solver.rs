@@ -39,8 +39,8 @@ pub struct Solver {
 /// it has held, so one covers a mesh and its halving (re-dimensioning up
 /// only zero-fills the grown part); each costs about (s² + 4s + 7) n²
 /// doubles per interval for s interior stages (146 KB for the ball's sweep
-/// problem, n = 31, order 6), and three exact-size ones held up to 4 GB in
-/// Section 3.3.
+/// problem, n = 31, order 6), so that on the ball's long meshes more than
+/// one would hold gigabytes.
 const CACHED_WORKSPACES: usize = 1;
 
 /// Solves the BVP at continuation parameter `lambda` from `guess`.
@@ -73,25 +73,34 @@ impl Solver {
         }
     }
 
-    /// The options in force.
+    /// The options it was made with, which [`Solver::solve`] uses.
     pub fn options(&self) -> &SolverOptions {
         &self.options
     }
 
-    /// Mutable access to the options (tolerances may change between calls).
-    pub fn options_mut(&mut self) -> &mut SolverOptions {
-        &mut self.options
-    }
-
-    /// See [`solve`].
+    /// See [`solve`]; with the solver's own options.
     pub fn solve<P: BvpProblem + ?Sized>(
         &mut self,
         problem: &P,
         lambda: f64,
         guess: InitialGuess<'_>,
     ) -> Result<Solution, SolveError> {
+        let options = self.options.clone();
+        self.solve_with(problem, lambda, guess, &options)
+    }
+
+    /// See [`solve`]; with `options` for this call only (a continuation's
+    /// sub-solves derive theirs from the solver's: a mesh cap, residual
+    /// control, ∂/∂λ), keeping the workspace.
+    pub fn solve_with<P: BvpProblem + ?Sized>(
+        &mut self,
+        problem: &P,
+        lambda: f64,
+        guess: InitialGuess<'_>,
+        options: &SolverOptions,
+    ) -> Result<Solution, SolveError> {
         let mut stats = SolveStats::default();
-        let result = self.run(problem, lambda, guess, &mut stats);
+        let result = self.run(problem, lambda, guess, options, &mut stats);
         record_work(&stats);
         result
     }
@@ -103,10 +112,10 @@ impl Solver {
         problem: &P,
         lambda: f64,
         guess: InitialGuess<'_>,
+        opts: &SolverOptions,
         stats: &mut SolveStats,
     ) -> Result<Solution, SolveError> {
         let start = Instant::now();
-        let opts = self.options.clone();
         opts.validate()?;
         let dims = problem.dims();
         if dims.n == 0 {
@@ -140,7 +149,7 @@ impl Solver {
         let mut amplification = 0.5f64.powi(order as i32);
         for _pass in 0..opts.max_mesh_passes {
             let intervals = mesh.len() - 1;
-            let pass = match self.pass(problem, &mesh, &mut x, lambda, &opts, stats) {
+            let pass = match self.pass(problem, &mesh, &mut x, lambda, opts, stats) {
                 Ok(p) => p,
                 Err(e) => {
                     if let Some(accepted) = fallback.take() {
@@ -157,7 +166,7 @@ impl Solver {
                 return Ok(finish(pass.solution, stats, start));
             }
             if verify && pass.bc_ok && amplification * pass.max_local <= 1.0 {
-                match self.verify(problem, &pass.solution, lambda, &opts, stats) {
+                match self.verify(problem, &pass.solution, lambda, opts, stats) {
                     Ok((fine, global)) => {
                         amplification = (global / pass.max_local.max(f64::MIN_POSITIVE))
                             .clamp(MIN_AMPLIFICATION, MAX_AMPLIFICATION);

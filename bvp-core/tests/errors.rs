@@ -178,3 +178,40 @@ fn mesh_limit_returns_best_solution() {
         other => panic!("expected MeshLimit, got {other:?}"),
     }
 }
+
+/// y' = p, y(0) = 0, p² = 1: at p = 0 the second condition is stationary.
+struct SquareParameter;
+
+impl AdFunctions for SquareParameter {
+    fn dims(&self) -> Dims {
+        Dims { n: 1, n_params: 1 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn ode<D: Scalar>(&self, _s: D, _y: &[D], p: &[D], _l: D, f: &mut [D]) -> Evaluated {
+        f[0] = p[0];
+        Ok(())
+    }
+    fn bc<D: Scalar>(&self, ya: &[D], _yb: &[D], p: &[D], _l: D, g: &mut [D]) -> Evaluated {
+        g[0] = ya[0];
+        g[1] = p[0] * p[0] - 1.0;
+        Ok(())
+    }
+}
+
+#[test]
+fn a_stationary_boundary_condition_is_named_in_the_singular_error() {
+    let opts = SolverOptions::default();
+    let problem = AutoDiff::new(SquareParameter);
+    match solve_from_constant(&problem, 0.0, &[0.0], vec![0.0], 4, &opts) {
+        Err(SolveError::SingularJacobian { detail, .. }) => {
+            assert!(detail.contains("boundary conditions [1]"), "{detail}")
+        }
+        other => panic!("expected a singular Newton matrix, got {other:?}"),
+    }
+    // Away from the stationary guess the same problem solves, p = 1.
+    let sol = solve_from_constant(&problem, 0.0, &[0.0], vec![0.5], 4, &opts)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert!((sol.function.params[0] - 1.0).abs() < 1e-12);
+}

@@ -15,7 +15,7 @@
 
 use bvp_core::{
     BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Evaluation, InitialGuess, Linearity,
-    OdeJacobian, Solution, SolveError, Solver,
+    OdeJacobian, Solution, SolveError, Solver, SolverOptions,
 };
 
 use crate::augment::dot;
@@ -217,6 +217,7 @@ pub fn newton_correction<P: BvpProblem + ?Sized>(
     iterate: &Combination,
     tangent: &Tangent,
     solver: &mut Solver,
+    options: &SolverOptions,
 ) -> Result<(Solution, f64), SolveError> {
     let cp = CorrectorProblem::new(problem, iterate, tangent)?;
     let d = problem.dims();
@@ -229,10 +230,11 @@ pub fn newton_correction<P: BvpProblem + ?Sized>(
         squares += value.iter().map(|v| v * v).sum::<f64>();
     }
     let size = (squares / (mesh.len() * d.n) as f64).sqrt();
-    let saved = solver.options().atol;
-    let floor = solver.options().rtol * size;
-    solver.options_mut().atol = saved.max(floor);
-    let sol = solver.solve(
+    let options = SolverOptions {
+        atol: options.atol.max(options.rtol * size),
+        ..options.clone()
+    };
+    let sol = solver.solve_with(
         &cp,
         iterate.lambda,
         InitialGuess::Function {
@@ -240,7 +242,7 @@ pub fn newton_correction<P: BvpProblem + ?Sized>(
             y: &zero,
             params: vec![0.0; d.n_params + 1],
         },
-    );
-    solver.options_mut().atol = saved;
-    Ok(strip(&sol?, d, Some(0.0)))
+        &options,
+    )?;
+    Ok(strip(&sol, d, Some(0.0)))
 }

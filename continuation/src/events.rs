@@ -19,7 +19,7 @@ use crate::augment::strip;
 use crate::continuity::StepGeometry;
 use crate::inner_product::{combination_norm, PointView};
 use crate::rules::{StepFailure, StepRules};
-use crate::sweep::{solve_at, Sample};
+use crate::sweep::{solve_at, sweep_solve_options, Sample};
 use crate::tangent::Tangent;
 use crate::tangent_problem::pseudo_arclength_tangent;
 
@@ -191,6 +191,8 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
     }
 
     fn solve_once(&mut self, sigma: f64) -> Result<Solution, StepFailure> {
+        let options =
+            sweep_solve_options(self.solver.options(), self.rules, self.base.n_intervals());
         let (sol, _) = solve_at(
             self.problem,
             self.base,
@@ -199,6 +201,7 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
             sigma,
             self.rules,
             self.solver,
+            &options,
         )?;
         self.iterations += sol.stats.newton_iterations;
         let pos = self.samples.partition_point(|s| s.sigma < sigma);

@@ -4,7 +4,7 @@
 //! (C.26)-(C.27), optional polish (C.35), and the continuity checks of
 //! every accepted point.
 
-use bvp_core::{BvpProblem, InitialGuess, Solution, SolveError, Solver};
+use bvp_core::{BvpProblem, InitialGuess, Solution, SolveError, Solver, SolverOptions};
 use serde::{Deserialize, Serialize};
 
 use crate::augment::{lift, strip};
@@ -15,7 +15,6 @@ use crate::direction::Direction;
 use crate::error::{positive, ContinuationError};
 use crate::inner_product::{point_norm, PointView};
 use crate::predictor::Combination;
-use crate::rules::with_mesh_cap;
 use crate::step::{StepContext, StepOutcome, StepPoint, StopReason};
 use crate::step_control::StepControl;
 use crate::sweep::Sample;
@@ -280,9 +279,7 @@ fn attempt<P: BvpProblem + ?Sized>(
     options: &PredictorCorrectorOptions,
     work: &mut StepWork,
 ) -> Option<Accepted> {
-    let cap = ctx
-        .rules
-        .mesh_cap(base.n_intervals(), ctx.solver.options().max_intervals);
+    let capped = ctx.rules.capped(ctx.solver.options(), base.n_intervals());
     // Line 14, the tangent predictor (C.22).
     let mut iterate = Combination::predictor(base, base.lambda, t, sigma);
     let norm1 = match iterate.norm() {
@@ -292,9 +289,7 @@ fn attempt<P: BvpProblem + ?Sized>(
     let mut converged = None;
     for k in 1..=options.max_corrections {
         work.solves += 1;
-        let correction = with_mesh_cap(ctx.solver, cap, |solver| {
-            newton_correction(ctx.problem, &iterate, t, solver)
-        });
+        let correction = newton_correction(ctx.problem, &iterate, t, ctx.solver, &capped);
         match correction {
             Ok((dy, dl)) => {
                 work.iterations += dy.stats.newton_iterations;
@@ -320,9 +315,7 @@ fn attempt<P: BvpProblem + ?Sized>(
     };
     let (point, sample) = if options.polish {
         work.solves += 1;
-        let polished = with_mesh_cap(ctx.solver, cap, |solver| {
-            polish(ctx.problem, base, t, &iterate, sigma, solver)
-        });
+        let polished = polish(ctx.problem, base, t, &iterate, sigma, ctx.solver, &capped);
         match polished {
             Ok((p, s)) => {
                 work.iterations += s.solution.stats.newton_iterations;
@@ -393,6 +386,7 @@ fn polish<P: BvpProblem + ?Sized>(
     iterate: &Combination,
     sigma: f64,
     solver: &mut Solver,
+    options: &SolverOptions,
 ) -> Result<(Solution, Sample), SolveError> {
     let d = problem.dims();
     let sp = SweepProblem::new(problem, base, t);
@@ -403,7 +397,7 @@ fn polish<P: BvpProblem + ?Sized>(
     };
     let mut params = iterate.params();
     params.push(iterate.lambda);
-    let aug = solver.solve(
+    let aug = solver.solve_with(
         &sp,
         sigma,
         InitialGuess::Function {
@@ -411,6 +405,7 @@ fn polish<P: BvpProblem + ?Sized>(
             y: &guess,
             params,
         },
+        options,
     )?;
     let (p, _) = strip(&aug, d, None);
     Ok((

@@ -1,7 +1,7 @@
 //! What every solve of a continuation step is held to: the continuity
 //! checks, the user's guards and the work budget.
 
-use bvp_core::{Solution, SolveError, Solver};
+use bvp_core::{Solution, SolveError, Solver, SolverOptions};
 
 use crate::continuity::{ContinuityOptions, Guard, Rejection};
 use crate::inner_product::{combination_norm, PointView};
@@ -22,6 +22,15 @@ impl StepRules<'_, '_> {
     pub fn mesh_cap(&self, intervals: usize, solver_cap: usize) -> usize {
         let grown = (self.budget.mesh_growth * intervals as f64).ceil() as usize;
         grown.max(self.budget.min_intervals).min(solver_cap)
+    }
+
+    /// `options` with the mesh limited to [`StepRules::mesh_cap`] of a step
+    /// from a point on `intervals`.
+    pub fn capped(&self, options: &SolverOptions, intervals: usize) -> SolverOptions {
+        SolverOptions {
+            max_intervals: self.mesh_cap(intervals, options.max_intervals),
+            ..options.clone()
+        }
     }
 
     /// The distance below which two solves of `solver` near the point
@@ -60,17 +69,4 @@ impl std::fmt::Display for StepFailure {
             StepFailure::Rejected(r) => write!(f, "rejected: {r}"),
         }
     }
-}
-
-/// Runs `solve` with the solver's mesh limited to `cap` intervals.
-pub(crate) fn with_mesh_cap<T>(
-    solver: &mut Solver,
-    cap: usize,
-    solve: impl FnOnce(&mut Solver) -> T,
-) -> T {
-    let saved = solver.options().max_intervals;
-    solver.options_mut().max_intervals = cap;
-    let out = solve(solver);
-    solver.options_mut().max_intervals = saved;
-    out
 }

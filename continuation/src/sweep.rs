@@ -6,6 +6,7 @@
 
 use bvp_core::{
     BvpProblem, ErrorControl, InitialGuess, PiecewisePolynomial, Solution, SolveError, Solver,
+    SolverOptions,
 };
 use serde::{Deserialize, Serialize};
 
@@ -13,7 +14,7 @@ use crate::augment::{lift, strip};
 use crate::continuity::{After, StepGeometry};
 use crate::error::{positive, ContinuationError};
 use crate::inner_product::{combination_norm, PointView};
-use crate::rules::{with_mesh_cap, StepFailure, StepRules};
+use crate::rules::{StepFailure, StepRules};
 use crate::sweep_problem::SweepProblem;
 use crate::tangent::Tangent;
 
@@ -346,18 +347,18 @@ impl<'s> Prediction<'s> {
     }
 }
 
-/// Runs a solve of the sweep problem: mesh limited to `cap`, and its
-/// derivative dx/dσ computed for the predictors and checks that follow.
-fn with_sweep_options<T>(
-    solver: &mut Solver,
-    cap: usize,
-    solve: impl FnOnce(&mut Solver) -> T,
-) -> T {
-    let saved = solver.options().parameter_derivative;
-    solver.options_mut().parameter_derivative = true;
-    let out = with_mesh_cap(solver, cap, solve);
-    solver.options_mut().parameter_derivative = saved;
-    out
+/// The options of the solves of the sweep problem from a base point on
+/// `intervals`: `options` with the step's mesh cap `rules.mesh_cap`, and
+/// the derivative dx/dσ computed for the predictors and checks that follow.
+pub(crate) fn sweep_solve_options(
+    options: &SolverOptions,
+    rules: &StepRules<'_, '_>,
+    intervals: usize,
+) -> SolverOptions {
+    SolverOptions {
+        parameter_derivative: true,
+        ..rules.capped(options, intervals)
+    }
 }
 
 /// Solves (D.14) at one σ from the samples' prediction and checks that the
@@ -372,14 +373,14 @@ pub(crate) fn solve_at<P: BvpProblem + ?Sized>(
     sigma: f64,
     rules: &StepRules<'_, '_>,
     solver: &mut Solver,
+    options: &SolverOptions,
 ) -> Result<(Solution, StepGeometry), StepFailure> {
     let sp = SweepProblem::new(problem, base, tangent);
     let prediction = Prediction::new(samples, tangent, sigma);
     let near = prediction.near();
     let (mesh, f, params) = prediction.guess();
-    let cap = rules.mesh_cap(base.n_intervals(), solver.options().max_intervals);
-    let sol = with_sweep_options(solver, cap, |solver| {
-        solver.solve(
+    let sol = solver
+        .solve_with(
             &sp,
             sigma,
             InitialGuess::Function {
@@ -387,9 +388,9 @@ pub(crate) fn solve_at<P: BvpProblem + ?Sized>(
                 y: &*f,
                 params,
             },
+            options,
         )
-    })
-    .map_err(StepFailure::Solve)?;
+        .map_err(StepFailure::Solve)?;
     let noise = rules
         .noise(solver, &near.solution)
         .map_err(StepFailure::Solve)?;
@@ -441,14 +442,19 @@ fn verify_end<P: BvpProblem + ?Sized>(
     // error may need several times more intervals: the cap is the square
     // of the budget's growth factor. A failure here shortens nothing, it
     // leaves the end point unverified.
-    let cap = rules.mesh_cap(
+    let options = sweep_solve_options(
+        solver.options(),
+        rules,
         rules.mesh_cap(base.n_intervals(), usize::MAX),
-        solver.options().max_intervals,
     );
-    let sol = with_sweep_options(solver, cap, |solver| {
-        solver.solve(&sp, end.sigma, InitialGuess::Solution(&end.solution))
-    })
-    .map_err(StepFailure::Solve)?;
+    let sol = solver
+        .solve_with(
+            &sp,
+            end.sigma,
+            InitialGuess::Solution(&end.solution),
+            &options,
+        )
+        .map_err(StepFailure::Solve)?;
     let moved = [
         (1.0, PointView::augmented(&sol.function)),
         (-1.0, PointView::augmented(&end.solution.function)),
@@ -524,8 +530,10 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
     // Sub-steps only carry the sweep along; their accuracy is never
     // reported, so they skip the mesh-halving verification, and the point
     // the sweep ends on is verified once at the end.
-    let control = solver.options().error_control;
-    solver.options_mut().error_control = ErrorControl::Residual;
+    let substep_options = SolverOptions {
+        error_control: ErrorControl::Residual,
+        ..sweep_solve_options(solver.options(), rules, base.n_intervals())
+    };
     let stop = loop {
         let sigma = samples[samples.len() - 1].sigma;
         if sigma >= sigma_max {
@@ -540,7 +548,16 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
         // most recent pair is the best local model.
         let k = samples.len();
         let recent = &samples[k.saturating_sub(2)..];
-        match solve_at(problem, base, tangent, recent, target, rules, solver) {
+        match solve_at(
+            problem,
+            base,
+            tangent,
+            recent,
+            target,
+            rules,
+            solver,
+            &substep_options,
+        ) {
             Ok((sol, geometry)) => {
                 newton_iterations += sol.stats.newton_iterations;
                 last_step = target - sigma;
@@ -593,8 +610,7 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
             }
         }
     };
-    solver.options_mut().error_control = control;
-    if control == ErrorControl::GlobalError && samples.len() > 1 {
+    if solver.options().error_control == ErrorControl::GlobalError && samples.len() > 1 {
         let k = samples.len();
         let ok = match verify_end(problem, base, tangent, &samples[k - 2..], rules, solver) {
             Ok(sol) => {

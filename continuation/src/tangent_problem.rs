@@ -18,7 +18,7 @@
 
 use bvp_core::{
     BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Evaluation, InitialGuess, Linearity,
-    OdeJacobian, Solution, SolveError, Solver,
+    OdeJacobian, Solution, SolveError, Solver, SolverOptions,
 };
 
 use crate::augment::{augmented_dims, dot, strip, BcJac, OdeJac};
@@ -301,12 +301,14 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
     // adapting or verifying a mesh of its own. It is a unit vector in the
     // (C.4) norm, so its absolute tolerance is the relative one: a tiny atol
     // would make Newton chase rounding in components near zero.
-    let saved = solver.options().clone();
-    let opts = solver.options_mut();
-    opts.adapt_mesh = false;
-    opts.atol = opts.atol.max(opts.rtol);
-    opts.bc_tol = opts.bc_tol.max(opts.rtol);
-    let sol = solver.solve(
+    let base = solver.options();
+    let options = SolverOptions {
+        adapt_mesh: false,
+        atol: base.atol.max(base.rtol),
+        bc_tol: base.bc_tol.max(base.rtol),
+        ..base.clone()
+    };
+    let sol = solver.solve_with(
         &tp,
         point.lambda,
         InitialGuess::Function {
@@ -314,9 +316,8 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
             y: &guess,
             params,
         },
-    );
-    *solver.options_mut() = saved;
-    let sol = sol?;
+        &options,
+    )?;
     let sign = sol.newton_determinant.map(|d| d.sign);
     let (v, tau) = strip(&sol, problem.dims(), Some(point.lambda));
     Ok((

@@ -12,10 +12,11 @@ use std::fmt::Write as _;
 use std::hint::black_box;
 use std::time::Instant;
 
+use bvp_core::Scalar;
 use bvp_core::{
     uniform_mesh, Block, BvpFunctions, BvpProblem, Dims, OdeJacobian, Scheme, SolverOptions,
 };
-use optimal_control::{IndirectProblem, OptimalControlProblem, Scalar, Time};
+use optimal_control::{IndirectProblem, OptimalControlProblem, Time};
 use rolling_control::{BallHomotopy, BallObstacles, DiskHomotopy, DiskTracking, Obstacle};
 
 /// A problem with its closed-form π hidden, so the layer uses Newton's

@@ -3,12 +3,16 @@
 //! on H_u = 0 with derivatives from the implicit function theorem
 //! (B.15)-(B.18).
 
-use crate::ad::{self, VectorFunction};
+use std::convert::Infallible;
+
+use bvp_core::ad::{self, VectorFunction};
+use bvp_core::Scalar;
+
 use crate::error::OcpError;
 use crate::hamiltonian::Hamiltonian;
 use crate::layout::Layout;
 use crate::linalg::solve_in_place;
-use crate::problem::{NewtonOptions, OptimalControlProblem, Scalar};
+use crate::problem::{ControlNewtonOptions, OptimalControlProblem};
 
 /// How π is obtained.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,7 +20,7 @@ pub enum ControlMethod {
     /// The problem's closed-form [`OptimalControlProblem::control_law`].
     Analytic,
     /// Newton's method (A.11) on H_u = 0.
-    Newton(NewtonOptions),
+    Newton(ControlNewtonOptions),
 }
 
 /// The user's closed-form π as a vector function of z = [t, x, λ, u, μ]
@@ -28,11 +32,13 @@ struct Formula<'a, P> {
 }
 
 impl<P: OptimalControlProblem> VectorFunction for Formula<'_, P> {
+    type Error = Infallible;
+
     fn n_out(&self) -> usize {
         self.layout.n_control
     }
 
-    fn eval<D: Scalar>(&self, z: &[D], out: &mut [D]) {
+    fn eval<D: Scalar>(&self, z: &[D], out: &mut [D]) -> Result<(), Infallible> {
         let l = self.layout;
         let n = l.n_state;
         self.problem.control_law(
@@ -42,6 +48,7 @@ impl<P: OptimalControlProblem> VectorFunction for Formula<'_, P> {
             z[l.z_mu()],
             out,
         );
+        Ok(())
     }
 }
 
@@ -136,7 +143,7 @@ impl<P: OptimalControlProblem> ControlLaw<'_, P> {
     /// Newton's method (A.11) from the u already in `z`.
     fn newton(
         &self,
-        options: NewtonOptions,
+        options: ControlNewtonOptions,
         z: &mut [f64],
         scratch: &mut ControlScratch<'_>,
     ) -> Result<(), OcpError> {
@@ -206,7 +213,8 @@ impl<P: OptimalControlProblem> ControlLaw<'_, P> {
         let nz = l.z_len();
         match method {
             ControlMethod::Analytic => {
-                ad::jacobian(&Formula { problem, layout }, z, &dirs.w, scratch.step, pi_w);
+                let Ok(()) =
+                    ad::jacobian(&Formula { problem, layout }, z, &dirs.w, scratch.step, pi_w);
             }
             ControlMethod::Newton(_) => {
                 let nw = l.w_len();

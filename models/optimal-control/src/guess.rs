@@ -32,6 +32,21 @@ impl Guess {
             params: self.params.clone(),
         }
     }
+
+    /// Sets the costates λ̃(s) at every node from `costate(s, λ̃)`, s on
+    /// [0, 1]. The states' guesses leave them zero, which makes a free
+    /// time's transversality condition Ĥ = 0 stationary whenever the
+    /// dynamics vanish at the zero-costate control (the solve then fails
+    /// with a singular Newton matrix naming that boundary condition, the
+    /// row [`crate::Layout::row_hamiltonian_b`] or `row_hamiltonian_a`):
+    /// any nonzero guess of the costates' sign and size avoids it.
+    pub fn set_costates(&mut self, costate: &dyn Fn(f64, &mut [f64])) {
+        let ny = self.y.len() / self.mesh.len().max(1);
+        let n = ny / 2;
+        for (&s, node) in self.mesh.iter().zip(self.y.chunks_exact_mut(ny.max(1))) {
+            costate(s, &mut node[n..]);
+        }
+    }
 }
 
 fn check_mesh(mesh: &[f64], ends: Option<(f64, f64)>) -> Result<(), OcpError> {
@@ -74,6 +89,8 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
     /// States x(t) from `state(t, x)` at t = a + (b − a) s for the nodes s
     /// of `mesh` (on [0, 1]), costates and multipliers zero, a and b the
     /// declared times (prescribed or guessed).
+    /// With a free time, give the costates a guess
+    /// ([`Guess::set_costates`]).
     pub fn guess_from_states(
         &self,
         mesh: &[f64],

@@ -3,9 +3,11 @@
 
 use std::ops::Range;
 
-use crate::ad::{AffineFunction, ScalarFunction};
+use bvp_core::ad::{AffineFunction, ScalarFunction};
+use bvp_core::Scalar;
+
 use crate::layout::Layout;
-use crate::problem::{OptimalControlProblem, Scalar};
+use crate::problem::OptimalControlProblem;
 
 /// H(t, x, λ, u, μ) (A.6) as a function of z = [t, x, λ, u, μ].
 ///

@@ -4,7 +4,6 @@
 //! derives H, Ĥ, f̂, Ĥ_x and the normalized ODE TPBVP (B.1)-(B.44) as a
 //! [`bvp_core::BvpProblem`] with exact forward-mode Jacobians.
 
-mod ad;
 pub mod control_law;
 pub mod error;
 pub mod evaluate;
@@ -20,5 +19,5 @@ pub use error::OcpError;
 pub use evaluate::{Extremal, ExtremalPoint};
 pub use guess::Guess;
 pub use layout::Layout;
-pub use problem::{NewtonOptions, OptimalControlProblem, Scalar, Time};
+pub use problem::{ControlNewtonOptions, OptimalControlProblem, Time};
 pub use tpbvp::IndirectProblem;

@@ -4,15 +4,8 @@
 //! math; the layer evaluates it with `f64` for values and with forward-mode
 //! dual numbers for first and second derivatives.
 
-use num_dual::DualNum;
+use bvp_core::Scalar;
 use serde::{Deserialize, Serialize};
-
-/// Scalar type of the user's functions: `f64` or a forward-mode dual number
-/// over `f64` (possibly nested). Arithmetic with plain `f64` works on the
-/// right (`x * 2.0`, not `2.0 * x`); constants are `D::from(2.0)`.
-pub trait Scalar: DualNum<Primitive = f64> + Copy {}
-
-impl<D: DualNum<Primitive = f64> + Copy> Scalar for D {}
 
 /// An endpoint time of the horizon [a, b].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -44,7 +37,7 @@ impl Time {
 /// Settings of Newton's method (A.11) on H_u = 0, used when the problem has
 /// no closed-form control law.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct NewtonOptions {
+pub struct ControlNewtonOptions {
     /// Iteration limit (default 50).
     pub max_iterations: usize,
     /// Stop when the max-norm of the step is at most `tolerance · (1 + ‖u‖∞)`
@@ -53,7 +46,7 @@ pub struct NewtonOptions {
     pub tolerance: f64,
 }
 
-impl Default for NewtonOptions {
+impl Default for ControlNewtonOptions {
     fn default() -> Self {
         Self {
             max_iterations: 50,
@@ -127,7 +120,7 @@ pub trait OptimalControlProblem: Sync {
     }
 
     /// Newton settings for (A.11).
-    fn newton_options(&self) -> NewtonOptions {
-        NewtonOptions::default()
+    fn newton_options(&self) -> ControlNewtonOptions {
+        ControlNewtonOptions::default()
     }
 }

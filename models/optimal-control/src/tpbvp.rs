@@ -5,12 +5,12 @@ use std::cell::RefCell;
 
 use bvp_core::{BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian};
 
-use crate::ad::{self, with_buffer};
 use crate::control_law::{ControlLaw, ControlMethod, ControlScratch, Directions};
 use crate::error::{check_len, OcpError};
 use crate::hamiltonian::{Endpoint, Hamiltonian};
 use crate::layout::Layout;
 use crate::problem::{OptimalControlProblem, Time};
+use bvp_core::ad::{self, with_buffer};
 
 thread_local! {
     static WORK: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };

@@ -3,8 +3,9 @@
 mod common;
 
 use bvp_core::BvpFunctions;
+use bvp_core::Scalar;
 use common::DoubleIntegrator;
-use optimal_control::{IndirectProblem, OcpError, OptimalControlProblem, Scalar, Time};
+use optimal_control::{IndirectProblem, OcpError, OptimalControlProblem, Time};
 
 /// A configurable double-integrator-like problem for bad inputs.
 struct Bad {

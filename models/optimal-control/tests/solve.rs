@@ -29,10 +29,7 @@ fn solve_extremal<P: OptimalControlProblem>(
             x[0] = t;
         })
         .unwrap();
-    let n = prob.layout().n_state;
-    for node in guess.y.chunks_exact_mut(2 * n) {
-        node[n..].fill(costate);
-    }
+    guess.set_costates(&|_s, l| l.fill(costate));
     let sol = solve(&prob, 0.0, guess.to_initial_guess(), &options()).unwrap();
     let ext = prob.extremal_of(&sol).unwrap();
     (prob, sol, ext)
@@ -83,6 +80,24 @@ fn minimum_energy_double_integrator() {
             "{:?}",
             ext.xi
         );
+    }
+}
+
+#[test]
+fn free_final_time_from_zero_costates_names_the_stationary_condition() {
+    let prob = IndirectProblem::new(FreeFinalTime { guess: 1.0 }).unwrap();
+    let guess = prob
+        .guess_from_states(&uniform_mesh(0.0, 1.0, 8), &|t, x| x[0] = t)
+        .unwrap();
+    let row = prob.layout().row_hamiltonian_b().unwrap();
+    match solve(&prob, 0.0, guess.to_initial_guess(), &options()) {
+        Err(bvp_core::SolveError::SingularJacobian { detail, .. }) => {
+            assert!(
+                detail.contains(&format!("boundary conditions [{row}]")),
+                "{detail}"
+            )
+        }
+        other => panic!("expected a singular Newton matrix, got {other:?}"),
     }
 }
 

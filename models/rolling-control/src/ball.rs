@@ -1,7 +1,8 @@
 //! Obstacle avoidance for the rolling ball, Section 3.1: the ODE
 //! formulation (3.4)-(3.15) with the control law (3.26).
 
-use optimal_control::{OptimalControlProblem, Scalar, Time};
+use bvp_core::Scalar;
+use optimal_control::{OptimalControlProblem, Time};
 use rolling_mechanics::ball::{Ball, BallState, SECTION_3_1_THETA_A};
 use rolling_mechanics::first_n;
 use serde::{Deserialize, Serialize};
@@ -416,7 +417,7 @@ fn hanging(ball: &Ball<MASSES>) -> [f64; MASSES] {
 /// Newton on the horizontal components of the system CM in (θ_2, θ_3); the
 /// 2×2 Jacobian comes from two dual-number passes.
 fn balance(ball: &Ball<MASSES>, start: [f64; MASSES]) -> [f64; MASSES] {
-    use num_dual::Dual64;
+    use bvp_core::num_dual::Dual64;
     let mut theta = start;
     for _ in 0..20 {
         let mut jac = [[0.0; 2]; 2];

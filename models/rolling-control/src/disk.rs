@@ -1,7 +1,8 @@
 //! Trajectory tracking for the rolling disk, Section 2.1: the optimal
 //! control problem (2.7)-(2.15) with the control law (2.19).
 
-use optimal_control::{OptimalControlProblem, Scalar, Time};
+use bvp_core::Scalar;
+use optimal_control::{OptimalControlProblem, Time};
 use rolling_mechanics::disk::{Disk, DiskState, SECTION_2_1_THETA_A};
 use rolling_mechanics::first_n;
 use serde::{Deserialize, Serialize};

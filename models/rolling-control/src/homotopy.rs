@@ -1,6 +1,6 @@
 //! The paper's homotopies and penalty functions.
 
-use optimal_control::Scalar;
+use bvp_core::Scalar;
 
 /// μ at which every continuation of the paper starts.
 pub const MU_START: f64 = 0.95;
@@ -60,7 +60,7 @@ mod tests {
 
     #[test]
     fn sigmoid_matches_tanh_form_and_stays_finite() {
-        use num_dual::Dual2_64;
+        use bvp_core::num_dual::Dual2_64;
         for t in [-0.03, -0.004, 0.0, 0.002, 0.05] {
             let direct: f64 = 0.5 * (1.0 + (-t / 0.01f64).tanh());
             assert!((sigmoid(t, 0.01) - direct).abs() < 1e-15);
@@ -73,7 +73,7 @@ mod tests {
 
     #[test]
     fn relu4_is_c2_at_zero() {
-        use num_dual::Dual2_64;
+        use bvp_core::num_dual::Dual2_64;
         let at = |y: f64| relu4(Dual2_64::from_re(y).derivative());
         let (l, r) = (at(-1e-9), at(1e-9));
         assert!(l.re.abs() < 1e-30 && r.re == 0.0);

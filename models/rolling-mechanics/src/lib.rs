@@ -12,7 +12,7 @@
 //!
 //! ```
 //! use nalgebra::{SMatrix, SVector};
-//! use num_dual::{jacobian, DualSVec64};
+//! use bvp_core::num_dual::{jacobian, DualSVec64};
 //! use rolling_mechanics::{Ball, BallState, MechanicsError};
 //!
 //! let ball = Ball::section_3_1()?;
@@ -49,12 +49,7 @@ pub use ball::{Ball, BallState};
 pub use disk::{Disk, DiskState};
 pub use rail::{CircularRail, Rail, RailPoint};
 
-use num_dual::DualNum;
-
-/// A real scalar the models can be evaluated in: `f64` or any (nested) dual number over `f64`.
-pub trait Scalar: DualNum<Primitive = f64> + Copy {}
-
-impl<T: DualNum<Primitive = f64> + Copy> Scalar for T {}
+use bvp_core::Scalar;
 
 /// Invalid model data given to a constructor, or a flat vector of the wrong length.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -2,7 +2,7 @@
 //! [`Scalar`].
 
 use crate::vec3::{self, Vec3};
-use crate::Scalar;
+use bvp_core::Scalar;
 
 /// A quaternion `[q_0, q_1, q_2, q_3]`, scalar part first.
 pub type Quaternion<D> = [D; 4];

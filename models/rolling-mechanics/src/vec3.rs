@@ -4,7 +4,7 @@
 
 use std::ops::Mul;
 
-use crate::Scalar;
+use bvp_core::Scalar;
 
 /// A 3-vector.
 pub type Vec3<D> = [D; 3];

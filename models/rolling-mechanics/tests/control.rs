@@ -1,11 +1,12 @@
 //! The control laws (2.19) and (3.26) against automatic differentiation of the Hamiltonians
 //! `H = L + λᵀ f(x, u)` ((2.18), (3.25)), including nested duals for second derivatives.
 
+use bvp_core::num_dual::{gradient, hessian, jacobian, DualSVec64};
+use bvp_core::Scalar;
 use nalgebra::SVector;
-use num_dual::{gradient, hessian, jacobian, DualSVec64};
 use proptest::prelude::*;
 use rolling_mechanics::quaternion;
-use rolling_mechanics::{Ball, BallState, Disk, DiskState, Scalar};
+use rolling_mechanics::{Ball, BallState, Disk, DiskState};
 
 const ALPHA: f64 = 272.0;
 const Z_D: f64 = 0.37;

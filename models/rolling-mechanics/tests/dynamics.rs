@@ -442,7 +442,7 @@ fn ball_external_torque_enters_angular_momentum_balance() {
 /// `∂(λ_Ω·Ω̇)/∂T` against dual numbers along each spatial axis of the torque.
 #[test]
 fn ball_torque_sensitivity_matches_dual_numbers() {
-    use num_dual::Dual64;
+    use bvp_core::num_dual::Dual64;
     let b = asymmetric_ball();
     let x = moving_ball_state();
     let lambda_omega = [0.4, -1.3, 0.8];

@@ -3,8 +3,9 @@
 
 #![allow(dead_code)]
 
+use bvp_core::Scalar;
 use bvp_core::{BcJacobian, Block, BvpProblem, OdeJacobian};
-use optimal_control::{OptimalControlProblem, Scalar, Time};
+use optimal_control::{OptimalControlProblem, Time};
 
 /// Minimum-energy double integrator: x₁' = x₂, x₂' = u, J = ∫₀¹ u²/2,
 /// x(0) = (0, 0), x(1) = (1, 0). Extremal u = 6 − 12t, J = 6.
