@@ -260,8 +260,8 @@ pub fn linear_system(n: usize, seed: u64) -> LinearSystem {
 /// Short label of a scheme.
 pub fn scheme_name(scheme: Scheme) -> &'static str {
     match scheme {
-        Scheme::Order4 => "L3",
-        Scheme::Order6 => "L4",
+        Scheme::Order4 => "order4",
+        Scheme::Order6 => "order6",
     }
 }
 
@@ -297,7 +297,7 @@ pub type MeshRow = (usize, usize, Option<f64>, Option<f64>, bool);
 pub struct RustRow {
     /// Case name.
     pub problem: String,
-    /// "L3" or "L4".
+    /// "order4" or "order6".
     pub scheme: String,
     /// rtol.
     pub tol: f64,

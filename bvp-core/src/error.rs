@@ -127,7 +127,7 @@ pub enum SolveError {
     #[error("linear algebra failure on a mesh of {intervals} intervals: {detail}")]
     LinearAlgebra { intervals: usize, detail: String },
     /// Newton's method failed on some mesh.
-    #[error("Newton's method failed on a mesh of {intervals} intervals: {reason} after {iterations} iterations (residual history {history:?})")]
+    #[error("Newton's method failed on a mesh of {intervals} intervals: {reason} after {iterations} iterations (residuals {})", residual_summary(.history))]
     NewtonFailed {
         reason: NewtonFailure,
         intervals: usize,
@@ -143,16 +143,54 @@ pub enum SolveError {
         max_error: f64,
         best: Box<Solution>,
     },
+    /// The mesh adaptation used all its passes before meeting the
+    /// tolerances.
+    #[error("{passes} mesh passes (max_mesh_passes) used up on a mesh of {intervals} intervals with scaled error {max_error:.3e} (1 = tolerance); the best solution is attached")]
+    PassLimit {
+        passes: usize,
+        intervals: usize,
+        max_error: f64,
+        best: Box<Solution>,
+    },
+}
+
+/// The first and last few residuals of a Newton history, for a message of
+/// one readable line.
+fn residual_summary(history: &[NewtonRecord]) -> String {
+    let show = |r: &[NewtonRecord]| {
+        r.iter()
+            .map(|h| format!("{:.2e}", h.residual))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    if history.len() <= 6 {
+        format!("[{}]", show(history))
+    } else {
+        format!(
+            "[{}, … {} more …, {}]",
+            show(&history[..3]),
+            history.len() - 6,
+            show(&history[history.len() - 3..])
+        )
+    }
 }
 
 impl SolveError {
-    /// The solution computed before the failure, if any.
+    /// A discrete solution computed before the failure, if any. It does
+    /// not meet the tolerances, and it is no answer to the problem: for
+    /// [`SolveError::NewtonFailed`] and [`SolveError::SingularJacobian`]
+    /// Newton's method converged on an earlier, coarser mesh whose error
+    /// estimate was too large (its `max_error` says by how much, 1 = the
+    /// tolerance); for [`SolveError::MeshLimit`] and
+    /// [`SolveError::PassLimit`] it is the solution on the last mesh, with
+    /// its estimate. A starting point for another attempt (a finer initial
+    /// mesh, a continuation).
     pub fn partial_solution(&self) -> Option<&Solution> {
         match self {
             SolveError::SingularJacobian { last, .. } | SolveError::NewtonFailed { last, .. } => {
                 last.as_deref()
             }
-            SolveError::MeshLimit { best, .. } => Some(best),
+            SolveError::MeshLimit { best, .. } | SolveError::PassLimit { best, .. } => Some(best),
             _ => None,
         }
     }

@@ -202,14 +202,36 @@ impl PiecewisePolynomial {
         (k, hermite_weights(degree, (s - self.mesh[k]) / h, h))
     }
 
-    /// Writes y(s) into `out` (length n).
+    /// Whether the arrays are long enough for the interpolant to read: at
+    /// least two mesh nodes, and values and derivatives at each. The fields
+    /// are public, so a function built by hand may not be; one that is not
+    /// evaluates to NaN instead of reading out of bounds.
+    fn evaluable(&self) -> bool {
+        let values = self.mesh.len() * self.dims.n;
+        self.mesh.len() >= 2
+            && self.y.len() >= values
+            && self.yp.len() >= values
+            && (self.ypp.is_empty() || self.ypp.len() >= values)
+    }
+
+    /// Writes y(s) into `out` (length n); NaN for a function that is not
+    /// well formed ([`PiecewisePolynomial::validate`]).
     pub fn eval_into(&self, s: f64, out: &mut [f64]) {
+        if !self.evaluable() {
+            out.fill(f64::NAN);
+            return;
+        }
         let (k, w) = self.weights(s);
         self.interval_data(k).eval(&w, Some(out), None);
     }
 
-    /// Writes y'(s) into `out` (length n).
+    /// Writes y'(s) into `out` (length n); NaN for a function that is not
+    /// well formed.
     pub fn eval_derivative_into(&self, s: f64, out: &mut [f64]) {
+        if !self.evaluable() {
+            out.fill(f64::NAN);
+            return;
+        }
         let (k, w) = self.weights(s);
         self.interval_data(k).eval(&w, None, Some(out));
     }
@@ -259,6 +281,20 @@ mod tests {
             params: vec![0.5],
             mesh,
         }
+    }
+
+    #[test]
+    fn a_malformed_function_evaluates_to_nan_without_reading_out_of_bounds() {
+        let mut one_node = line(vec![0.0]);
+        assert!(one_node.eval(0.5)[0].is_nan());
+        one_node.mesh.clear();
+        assert!(one_node.eval(0.5)[0].is_nan());
+        let mut short = line(vec![0.0, 0.5, 1.0]);
+        short.yp.pop();
+        let mut d = [0.0];
+        short.eval_derivative_into(0.7, &mut d);
+        assert!(d[0].is_nan());
+        assert!(short.eval(0.7)[0].is_nan());
     }
 
     #[test]

@@ -243,14 +243,12 @@ impl Solver {
         }
         match (fallback, best) {
             (Some(accepted), _) => Ok(finish(accepted, stats, start)),
-            (None, Some(sol)) => {
-                let max_error = sol.max_error;
-                Err(SolveError::MeshLimit {
-                    max_intervals: opts.max_intervals,
-                    max_error,
-                    best: Box::new(finish(sol, stats, start)),
-                })
-            }
+            (None, Some(sol)) => Err(SolveError::PassLimit {
+                passes: opts.max_mesh_passes,
+                intervals: sol.n_intervals(),
+                max_error: sol.max_error,
+                best: Box::new(finish(sol, stats, start)),
+            }),
             (None, None) => Err(SolveError::InvalidOption {
                 name: "max_mesh_passes",
                 value: opts.max_mesh_passes as f64,

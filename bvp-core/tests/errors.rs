@@ -179,6 +179,46 @@ fn mesh_limit_returns_best_solution() {
     }
 }
 
+#[test]
+fn a_pass_limit_says_so_with_the_mesh_it_stopped_on() {
+    let opts = SolverOptions {
+        max_mesh_passes: 1,
+        ..SolverOptions::with_tolerance(Scheme::Order4, 1e-10)
+    };
+    match solve_from_constant(&AutoDiff::new(Bratu), 1.0, &[0.0, 0.0], vec![], 10, &opts) {
+        Err(e @ SolveError::PassLimit { .. }) => {
+            let text = e.to_string();
+            assert!(text.contains("1 mesh passes"), "{text}");
+            assert!(text.contains("10 intervals"), "{text}");
+            assert!(!text.contains("50000"), "{text}");
+            assert!(e.partial_solution().is_some_and(|s| s.max_error > 1.0));
+        }
+        other => panic!("expected PassLimit, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_newton_failure_is_reported_on_one_short_line() {
+    // Bratu beyond its fold with a long iteration budget: a long history.
+    let opts = SolverOptions {
+        newton: bvp_core::NewtonOptions {
+            max_iterations: 200,
+            max_jacobians: 200,
+            ..Default::default()
+        },
+        ..SolverOptions::with_tolerance(Scheme::Order4, 1e-6)
+    };
+    match solve_from_constant(&AutoDiff::new(Bratu), 5.0, &[0.0, 0.0], vec![], 10, &opts) {
+        Err(e @ SolveError::NewtonFailed { .. }) => {
+            let text = e.to_string();
+            assert!(text.len() < 400, "{} characters: {text}", text.len());
+            assert!(!text.contains('\n'));
+        }
+        Err(SolveError::SingularJacobian { .. }) => {}
+        other => panic!("expected a Newton failure, got {other:?}"),
+    }
+}
+
 /// y' = p, y(0) = 0, p² = 1: at p = 0 the second condition is stationary.
 struct SquareParameter;
 
@@ -214,4 +254,30 @@ fn a_stationary_boundary_condition_is_named_in_the_singular_error() {
     let sol = solve_from_constant(&problem, 0.0, &[0.0], vec![0.5], 4, &opts)
         .unwrap_or_else(|e| panic!("{e}"));
     assert!((sol.function.params[0] - 1.0).abs() < 1e-12);
+}
+
+#[test]
+fn a_malformed_solution_guess_is_refused_with_the_array_named() {
+    let opts = SolverOptions::with_tolerance(Scheme::Order4, 1e-6);
+    let problem = AutoDiff::new(Bratu);
+    let good = solve_from_constant(&problem, 1.0, &[0.0, 0.0], vec![], 10, &opts)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let mut short = good.clone();
+    short.function.y.pop();
+    let mut one_node = good.clone();
+    one_node.function.mesh.truncate(1);
+    let mut nan_mesh = good;
+    nan_mesh.function.mesh[3] = f64::NAN;
+    for (what, guess) in [
+        ("y", short),
+        ("2 nodes", one_node),
+        ("mesh nodes 2", nan_mesh),
+    ] {
+        match bvp_core::solve(&problem, 1.0, InitialGuess::Solution(&guess), &opts) {
+            Err(e @ SolveError::InvalidSolution(_)) => {
+                assert!(e.to_string().contains(what), "{what}: {e}")
+            }
+            other => panic!("{what}: expected InvalidSolution, got {other:?}"),
+        }
+    }
 }

@@ -41,8 +41,8 @@ fn totals_count_successful_and_failed_solves() {
     let result = solve_from_constant(&bratu, 1.0, &[0.0, 0.0], vec![], 4, &starved);
     let failed = work_totals().since(&after);
     let best = match result {
-        Err(SolveError::MeshLimit { best, .. }) => best,
-        other => panic!("expected MeshLimit, got {other:?}"),
+        Err(SolveError::PassLimit { best, .. }) => best,
+        other => panic!("expected PassLimit, got {other:?}"),
     };
     assert_eq!(failed, as_totals(1, &best.stats));
     assert!(failed.newton_iterations > 0);

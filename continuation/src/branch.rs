@@ -7,6 +7,8 @@ use std::path::Path;
 use bvp_core::Solution;
 use serde::{Deserialize, Serialize};
 
+use crate::error::InvalidBranch;
+use crate::files::write_atomically;
 use crate::sweep::SweepStop;
 
 /// What a point is.
@@ -84,7 +86,9 @@ pub struct BranchPoint {
     pub substeps: usize,
     /// Mesh intervals of the solution.
     pub mesh_intervals: usize,
-    /// Monitor values, in the order of [`Branch::monitor_names`].
+    /// Monitor values, in the order of [`Branch::monitor_names`] (NaN
+    /// where a monitor has no value; written as null).
+    #[serde(with = "nullable")]
     pub monitors: Vec<f64>,
     /// Wall time from the start of the run when the point was accepted, s.
     pub seconds: f64,
@@ -150,20 +154,113 @@ impl Branch {
         all
     }
 
-    /// JSON of the whole branch.
-    pub fn to_json(&self) -> Result<String, serde_json::Error> {
-        serde_json::to_string(self)
+    /// JSON of the whole branch, after [`Branch::validate`]: no NaN or
+    /// infinity is written where a number is required (monitor values that
+    /// are not finite are written as null).
+    pub fn to_json(&self) -> Result<String, InvalidBranch> {
+        self.validate()?;
+        Ok(serde_json::to_string(self)?)
     }
 
-    /// A branch from JSON.
-    pub fn from_json(text: &str) -> Result<Self, serde_json::Error> {
-        serde_json::from_str(text)
+    /// A branch from JSON, validated ([`Branch::validate`]).
+    pub fn from_json(text: &str) -> Result<Self, InvalidBranch> {
+        let branch: Branch = serde_json::from_str(text)?;
+        branch.validate()?;
+        Ok(branch)
     }
 
-    /// Writes the JSON to `path`.
+    /// Writes the JSON to `path`, atomically.
     pub fn write_json(&self, path: &Path) -> std::io::Result<()> {
-        let text = self.to_json().map_err(std::io::Error::other)?;
-        std::fs::write(path, text)
+        let text = self.to_json().map_err(|e| {
+            std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!("{}: {e}", path.display()),
+            )
+        })?;
+        write_atomically(path, text.as_bytes())
+    }
+
+    /// Reads and validates the branch file at `path`.
+    pub fn read_json(path: &Path) -> Result<Self, InvalidBranch> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            InvalidBranch::field(path.display().to_string(), format!("cannot be read: {e}"))
+        })?;
+        Self::from_json(&text).map_err(|e| match e {
+            InvalidBranch::Field { field, reason } => {
+                InvalidBranch::field(format!("{}: {field}", path.display()), reason)
+            }
+            other => InvalidBranch::field(path.display().to_string(), other.to_string()),
+        })
+    }
+
+    /// Checks that the branch is one a run could have written: every
+    /// solution well formed ([`bvp_core::Solution::validate`]) with the
+    /// sizes of the first, λ, σ and τ finite, each point's λ its
+    /// solution's, regular points numbered in order, special points
+    /// following a regular one, one value per monitor.
+    pub fn validate(&self) -> Result<(), InvalidBranch> {
+        let dims = match self.points.first() {
+            Some(p) => p.solution.dims(),
+            None if self.special.is_empty() => return Ok(()),
+            None => {
+                return Err(InvalidBranch::field(
+                    "points",
+                    "special points without regular ones",
+                ))
+            }
+        };
+        let check = |list: &str, k: usize, p: &BranchPoint| -> Result<(), InvalidBranch> {
+            let at = |f: &str| format!("{list}[{k}].{f}");
+            p.solution
+                .validate(dims)
+                .map_err(|e| InvalidBranch::field(at("solution"), e.to_string()))?;
+            for (name, v) in [("lambda", p.lambda), ("sigma", p.sigma), ("tau", p.tau)] {
+                if !v.is_finite() {
+                    return Err(InvalidBranch::field(at(name), format!("{v} is not finite")));
+                }
+            }
+            if p.solution.lambda != p.lambda {
+                return Err(InvalidBranch::field(
+                    at("lambda"),
+                    format!("{} but its solution's λ is {}", p.lambda, p.solution.lambda),
+                ));
+            }
+            if p.monitors.len() != self.monitor_names.len() {
+                return Err(InvalidBranch::field(
+                    at("monitors"),
+                    format!(
+                        "{} values for {} monitors",
+                        p.monitors.len(),
+                        self.monitor_names.len()
+                    ),
+                ));
+            }
+            Ok(())
+        };
+        for (k, p) in self.points.iter().enumerate() {
+            check("points", k, p)?;
+            if p.kind != PointKind::Regular || p.index != k {
+                return Err(InvalidBranch::field(
+                    format!("points[{k}]"),
+                    format!("a {:?} point with index {}", p.kind, p.index),
+                ));
+            }
+        }
+        for (k, p) in self.special.iter().enumerate() {
+            check("special", k, p)?;
+            if p.kind == PointKind::Regular || p.index >= self.points.len() {
+                return Err(InvalidBranch::field(
+                    format!("special[{k}]"),
+                    format!(
+                        "a {:?} point following point {} of {}",
+                        p.kind,
+                        p.index,
+                        self.points.len()
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// CSV summary, one row per point along the branch: kind, index, λ, σ,
@@ -217,8 +314,24 @@ impl Branch {
         out
     }
 
-    /// Writes the CSV summary to `path`.
+    /// Writes the CSV summary to `path`, atomically.
     pub fn write_csv(&self, path: &Path) -> std::io::Result<()> {
-        std::fs::write(path, self.to_csv())
+        write_atomically(path, self.to_csv().as_bytes())
+    }
+}
+
+/// Monitor values with NaN or infinity written as null and read back as NaN:
+/// JSON has no non-finite numbers.
+mod nullable {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(values: &[f64], s: S) -> Result<S::Ok, S::Error> {
+        let v: Vec<Option<f64>> = values.iter().map(|x| x.is_finite().then_some(*x)).collect();
+        v.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+        let v: Vec<Option<f64>> = Vec::deserialize(d)?;
+        Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
     }
 }

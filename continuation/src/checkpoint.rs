@@ -1,6 +1,6 @@
 //! Checkpoints: the full state of a run after each accepted point, generic
-//! over the algorithm's state, written atomically (a temporary file beside
-//! it, then a rename), so that a resumed run produces the same following
+//! over the algorithm's state, written atomically
+//! ([`crate::write_atomically`]), so that a resumed run produces the same following
 //! points as an uninterrupted one.
 
 use std::path::Path;
@@ -12,6 +12,7 @@ use crate::branch::Branch;
 use crate::continuity::ContinuityOptions;
 use crate::error::ContinuationError;
 use crate::events::{Event, LocationOptions};
+use crate::files::write_atomically;
 use crate::step_control::WorkBudget;
 
 /// The format version written; older files are refused.
@@ -50,14 +51,14 @@ fn err(path: &Path, message: String) -> ContinuationError {
 }
 
 impl<S: Serialize + DeserializeOwned> Checkpoint<S> {
-    /// Writes the checkpoint atomically: a reader never sees a partial file.
+    /// Writes the checkpoint atomically: a reader never sees a partial
+    /// file, and a branch that would not read back is not written.
     pub fn write(&self, path: &Path) -> Result<(), ContinuationError> {
+        self.branch
+            .validate()
+            .map_err(|e| err(path, format!("branch: {e}")))?;
         let text = serde_json::to_string(self).map_err(|e| err(path, e.to_string()))?;
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(".tmp");
-        let tmp = std::path::PathBuf::from(tmp);
-        std::fs::write(&tmp, text).map_err(|e| err(&tmp, e.to_string()))?;
-        std::fs::rename(&tmp, path).map_err(|e| err(path, e.to_string()))
+        write_atomically(path, text.as_bytes()).map_err(|e| err(path, e.to_string()))
     }
 
     /// Reads a checkpoint.

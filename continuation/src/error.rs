@@ -48,6 +48,32 @@ pub enum ContinuationError {
     },
 }
 
+/// Why branch data (a branch file, or the branch of a checkpoint) is not a
+/// well-formed branch.
+#[derive(Debug, Error)]
+pub enum InvalidBranch {
+    /// The text is not JSON of a branch.
+    #[error("not a branch: {0}")]
+    Format(#[from] serde_json::Error),
+    /// A field has a value no run writes.
+    #[error("{field}: {reason}")]
+    Field {
+        /// The field, as a path into the branch (`points[3].solution`).
+        field: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+}
+
+impl InvalidBranch {
+    pub(crate) fn field(field: impl Into<String>, reason: impl Into<String>) -> Self {
+        InvalidBranch::Field {
+            field: field.into(),
+            reason: reason.into(),
+        }
+    }
+}
+
 /// Validates a positive finite option.
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), ContinuationError> {
     if value.is_finite() && value > 0.0 {

@@ -13,7 +13,7 @@ use crate::branch::{Branch, BranchPoint, PointKind, StepDiagnostics};
 use crate::builder::{Algorithm, Continuation};
 use crate::checkpoint::{Checkpoint, VERSION};
 use crate::continuity::ContinuityOptions;
-use crate::error::ContinuationError;
+use crate::error::{positive, ContinuationError};
 use crate::events::{locate, Event, EventKind, Located, LocationOptions, Target};
 use crate::predictor_corrector::{self, PredictorCorrectorOptions, PredictorCorrectorState};
 use crate::progress::Progress;
@@ -49,6 +49,32 @@ impl MethodState {
             MethodState::PredictorCorrector { .. } => "pc",
             MethodState::Sweep { .. } => "sweep",
         }
+    }
+
+    /// Checks a state read from a checkpoint: the algorithm's options, a
+    /// positive finite steplength, a well-formed tangent of the problem's
+    /// sizes.
+    fn validate(&self, dims: bvp_core::Dims) -> Result<(), ContinuationError> {
+        let (step, tangent) = match self {
+            MethodState::PredictorCorrector { options, state } => {
+                options.validate()?;
+                (state.step, &state.tangent)
+            }
+            MethodState::Sweep { options, state } => {
+                options.validate()?;
+                (state.substep, &state.tangent)
+            }
+        };
+        positive("state.step", step)?;
+        let invalid = |reason: String| ContinuationError::InvalidStart { reason };
+        tangent
+            .function
+            .validate(dims)
+            .map_err(|e| invalid(format!("the tangent: {e}")))?;
+        if !tangent.tau.is_finite() {
+            return Err(invalid(format!("the tangent's τ is {}", tangent.tau)));
+        }
+        Ok(())
     }
 
     fn set_tangent(&mut self, t: crate::tangent::Tangent) {
@@ -93,6 +119,60 @@ struct Settings {
     budget: WorkBudget,
     location: LocationOptions,
     lambda_bounds: Option<[f64; 2]>,
+}
+
+impl Settings {
+    /// Checks every threshold and tolerance, so that neither a caller nor a
+    /// checkpoint can start a run that would accept or stop in silence.
+    fn validate(&self) -> Result<(), ContinuationError> {
+        let invalid = |name, value: f64, reason| {
+            Err(ContinuationError::InvalidOption {
+                name,
+                value,
+                reason,
+            })
+        };
+        if let Some([lo, hi]) = self.lambda_bounds {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                let value = if lo.is_finite() { hi } else { lo };
+                return invalid("lambda_bounds", value, "need finite bounds lo < hi");
+            }
+        }
+        let c = &self.continuity;
+        positive("continuity.max_distance_ratio", c.max_distance_ratio)?;
+        if !(c.max_angle_degrees > 0.0 && c.max_angle_degrees <= 180.0) {
+            return invalid(
+                "continuity.max_angle_degrees",
+                c.max_angle_degrees,
+                "must lie in (0, 180]",
+            );
+        }
+        if !(c.fold_cosine >= 0.0 && c.fold_cosine < 1.0) {
+            return invalid(
+                "continuity.fold_cosine",
+                c.fold_cosine,
+                "must lie in [0, 1)",
+            );
+        }
+        let b = &self.budget;
+        if !(b.mesh_growth >= 1.0 && b.mesh_growth.is_finite()) {
+            return invalid("budget.mesh_growth", b.mesh_growth, "must be at least 1");
+        }
+        if b.max_solves == 0 {
+            return invalid("budget.max_solves", 0.0, "must be at least 1");
+        }
+        let l = &self.location;
+        positive("location.sigma_tolerance", l.sigma_tolerance)?;
+        positive(
+            "location.turning_point_tolerance",
+            l.turning_point_tolerance,
+        )?;
+        positive("location.value_tolerance", l.value_tolerance)?;
+        if l.max_iterations == 0 {
+            return invalid("location.max_iterations", 0.0, "must be at least 1");
+        }
+        Ok(())
+    }
 }
 
 /// A continuation run in progress: each [`Iterator::next`] takes one step
@@ -144,15 +224,13 @@ impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
         start: &Solution,
         algorithm: Algorithm,
     ) -> Result<Self, ContinuationError> {
-        if let Some([lo, hi]) = config.lambda_bounds {
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(ContinuationError::InvalidOption {
-                    name: "lambda_bounds",
-                    value: if lo.is_finite() { hi } else { lo },
-                    reason: "need finite bounds lo < hi",
-                });
-            }
-        }
+        let settings = Settings {
+            continuity: config.continuity.clone(),
+            budget: config.budget.clone(),
+            location: config.location.clone(),
+            lambda_bounds: config.lambda_bounds,
+        };
+        settings.validate()?;
         config.check_events(&config.events)?;
         let mut solver = Solver::new(config.solver.clone());
         let progress = Progress {
@@ -188,12 +266,7 @@ impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
         };
         let mut stepper = Self {
             config,
-            settings: Settings {
-                continuity: config.continuity.clone(),
-                budget: config.budget.clone(),
-                location: config.location.clone(),
-                lambda_bounds: config.lambda_bounds,
-            },
+            settings,
             solver,
             progress,
             branch: Branch {
@@ -248,16 +321,32 @@ impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
         if cp.branch.points.is_empty() {
             return Err(bad("the branch has no points".into()));
         }
+        cp.branch
+            .validate()
+            .map_err(|e| bad(format!("branch: {e}")))?;
+        let dims = config.problem.dims();
+        let found = cp.branch.points[0].solution.dims();
+        if found != dims {
+            return Err(bad(format!(
+                "the branch's solutions have n = {}, n_p = {}, the problem n = {}, n_p = {}",
+                found.n, found.n_params, dims.n, dims.n_params
+            )));
+        }
+        cp.state.validate(dims).map_err(|e| bad(e.to_string()))?;
+        let settings = Settings {
+            continuity: cp.continuity,
+            budget: cp.budget,
+            location: cp.location,
+            lambda_bounds: cp.lambda_bounds,
+        };
+        settings
+            .validate()
+            .map_err(|e| bad(format!("settings: {e}")))?;
         config.check_events(&cp.events)?;
         let offset = cp.branch.points.last().map_or(0.0, |p| p.seconds);
         Ok(Self {
             config,
-            settings: Settings {
-                continuity: cp.continuity,
-                budget: cp.budget,
-                location: cp.location,
-                lambda_bounds: cp.lambda_bounds,
-            },
+            settings,
             solver: Solver::new(cp.solver),
             progress: Progress {
                 quiet: config.quiet,
@@ -495,6 +584,10 @@ impl<P: BvpProblem + ?Sized> Iterator for Stepper<'_, '_, P> {
                 return None;
             }
         };
+        for note in &step.diagnostics.notes {
+            self.progress
+                .note(self.method.name(), &format!("step {j}: {note}"));
+        }
         let located = self.locate_events(&base, &step, &tangent_before);
         let mut special = Vec::new();
         let mut stop_at = None;

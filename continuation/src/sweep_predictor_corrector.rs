@@ -161,6 +161,12 @@ pub(crate) fn step<P: BvpProblem + ?Sized>(
     }
     state.substep = res.last_step;
     let sd = &res.diagnostics;
+    if sd.verified == Some(false) {
+        notes.push(format!(
+            "the end point failed the global-error verification ({}): it meets the residual control only, and its max_error is that indicator",
+            sd.last_failure.as_deref().unwrap_or("no reason recorded")
+        ));
+    }
     let diagnostics = StepDiagnostics {
         distance_ratio: Some(sd.max_distance_ratio),
         angle_degrees: Some(sd.max_angle_degrees),

@@ -17,7 +17,7 @@
 //! previous one took longer than `--max-seconds` (default 60) per solve.
 //!
 //! ```text
-//! cargo run --release -p contbvp-benches --bin scaling [-- --min-n 1000 --max-n 100000 --only hand|ad --max-seconds 60 --scheme L3|L4]
+//! cargo run --release -p contbvp-benches --bin scaling [-- --min-n 1000 --max-n 100000 --only hand|ad --max-seconds 60 --scheme 4|6]
 //! ```
 
 use std::error::Error;
@@ -65,9 +65,9 @@ fn parse_args() -> Result<Args, Message> {
             "--max-seconds" => args.max_seconds = value.parse().map_err(|e| bad(&e))?,
             "--scheme" => {
                 args.scheme = match value.as_str() {
-                    "L3" => Scheme::Order4,
-                    "L4" => Scheme::Order6,
-                    _ => return Err(bad(&"expected L3 or L4")),
+                    "4" => Scheme::Order4,
+                    "6" => Scheme::Order6,
+                    _ => return Err(bad(&"expected 4 or 6")),
                 }
             }
             _ => {
