@@ -67,7 +67,11 @@ pub enum ErrorControl {
 /// Options of the adaptive solver.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SolverOptions {
-    /// Collocation scheme. Default [`Scheme::Order4`] (order 4).
+    /// Collocation scheme. Default [`Scheme::Order6`], by measurement: on
+    /// the standard set it meets the tolerance on fewer nodes than order 4
+    /// in every case and is faster in most (docs/solver.md), and it follows
+    /// Bratu's and the catenary's folds several times faster at a smaller
+    /// fold error (benches/results/continuation.md).
     pub scheme: Scheme,
     /// Relative tolerance on the solution error. Each component's error
     /// (nodes and interpolant) is held below atol + rtol · (the component's
@@ -113,7 +117,7 @@ pub struct SolverOptions {
 impl Default for SolverOptions {
     fn default() -> Self {
         Self {
-            scheme: Scheme::Order4,
+            scheme: Scheme::Order6,
             rtol: 1e-6,
             atol: 1e-9,
             bc_tol: 1e-9,

@@ -13,12 +13,12 @@ pub enum Scheme {
     /// Order 4: three-point Lobatto IIIA (Hermite–Simpson), the scheme of
     /// bvp4c and scipy's solve_bvp. Interpolant: the cubic collocation
     /// polynomial (C¹, order 4 uniformly).
-    #[default]
     #[serde(alias = "Lobatto3")]
     Order4,
     /// Order 6: four-point Lobatto IIIA. Interpolant: the quintic Hermite
     /// polynomial through y, y', y'' at the nodes (C², order 6 uniformly),
     /// with y'' = F_s + F_y F.
+    #[default]
     #[serde(alias = "Lobatto4")]
     Order6,
 }
