@@ -5,7 +5,7 @@
 //! each side of the branch, and none just below it; a second scheme and a
 //! tighter tolerance put the fold at the same μ.
 //!
-//! Slow (about two minutes on two cores): `cargo test --release -p
+//! Slow (more than ten minutes on two cores): `cargo test --profile ci -p
 //! contbvp-examples --test disk_turning_point -- --ignored`.
 
 use bvp_core::{InitialGuess, Scheme, Solution, SolverOptions};
