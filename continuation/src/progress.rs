@@ -1,5 +1,6 @@
 //! One progress line per accepted point on stderr.
 
+use std::io::Write;
 use std::time::Instant;
 
 /// Progress reporter; silent in quiet mode.
@@ -27,7 +28,9 @@ impl Progress {
         mesh: usize,
     ) {
         if !self.quiet {
-            eprintln!(
+            // A closed stderr (a pipe into `head`) must not stop the run.
+            let _ = writeln!(
+                std::io::stderr(),
                 "[{algorithm}] step {step}/{steps}  λ = {lambda:.10e}  σ = {sigma:.4e}  iterations {iterations}  mesh {mesh}  elapsed {:.2} s",
                 self.elapsed()
             );
@@ -36,7 +39,7 @@ impl Progress {
 
     pub fn note(&self, algorithm: &str, message: &str) {
         if !self.quiet {
-            eprintln!("[{algorithm}] {message}");
+            let _ = writeln!(std::io::stderr(), "[{algorithm}] {message}");
         }
     }
 }

@@ -2,13 +2,12 @@
 //! CM, controls, normal force, friction ratio and clearance, and the figures
 //! of Sections 3.2 and 3.3.
 
-use std::path::Path;
-
 use bvp_core::Solution;
 use optimal_control::IndirectProblem;
 use rolling_control::ball::{BallObstacles, OBSTACLES, STATE, TIMES};
 use rolling_mechanics::ball::BallState;
 
+use crate::output::OutDir;
 use crate::pipeline::RunError;
 use crate::plots::{line_chart, Series};
 use crate::report::{Characterized, Merit};
@@ -91,26 +90,32 @@ pub fn characterize(
 /// obstacles, the masses' CM in the body frame (two views), the controls,
 /// N and f_s/N; files `<prefix>_*.png`.
 pub fn plot_solution(
-    dir: &Path,
+    out: &OutDir,
     prefix: &str,
     label: &str,
     tr: &Trajectory,
 ) -> Result<(), RunError> {
     let path: Vec<(f64, f64)> = tr.gc.iter().map(|z| (z[0], z[1])).step_by(5).collect();
     let circles: Vec<(f64, f64, f64)> = OBSTACLES.iter().map(|(v, r)| (v[0], v[1], *r)).collect();
-    line_chart(
-        &dir.join(format!("{prefix}_gc_path.png")),
-        &format!("GC path and obstacles, {label}"),
-        ("z1", "z2"),
-        &[Series {
-            label: "GC",
-            points: &path,
-        }],
-        &circles,
-        true,
+    out.draw(
+        &format!("{prefix}_gc_path.png"),
+        |file| -> Result<(), RunError> {
+            line_chart(
+                file,
+                &format!("GC path and obstacles, {label}"),
+                ("z1", "z2"),
+                &[Series {
+                    label: "GC",
+                    points: &path,
+                }],
+                &circles,
+                true,
+            )?;
+            Ok(())
+        },
     )?;
     tr.plot_common(
-        dir,
+        out,
         prefix,
         label,
         &[(0, 1, "E1", "E2"), (0, 2, "E1", "E3")],

@@ -136,24 +136,24 @@ pub fn start(
         x[6] = 1.0;
     };
     let moved = displacement_start(&first, &rest, settings)?;
-    eprintln!(
+    crate::note(&format!(
         "start: displacement {} reached z_b in {:.1} s ({} points)",
         what.0,
         moved.seconds,
         moved.branch.points.len()
-    );
+    ));
     // At μ = `handover` the second stage's problem is the first stage's at
     // full displacement: the same TPBVP.
     let second = model(obstacle, second)?;
     let mut from = moved.solution;
     from.lambda = handover;
     let mut start = continue_to_one(&second, &from, settings)?;
-    eprintln!(
+    crate::note(&format!(
         "start: {} in {:.1} s ({} points)",
         what.1,
         start.seconds,
         start.branch.points.len()
-    );
+    ));
     start.seconds += moved.seconds;
     Ok(start)
 }

@@ -1,13 +1,12 @@
 //! The rolling disk along a solution: GC path, masses' CM, controls, normal
 //! force and friction ratio, and the figures of Section 2.2.
 
-use std::path::Path;
-
 use bvp_core::Solution;
 use optimal_control::IndirectProblem;
 use rolling_control::disk::{DiskTracking, STATE, TIMES};
 use rolling_mechanics::disk::DiskState;
 
+use crate::output::OutDir;
 use crate::pipeline::RunError;
 use crate::plots::{line_chart, Series};
 use crate::report::{Characterized, Merit};
@@ -93,7 +92,7 @@ pub fn characterize(
 /// Figures 2.2-2.3 for one solution: GC path against z_d, the masses' CM
 /// in the body frame, the controls, N and f_s/N; files `<prefix>_*.png`.
 pub fn plot_solution(
-    dir: &Path,
+    out: &OutDir,
     prefix: &str,
     label: &str,
     tr: &Trajectory,
@@ -110,24 +109,30 @@ pub fn plot_solution(
             .map(|(t, g)| (*t, g[1]))
             .step_by(5)
             .collect();
-    line_chart(
-        &dir.join(format!("{prefix}_gc_path.png")),
-        &format!("GC path, {label}"),
-        ("t", "z"),
-        &[
-            Series {
-                label: "z (GC)",
-                points: &z,
-            },
-            Series {
-                label: "z_d",
-                points: &zd,
-            },
-        ],
-        &[],
-        false,
+    out.draw(
+        &format!("{prefix}_gc_path.png"),
+        |path| -> Result<(), RunError> {
+            line_chart(
+                path,
+                &format!("GC path, {label}"),
+                ("t", "z"),
+                &[
+                    Series {
+                        label: "z (GC)",
+                        points: &z,
+                    },
+                    Series {
+                        label: "z_d",
+                        points: &zd,
+                    },
+                ],
+                &[],
+                false,
+            )?;
+            Ok(())
+        },
     )?;
-    tr.plot_common(dir, prefix, label, &[(0, 2, "E1", "E3")])
+    tr.plot_common(out, prefix, label, &[(0, 2, "E1", "E3")])
 }
 
 #[cfg(test)]

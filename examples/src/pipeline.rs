@@ -2,14 +2,18 @@
 //! homotopy that replaces the paper's direct-method start, and the paper's
 //! sweep continuation (Algorithm 2).
 
+use std::path::Path;
 use std::time::Instant;
 
 use bvp_core::{uniform_mesh, BvpProblem, Solution, SolveError, Solver, SolverOptions};
 use continuation::{
     Algorithm, Branch, Continuation, ContinuationError, ContinuityOptions, Direction, Event,
-    SweepOptions,
+    EventKind, PointKind, StopReason, SweepOptions,
 };
 use optimal_control::{IndirectProblem, OcpError, OptimalControlProblem};
+
+use crate::output::OutputError;
+use crate::resume::{copy_checkpoint, Ended, ResumeError, RoundRecord};
 
 /// Largest change of a mass's final rail angle θ_i(b) over one step or
 /// sweep sub-step: a neighbouring extremal on which that mass makes one
@@ -87,6 +91,15 @@ pub enum RunError {
     /// A figure could not be drawn.
     #[error(transparent)]
     Plot(#[from] crate::plots::PlotError),
+    /// The output directory refused a file.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A checkpoint could not be used.
+    #[error(transparent)]
+    Resume(#[from] ResumeError),
+    /// A continuation gave a branch without points.
+    #[error("the continuation {0} has no points")]
+    EmptyBranch(String),
 }
 
 /// The start of a scenario and how it was reached.
@@ -173,10 +186,23 @@ pub struct Schedule {
 pub struct PaperRun {
     /// The branch traced.
     pub branch: Branch,
-    /// Wall time, s.
+    /// Wall time, s, including the sessions before a resume.
     pub seconds: f64,
-    /// Why it stopped, when it stopped before the end of its schedule.
+    /// Why it stopped, when it stopped early: neither at the end of its
+    /// schedule nor at its stopping event ([`failure_of`]).
     pub failure: Option<String>,
+    /// Why it stopped, in every case.
+    pub stop: String,
+}
+
+/// The failure of a round that stopped for `stop`: none when it completed
+/// its schedule or stopped at its stopping event (the paper's target; the
+/// rounds set no λ bounds), else the reason's message.
+pub fn failure_of(stop: &StopReason) -> Option<String> {
+    match stop {
+        StopReason::Completed { .. } | StopReason::Event { .. } => None,
+        other => Some(other.to_string()),
+    }
 }
 
 /// The paper's sweep continuation from `start` (whose λ field must hold the
@@ -189,7 +215,76 @@ pub fn paper_continuation<P: OptimalControlProblem>(
     located: Vec<f64>,
     settings: &RunSettings,
 ) -> Result<PaperRun, RunError> {
-    let begin = Instant::now();
+    paper_round(
+        problem,
+        Begin::Start(start),
+        schedule,
+        direction,
+        located,
+        settings,
+        None,
+        &mut |_| Ok(()),
+    )
+}
+
+/// Where a round of the paper's continuation begins.
+pub enum Begin<'s> {
+    /// At this start solution.
+    Start(&'s Solution),
+    /// Where the checkpoint `checkpoint` left it; `ended` says how its
+    /// round ended if it had (then it is not stepped further).
+    Resume {
+        /// The checkpoint file.
+        checkpoint: &'s Path,
+        /// How the round ended, from its record.
+        ended: Option<Ended>,
+    },
+}
+
+/// Where a round checkpoints: the continuation writes `checkpoint` after
+/// every accepted point, and `record` is written beside it when the round
+/// begins and again when it ends.
+pub struct Saving<'s> {
+    /// The checkpoint file.
+    pub checkpoint: &'s Path,
+    /// The round's record.
+    pub record: RoundRecord,
+}
+
+/// The last point of `branch` is its stopping event at μ = `stop_at`: a
+/// located λ point that the round made its last regular point.
+fn ends_at_stop_event(branch: &Branch, stop_at: Option<f64>) -> Option<StopReason> {
+    let mu = stop_at?;
+    let last = branch.points.last()?;
+    let located = branch.special.iter().any(|s| {
+        s.kind == PointKind::Lambda
+            && s.index + 1 == last.index
+            && s.lambda == last.lambda
+            && (s.lambda - mu).abs() <= 1e-6 * mu.abs().max(1.0)
+    });
+    located.then(|| StopReason::Event {
+        event: EventKind::Lambda(mu),
+        lambda: last.lambda,
+    })
+}
+
+/// A round of the paper's sweep continuation with points located at the
+/// `located` values of μ: begun at a start solution (whose λ field holds
+/// the scenario's μ₁) or resumed from a checkpoint, checkpointing to
+/// `saving` if given. `on_first` is called with the branch's first point as
+/// soon as the round has it (the binaries write it out at once).
+#[allow(clippy::too_many_arguments)]
+pub fn paper_round<P: OptimalControlProblem>(
+    problem: &IndirectProblem<P>,
+    begin: Begin<'_>,
+    schedule: Schedule,
+    direction: Direction,
+    located: Vec<f64>,
+    settings: &RunSettings,
+    saving: Option<Saving<'_>>,
+    on_first: &mut dyn FnMut(&Solution) -> Result<(), RunError>,
+) -> Result<PaperRun, RunError> {
+    let begin_at = Instant::now();
     let mut cont = settings.continuation(problem);
     for &mu in &located {
         let event = Event::lambda(mu);
@@ -202,11 +297,78 @@ pub fn paper_continuation<P: OptimalControlProblem>(
     if let Some(mu) = schedule.stop_at.filter(|mu| !located.contains(mu)) {
         cont = cont.event(Event::lambda(mu).and_stop());
     }
+    if let Some(s) = &saving {
+        cont = cont.checkpoint(s.checkpoint);
+    }
     let sweep = SweepOptions::new(schedule.sigma_max).with_direction(direction);
-    let result = cont.run(start, Algorithm::Sweep(sweep))?;
+    let (mut stepper, offset, ended) = match begin {
+        Begin::Start(start) => {
+            if let Some(s) = &saving {
+                s.record.write(s.checkpoint)?;
+            }
+            (cont.start(start, Algorithm::Sweep(sweep))?, 0.0, None)
+        }
+        Begin::Resume { checkpoint, ended } => {
+            if let Some(s) = &saving {
+                if s.checkpoint != checkpoint {
+                    copy_checkpoint(checkpoint, s.checkpoint)?;
+                }
+            }
+            let stepper = cont.resume(checkpoint)?;
+            let last = stepper.branch().points.last();
+            let offset = last.map_or(0.0, |p| p.seconds);
+            if !settings.quiet {
+                if let Some(p) = last {
+                    crate::note(&format!(
+                        "resumed from {} at point {} (λ = {:.12e}){}",
+                        checkpoint.display(),
+                        p.index,
+                        p.lambda,
+                        if ended.is_some() {
+                            ": the round had ended"
+                        } else {
+                            ""
+                        }
+                    ));
+                }
+            }
+            let ended = ended.or_else(|| {
+                ends_at_stop_event(stepper.branch(), schedule.stop_at).map(|stop| Ended {
+                    failure: failure_of(&stop),
+                    stop: stop.to_string(),
+                })
+            });
+            (stepper, offset, ended)
+        }
+    };
+    match stepper.branch().points.first() {
+        Some(p) => on_first(&p.solution)?,
+        None => return Err(RunError::EmptyBranch("round".into())),
+    }
+    if ended.is_none() {
+        for _ in stepper.by_ref() {}
+    }
+    let result = stepper.finish();
+    let ended = ended.unwrap_or_else(|| Ended {
+        stop: result.stop.to_string(),
+        failure: failure_of(&result.stop),
+    });
+    if let Some(Saving { checkpoint, record }) = saving {
+        let record = RoundRecord {
+            ended: Some(ended.clone()),
+            ..record
+        };
+        // The branch is complete in memory and the checkpoint on disk: a
+        // record left saying the round runs only makes a resume step it
+        // again, to the same end.
+        if let Err(e) = record.write(checkpoint) {
+            crate::note(&format!("warning: {e}"));
+        }
+    }
     Ok(PaperRun {
-        failure: (!result.stop.is_success()).then(|| result.stop.to_string()),
         branch: result.branch,
-        seconds: begin.elapsed().as_secs_f64(),
+        seconds: offset + begin_at.elapsed().as_secs_f64(),
+        failure: ended.failure,
+        stop: ended.stop,
     })
 }

@@ -2,12 +2,13 @@
 //! printed to stdout.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
-use std::path::Path;
 
 use bvp_core::WorkTotals;
 use continuation::StepDiagnostics;
 use serde::Serialize;
+
+use crate::output::{OutDir, OutputError};
+use crate::say;
 
 /// The figure of merit a scenario tracks besides J: the disk's GC tracking
 /// error ∫(z − z_d)² dt, or the ball's clearance min_t |z − v_j| − ρ_j per
@@ -122,12 +123,19 @@ pub struct Summary {
     pub start_seconds: f64,
     /// Wall time of the paper's continuation, s.
     pub continuation_seconds: f64,
-    /// Why the continuation stopped before its last step, if it did.
+    /// Why the continuation stopped early (neither at the end of its
+    /// schedule nor at the paper's target), or null when it did not.
     pub failure: Option<String>,
+    /// Why the continuation stopped, in every case.
+    pub stop: String,
+    /// The checkpoint this run resumed from (skipping the start homotopy),
+    /// or null.
+    pub resumed_from: Option<String>,
     /// Whether the continuity checks were on.
     pub continuity_checks: bool,
     /// Work of every BVP solve of the process up to the summary: start,
-    /// continuation, event location and end-point verification.
+    /// continuation, event location and end-point verification (of this
+    /// process only, after a resume).
     pub work: WorkTotals,
 }
 
@@ -140,11 +148,13 @@ pub fn work_line(w: &WorkTotals) -> String {
 }
 
 impl Summary {
-    /// Writes `summary.json` and `steps.csv` into `dir`.
-    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
-        std::fs::create_dir_all(dir)?;
-        let json = serde_json::to_string_pretty(self).map_err(std::io::Error::other)?;
-        std::fs::write(dir.join("summary.json"), json)?;
+    /// Writes `summary.json` and `steps.csv` into `out`.
+    pub fn write(&self, out: &OutDir) -> Result<(), OutputError> {
+        let json = serde_json::to_string_pretty(self).map_err(|e| OutputError::Encode {
+            path: out.path("summary.json").display().to_string(),
+            message: e.to_string(),
+        })?;
+        out.write("summary.json", json.as_bytes())?;
         let mut csv = String::from(
             "j,mu,weight,J,J_with_C,merit,sigma,tau,mesh_nodes,newton_iterations,seconds,rail_angles_end,distance_ratio,angle_degrees,rejected,determinant_sign,sweep_stop\n",
         );
@@ -187,7 +197,7 @@ impl Summary {
                 c.sweep_stop.map_or(String::new(), |t| format!("{t:?}")),
             );
         }
-        std::fs::File::create(dir.join("steps.csv"))?.write_all(csv.as_bytes())
+        out.write("steps.csv", csv.as_bytes())
     }
 }
 
@@ -201,7 +211,7 @@ pub struct Comparison {
     pub ours: String,
 }
 
-/// Prints the comparison table to stdout.
+/// Prints the comparison table to stdout (a closed stdout loses it).
 pub fn print_comparison(title: &str, rows: &[Comparison]) {
     let width = rows
         .iter()
@@ -209,12 +219,15 @@ pub fn print_comparison(title: &str, rows: &[Comparison]) {
         .max()
         .unwrap_or(8)
         .max(8);
-    println!("\n{title}");
-    println!(
+    say(&format!("\n{title}"));
+    say(&format!(
         "{:<width$}  {:>14}  {:>14}",
         "quantity", "paper", "this run"
-    );
+    ));
     for r in rows {
-        println!("{:<width$}  {:>14}  {:>14}", r.quantity, r.paper, r.ours);
+        say(&format!(
+            "{:<width$}  {:>14}  {:>14}",
+            r.quantity, r.paper, r.ours
+        ));
     }
 }

@@ -2,12 +2,11 @@
 //! solutions as JSON, and the branch figures (μ, weight, J, σ, merit
 //! against the solution index).
 
-use std::path::Path;
-
 use bvp_core::Solution;
 use continuation::Branch;
 use optimal_control::{IndirectProblem, OptimalControlProblem};
 
+use crate::output::{OutDir, OutputError};
 use crate::pipeline::RunError;
 use crate::plots::{line_chart, Series};
 use crate::report::{Characterized, Merit, Step, Summary, TurningPoint};
@@ -20,15 +19,20 @@ pub struct Characterizer<'a> {
     pub weight: &'a dyn Fn(f64) -> f64,
 }
 
-/// How a continuation ended: its wall time, why it stopped early if it
-/// did, and whether its continuity checks were on.
+/// How a continuation ended: its wall time, why it stopped (and whether
+/// early), whether its continuity checks were on, and the checkpoint it
+/// was resumed from.
 pub struct Outcome {
     /// Wall time, s.
     pub seconds: f64,
-    /// The error that stopped it before its last step.
+    /// Why it stopped early, if it did.
     pub failure: Option<String>,
+    /// Why it stopped.
+    pub stop: String,
     /// Whether the continuity checks were on.
     pub checked: bool,
+    /// The checkpoint it was resumed from, if it was.
+    pub resumed_from: Option<String>,
 }
 
 /// The summary of `branch`, which continued from `first`.
@@ -93,29 +97,41 @@ pub fn summarize(
         start_seconds,
         continuation_seconds: outcome.seconds,
         failure: outcome.failure,
+        stop: outcome.stop,
+        resumed_from: outcome.resumed_from,
         continuity_checks: outcome.checked,
         work: bvp_core::work_totals(),
     })
 }
 
 /// Writes `<name>_solution.json` (time, state, costate, control at the
-/// nodes, multipliers, J) for each named solution.
+/// nodes, multipliers, J) for each named solution, atomically.
 pub fn write_solutions<P: OptimalControlProblem>(
-    dir: &Path,
+    out: &OutDir,
     problem: &IndirectProblem<P>,
     solutions: &[(&str, &Solution)],
 ) -> Result<(), RunError> {
     for (name, sol) in solutions {
+        let file = format!("{name}_solution.json");
         let extremal = problem.extremal_of(sol)?;
-        let json = serde_json::to_string(&extremal).map_err(std::io::Error::other)?;
-        std::fs::write(dir.join(format!("{name}_solution.json")), json)?;
+        let json = serde_json::to_string(&extremal).map_err(|e| OutputError::Encode {
+            path: out.path(&file).display().to_string(),
+            message: e.to_string(),
+        })?;
+        out.write(&file, json.as_bytes())?;
     }
+    Ok(())
+}
+
+/// Writes `branch.json`, atomically.
+pub fn write_branch(out: &OutDir, branch: &Branch) -> Result<(), RunError> {
+    out.write_with("branch.json", |path| branch.write_json(path))?;
     Ok(())
 }
 
 /// μ, the weight, J, σ and the merit against the solution index
 /// (Figures 2.4, 2.5, 3.4, 3.7); `weight_name` labels the weight axis.
-pub fn plot_branch(dir: &Path, summary: &Summary, weight_name: &str) -> Result<(), RunError> {
+pub fn plot_branch(out: &OutDir, summary: &Summary, weight_name: &str) -> Result<(), RunError> {
     let by_step = |f: &dyn Fn(&Step) -> f64| -> Vec<(f64, f64)> {
         summary.steps.iter().map(|s| (s.j as f64, f(s))).collect()
     };
@@ -170,17 +186,20 @@ pub fn plot_branch(dir: &Path, summary: &Summary, weight_name: &str) -> Result<(
         }
     }
     for (file, title, label, values) in figures {
-        line_chart(
-            &dir.join(file),
-            &title,
-            ("solution", &label),
-            &[Series {
-                label: &label,
-                points: &values,
-            }],
-            &[],
-            false,
-        )?;
+        out.draw(file, |path| -> Result<(), RunError> {
+            line_chart(
+                path,
+                &title,
+                ("solution", &label),
+                &[Series {
+                    label: &label,
+                    points: &values,
+                }],
+                &[],
+                false,
+            )?;
+            Ok(())
+        })?;
     }
     Ok(())
 }

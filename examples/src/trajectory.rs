@@ -1,8 +1,7 @@
 //! A robot's solution sampled uniformly in t, and the figures all robots
 //! share.
 
-use std::path::Path;
-
+use crate::output::OutDir;
 use crate::pipeline::RunError;
 use crate::plots::{line_chart, Series};
 
@@ -54,7 +53,7 @@ impl Trajectory {
     /// files `<prefix>_*.png`.
     pub fn plot_common(
         &self,
-        dir: &Path,
+        out: &OutDir,
         prefix: &str,
         label: &str,
         views: &[(usize, usize, &str, &str)],
@@ -66,17 +65,20 @@ impl Trajectory {
                 .map(|c| (c[*a], c[*b]))
                 .step_by(PLOT_STRIDE)
                 .collect();
-            line_chart(
-                &dir.join(format!("{prefix}_cm_body_{la}{lb}.png")),
-                &format!("Masses' CM in the body frame, {label}"),
-                (la, lb),
-                &[Series {
-                    label: "CM",
-                    points: &cm,
-                }],
-                &[],
-                true,
-            )?;
+            out.draw(&format!("{prefix}_cm_body_{la}{lb}.png"), |path| {
+                line_chart(
+                    path,
+                    &format!("Masses' CM in the body frame, {label}"),
+                    (la, lb),
+                    &[Series {
+                        label: "CM",
+                        points: &cm,
+                    }],
+                    &[],
+                    true,
+                )
+                .map_err(RunError::from)
+            })?;
         }
         let m = self.controls.first().map_or(0, Vec::len);
         let controls: Vec<Vec<(f64, f64)>> = (0..m)
@@ -91,41 +93,50 @@ impl Trajectory {
                 points: p,
             })
             .collect();
-        line_chart(
-            &dir.join(format!("{prefix}_controls.png")),
-            &format!("Controls θ̈, {label}"),
-            ("t", "θ̈"),
-            &series,
-            &[],
-            false,
-        )?;
+        out.draw(&format!("{prefix}_controls.png"), |path| {
+            line_chart(
+                path,
+                &format!("Controls θ̈, {label}"),
+                ("t", "θ̈"),
+                &series,
+                &[],
+                false,
+            )
+            .map_err(RunError::from)
+        })?;
         let normal = self.series(|k| self.normal[k]);
-        line_chart(
-            &dir.join(format!("{prefix}_normal_force.png")),
-            &format!("Normal force, {label}"),
-            ("t", "N"),
-            &[Series {
-                label: "N",
-                points: &normal,
-            }],
-            &[],
-            false,
-        )?;
+        out.draw(&format!("{prefix}_normal_force.png"), |path| {
+            line_chart(
+                path,
+                &format!("Normal force, {label}"),
+                ("t", "N"),
+                &[Series {
+                    label: "N",
+                    points: &normal,
+                }],
+                &[],
+                false,
+            )
+            .map_err(RunError::from)
+        })?;
         let ratio = self.series(|k| self.friction_ratio[k]);
-        line_chart(
-            &dir.join(format!("{prefix}_friction_ratio.png")),
-            &format!(
-                "Friction ratio f_s/N (max {:.4}), {label}",
-                self.max_friction_ratio()
-            ),
-            ("t", "f_s/N"),
-            &[Series {
-                label: "f_s/N",
-                points: &ratio,
-            }],
-            &[],
-            false,
-        )?;
+        out.draw(&format!("{prefix}_friction_ratio.png"), |path| {
+            line_chart(
+                path,
+                &format!(
+                    "Friction ratio f_s/N (max {:.4}), {label}",
+                    self.max_friction_ratio()
+                ),
+                ("t", "f_s/N"),
+                &[Series {
+                    label: "f_s/N",
+                    points: &ratio,
+                }],
+                &[],
+                false,
+            )
+            .map_err(RunError::from)
+        })?;
         Ok(())
     }
 }

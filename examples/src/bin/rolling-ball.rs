@@ -10,19 +10,33 @@
 //!   paper's starting point is reached from an exact rest solution (see
 //!   [`StartPath`]); only the spin-assisted start reaches it.
 //!
+//! `--help` lists the flags and their bounds. Outputs go to `--out DIR`,
+//! each file written atomically and listed in `DIR/manifest.json` (a rerun
+//! first removes what the previous run listed there, nothing else); the
+//! start solution is written as soon as the start homotopy has it, and
+//! `--checkpoint FILE` / `--resume FILE` make the continuation resumable
+//! after an interruption, with the branch an uninterrupted run gives. Exit
+//! status: 0 finished, 1 error, 2 usage error, 3 the continuation stopped
+//! early (every output written, `summary.json`'s `failure` says why).
+//!
 //! `cargo run --release -p contbvp-examples --bin rolling-ball`
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use bvp_core::{Solution, SolverOptions};
 use contbvp_examples::ball::{characterize, plot_solution, trajectory};
 use contbvp_examples::ball_start::{model, start, StartPath, GAMMA};
-use contbvp_examples::cli;
-use contbvp_examples::pipeline::{paper_continuation, PaperRun, RunError, RunSettings, Schedule};
+use contbvp_examples::cli::{self, Args, Command, Parsed};
+use contbvp_examples::output::OutDir;
+use contbvp_examples::pipeline::{paper_round, Begin, RunError, RunSettings, Saving, Schedule};
 use contbvp_examples::report::{print_comparison, work_line, Comparison, Summary};
-use contbvp_examples::scenario::{
-    fmt, plot_branch, summarize, write_solutions, Characterizer, Outcome,
+use contbvp_examples::resume::{
+    check_checkpoint_location, new_run_id, round_path, RoundRecord, RunFlags,
 };
+use contbvp_examples::scenario::{
+    fmt, plot_branch, summarize, write_branch, write_solutions, Characterizer, Outcome,
+};
+use contbvp_examples::{note, say};
 use continuation::{Branch, Direction};
 use optimal_control::IndirectProblem;
 use rolling_control::ball::{gamma_of_mu, height_of_mu, mu_of_gamma, mu_of_height};
@@ -35,74 +49,138 @@ const H_RELU: f64 = 7.846e8;
 /// γ at which Section 3.3 reports its result.
 const GAMMA_RELU: f64 = 3.602e-5;
 
+const NAME: &str = "rolling-ball";
+
+/// The relu scenario's first round: its name in `summary.json` and the
+/// record, and the suffix of its checkpoint (`FILE-heights`) and output
+/// subdirectory.
+const RELU_HEIGHTS: (&str, &str) = ("relu-heights", "heights");
+
+const COMMAND: Command<'static> = Command {
+    name: NAME,
+    about: "Sections 3.2 and 3.3 of Putkaradze and Rogers, the rolling ball moving past two \
+            obstacles while their heights (sigmoid: 4 steps of σ_max = 500) or, for the ReLU⁴ \
+            obstacles, the heights and then the control weights (relu: two rounds, the first's \
+            outputs in DIR/heights) are continued; only the spin start reaches the paper's problem",
+    scenarios: &["sigmoid", "relu"],
+    starts: &StartPath::NAMES,
+};
+
 fn main() {
-    if let Err(e) = run() {
-        eprintln!("rolling-ball: {e}");
-        std::process::exit(1);
-    }
+    let args = match cli::parse(&COMMAND) {
+        Ok(Parsed::Run(args)) => args,
+        Ok(Parsed::Help(text)) => {
+            let _ = std::io::Write::write_all(&mut std::io::stdout(), text.as_bytes());
+            std::process::exit(cli::EXIT_OK);
+        }
+        Err(e) => {
+            note(&format!("{NAME}: {e}"));
+            std::process::exit(cli::EXIT_USAGE);
+        }
+    };
+    let code = match run(&args) {
+        Ok(None) => cli::EXIT_OK,
+        Ok(Some(failure)) => {
+            note(&format!(
+                "{NAME}: the continuation stopped early: {failure} (outputs in {})",
+                args.out.display()
+            ));
+            cli::EXIT_STOPPED_EARLY
+        }
+        Err(e) => {
+            note(&format!("{NAME}: {e}"));
+            cli::EXIT_ERROR
+        }
+    };
+    std::process::exit(code);
 }
 
-/// One round of the paper's continuation with its outputs in `dir`.
+/// One round of the paper's continuation with its outputs in `out`.
 struct Round {
     summary: Summary,
     branch: Branch,
+    failure: Option<String>,
+}
+
+/// What a round of a run shares with the others.
+struct Common<'a> {
+    args: &'a Args,
+    settings: &'a RunSettings,
+    flags: &'a RunFlags,
+    run_id: &'a str,
+    start_seconds: f64,
 }
 
 #[allow(clippy::too_many_arguments)]
 fn round(
-    dir: &Path,
+    common: &Common<'_>,
+    out: &OutDir,
     scenario: &str,
     problem: &IndirectProblem<BallObstacles>,
-    first: &Solution,
+    begin: Begin<'_>,
+    checkpoint: Option<&Path>,
     schedule: Schedule,
     located: Vec<f64>,
     weight: &dyn Fn(f64) -> f64,
     weight_name: &str,
-    start_seconds: f64,
-    settings: &RunSettings,
 ) -> Result<Round, RunError> {
-    std::fs::create_dir_all(dir)?;
-    let run = paper_continuation(
+    let write_start = |sol: &Solution| write_solutions(out, problem, &[("start", sol)]);
+    let saving = checkpoint.map(|path| Saving {
+        checkpoint: path,
+        record: RoundRecord {
+            run: common.run_id.to_string(),
+            flags: common.flags.clone(),
+            round: scenario.to_string(),
+            start_seconds: common.start_seconds,
+            ended: None,
+        },
+    });
+    let run = paper_round(
         problem,
-        first,
+        begin,
         schedule,
         Direction::DecreasingLambda,
         located,
-        settings,
-    );
-    let PaperRun {
-        branch,
-        seconds,
-        failure,
-    } = run?;
+        common.settings,
+        saving,
+        &mut |first| write_start(first),
+    )?;
+    let branch = run.branch;
+    let first = &branch
+        .points
+        .first()
+        .ok_or_else(|| RunError::EmptyBranch(scenario.to_string()))?
+        .solution;
     let characterize = |sol: &Solution| characterize(problem, sol);
     let ch = Characterizer {
         characterize: &characterize,
         weight,
     };
     let outcome = Outcome {
-        seconds,
-        failure: failure.clone(),
-        checked: settings.continuity.enabled,
+        seconds: run.seconds,
+        failure: run.failure.clone(),
+        stop: run.stop.clone(),
+        checked: common.settings.continuity.enabled,
+        resumed_from: common.args.resume.as_ref().map(|p| p.display().to_string()),
     };
-    let summary = summarize(scenario, &ch, &branch, first, start_seconds, outcome)?;
-    summary.write(dir)?;
-    branch.write_json(&dir.join("branch.json"))?;
+    let summary = summarize(scenario, &ch, &branch, first, common.start_seconds, outcome)?;
+    summary.write(out)?;
+    write_branch(out, &branch)?;
     let mut solutions = vec![("start", first)];
     if let Some(last) = branch.points.last() {
         solutions.push(("end", &last.solution));
     }
-    write_solutions(dir, problem, &solutions)?;
-    plot_branch(dir, &summary, weight_name)?;
+    write_solutions(out, problem, &solutions)?;
+    plot_branch(out, &summary, weight_name)?;
     plot_solution(
-        dir,
+        out,
         "start",
         &format!("{weight_name} = {} (start)", fmt(weight(first.lambda))),
         &trajectory(problem, first)?,
     )?;
     if let Some(last) = branch.points.last() {
         plot_solution(
-            dir,
+            out,
             "end",
             &format!("{weight_name} = {} (end)", fmt(weight(last.lambda))),
             &trajectory(problem, &last.solution)?,
@@ -111,37 +189,131 @@ fn round(
     for (k, p) in branch.lambda_points().enumerate() {
         let label = format!("{weight_name} = {} (located)", fmt(weight(p.lambda)));
         plot_solution(
-            dir,
+            out,
             &format!("located{k}"),
             &label,
             &trajectory(problem, &p.solution)?,
         )?;
     }
-    if let Some(message) = &failure {
-        eprintln!("rolling-ball: the continuation stopped early: {message}");
+    if let Some(message) = &run.failure {
+        note(&format!(
+            "{NAME}: the continuation {scenario} stopped early: {message}"
+        ));
     }
-    Ok(Round { summary, branch })
+    Ok(Round {
+        summary,
+        branch,
+        failure: run.failure,
+    })
 }
 
-fn run() -> Result<(), Box<dyn std::error::Error>> {
-    let args = cli::parse("rolling-ball", &["sigmoid", "relu"], &StartPath::NAMES)?;
-    let path = StartPath::parse(&args.start).ok_or("unknown start")?;
-    let options = SolverOptions::with_tolerance(args.scheme, args.rtol.unwrap_or(1e-6));
+/// The checkpoint to resume a round from: its file and record, checked
+/// against this run's flags.
+struct Resumed {
+    path: PathBuf,
+    record: RoundRecord,
+}
+
+impl Resumed {
+    fn read(path: PathBuf, round: &str, flags: &RunFlags) -> Result<Self, RunError> {
+        let record = RoundRecord::read(&path)?;
+        record.check(&path, round, flags)?;
+        Ok(Self { path, record })
+    }
+
+    fn begin(&self) -> Begin<'_> {
+        Begin::Resume {
+            checkpoint: &self.path,
+            ended: self.record.ended.clone(),
+        }
+    }
+}
+
+fn run(args: &Args) -> Result<Option<String>, RunError> {
+    let path = StartPath::parse(&args.start)
+        .ok_or_else(|| RunError::Model(format!("unknown start {}", args.start)))?;
+    let rtol = args.rtol.unwrap_or(1e-6);
+    let options = SolverOptions::with_tolerance(args.scheme, rtol);
     let settings = args.settings(options, rolling_control::ball::MASSES);
-    std::fs::create_dir_all(&args.out)?;
+    let flags = RunFlags::of(NAME, args, rtol);
+    let relu = args.scenario == "relu";
+    let obstacle = if relu {
+        Obstacle::Relu4
+    } else {
+        Obstacle::Sigmoid
+    };
+
+    // Everything that can fail on the command line's files fails here,
+    // before anything is computed: the checkpoints to resume (for relu, the
+    // first round's, and the second's if that had begun in the same run),
+    // where to checkpoint, the output directory.
+    let (first_resumed, second_resumed) = match &args.resume {
+        None => (None, None),
+        Some(file) if relu => {
+            let first = Resumed::read(round_path(file, RELU_HEIGHTS.1), RELU_HEIGHTS.0, &flags)?;
+            let second = match RoundRecord::read_if_present(file)? {
+                Some(r) if r.run == first.record.run => {
+                    r.check(file, "relu", &flags)?;
+                    Some(Resumed {
+                        path: file.clone(),
+                        record: r,
+                    })
+                }
+                _ => None,
+            };
+            (Some(first), second)
+        }
+        Some(file) => (Some(Resumed::read(file.clone(), "sigmoid", &flags)?), None),
+    };
+    let checkpoint = args.checkpoint_path().cloned();
+    let first_checkpoint = checkpoint.as_ref().map(|file| {
+        if relu {
+            round_path(file, RELU_HEIGHTS.1)
+        } else {
+            file.clone()
+        }
+    });
+    for file in checkpoint.iter().chain(&first_checkpoint) {
+        check_checkpoint_location(file, &args.out)?;
+    }
+    let out = OutDir::prepare(&args.out, NAME)?;
+    let first_out = if relu {
+        out.sub(RELU_HEIGHTS.1)?
+    } else {
+        out.clone()
+    };
+
+    let heights = model(obstacle, BallHomotopy::Heights { gamma: GAMMA })?;
+    let first_of_start: Solution;
+    let (begin, start_seconds, run_id) = match &first_resumed {
+        Some(r) => (r.begin(), r.record.start_seconds, r.record.run.clone()),
+        None => {
+            let start = start(path, obstacle, &settings)?;
+            // At μ = 0.95 (h = 0) the heights problem is the displacement
+            // problem at full displacement: the same TPBVP, the same
+            // solution.
+            first_of_start = start.solution.with_lambda(0.95);
+            // Written at once: a run killed from here on leaves it.
+            write_solutions(&first_out, &heights, &[("start", &first_of_start)])?;
+            (Begin::Start(&first_of_start), start.seconds, new_run_id())
+        }
+    };
+    let common = Common {
+        args,
+        settings: &settings,
+        flags: &flags,
+        run_id: &run_id,
+        start_seconds,
+    };
     let height = |mu: f64| height_of_mu(mu);
-    if args.scenario == "sigmoid" {
-        let start = start(path, Obstacle::Sigmoid, &settings)?;
-        let problem = model(Obstacle::Sigmoid, BallHomotopy::Heights { gamma: GAMMA })?;
-        // At μ = 0.95 (h = 0) the heights problem is the displacement
-        // problem at full displacement: the same TPBVP, the same solution.
-        let mut first = start.solution;
-        first.lambda = 0.95;
+    let failure = if !relu {
         let r = round(
-            &args.out,
+            &common,
+            &out,
             "sigmoid",
-            &problem,
-            &first,
+            &heights,
+            begin,
+            first_checkpoint.as_deref(),
             Schedule {
                 sigma_max: cli::schedule(&[500.0; 4], args.steps),
                 stop_at: None,
@@ -149,8 +321,6 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             vec![mu_of_height(H_SIGMOID)],
             &height,
             "h",
-            start.seconds,
-            &settings,
         )?;
         let s = &r.summary;
         let mut rows = vec![
@@ -198,16 +368,15 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             },
         });
         print_comparison("rolling ball, sigmoid obstacles (Section 3.2)", &rows);
+        r.failure
     } else {
-        let start = start(path, Obstacle::Relu4, &settings)?;
-        let heights = model(Obstacle::Relu4, BallHomotopy::Heights { gamma: GAMMA })?;
-        let mut first = start.solution;
-        first.lambda = 0.95;
         let r1 = round(
-            &args.out.join("heights"),
-            "relu-heights",
+            &common,
+            &first_out,
+            RELU_HEIGHTS.0,
             &heights,
-            &first,
+            begin,
+            first_checkpoint.as_deref(),
             // The paper's two steps, then up to eight more of its second
             // steplength until h passes 7.846e8: a step that halts at a
             // turning point in σ ends short of its σ_max, and the paper's
@@ -219,39 +388,45 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             vec![mu_of_height(H_RELU)],
             &height,
             "h",
-            start.seconds,
-            &settings,
         )?;
         // The second round runs at h = 7.846e8 as in the paper when the
         // first round passed it (located exactly), else at the largest h of
         // a regular point of the branch (one that folds back runs on to
         // h < 0, where the obstacles attract; a fold itself is a singular
         // point of the TPBVP, so the γ continuation could not start there).
-        let (mut second_start, h) = match r1.branch.lambda_points().next() {
-            Some(p) => (p.solution.clone(), H_RELU),
+        let (second_start, h) = match r1.branch.lambda_points().next() {
+            Some(p) => (&p.solution, H_RELU),
             None => {
-                let highest = r1
+                let highest = &r1
                     .branch
                     .points
                     .iter()
                     .max_by(|a, b| height_of_mu(a.lambda).total_cmp(&height_of_mu(b.lambda)))
-                    .map(|p| p.solution.clone())
-                    .unwrap_or(first.clone());
+                    .ok_or_else(|| RunError::EmptyBranch(RELU_HEIGHTS.0.to_string()))?
+                    .solution;
                 let h = height_of_mu(highest.lambda);
-                eprintln!(
-                    "rolling-ball: round 1 did not reach h = {H_RELU:e}; round 2 runs at its highest h = {h:e}"
-                );
+                note(&format!(
+                    "{NAME}: round 1 did not reach h = {H_RELU:e}; round 2 runs at its highest h = {h:e}"
+                ));
                 (highest, h)
             }
         };
-        second_start.lambda = 0.95;
+        let second_start = second_start.clone().with_lambda(0.95);
         let weights = model(Obstacle::Relu4, BallHomotopy::ControlWeights { height: h })?;
         let gamma = |mu: f64| gamma_of_mu(mu);
+        // The second round resumes where its checkpoint left it if it had
+        // begun in the run resumed, else it begins at round 1's end.
+        let begin = match &second_resumed {
+            Some(r) => r.begin(),
+            None => Begin::Start(&second_start),
+        };
         let r2 = round(
-            &args.out,
+            &common,
+            &out,
             "relu",
             &weights,
-            &second_start,
+            begin,
+            checkpoint.as_deref(),
             Schedule {
                 sigma_max: cli::schedule(&[5000.0, 200.0, 1.0, 1.0], args.steps),
                 stop_at: None,
@@ -259,8 +434,6 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             vec![mu_of_gamma(GAMMA_RELU)],
             &gamma,
             "γ",
-            start.seconds,
-            &settings,
         )?;
         let (s1, s2) = (&r1.summary, &r2.summary);
         let mut rows = vec![
@@ -318,8 +491,22 @@ fn run() -> Result<(), Box<dyn std::error::Error>> {
             });
         }
         print_comparison("rolling ball, ReLU⁴ obstacles (Section 3.3)", &rows);
-    }
-    eprintln!("rolling-ball: output in {}", args.out.display());
-    println!("{}", work_line(&bvp_core::work_totals()));
-    Ok(())
+        match (r1.failure, r2.failure) {
+            (None, None) => None,
+            (a, b) => Some(
+                [
+                    a.map(|m| format!("round 1: {m}")),
+                    b.map(|m| format!("round 2: {m}")),
+                ]
+                .into_iter()
+                .flatten()
+                .collect::<Vec<_>>()
+                .join("; "),
+            ),
+        }
+    };
+    out.finish()?;
+    say(&work_line(&bvp_core::work_totals()));
+    note(&format!("{NAME}: output in {}", args.out.display()));
+    Ok(failure)
 }
