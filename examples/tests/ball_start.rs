@@ -10,7 +10,7 @@ use continuation::ContinuityOptions;
 use rolling_control::{BallHomotopy, Obstacle};
 
 #[test]
-#[ignore = "slow (about 5 minutes): CI runs it in a step of its own"]
+#[ignore = "slow (2.5-5 minutes): CI runs it in a step of its own"]
 fn spin_assisted_start_reaches_an_extremal_of_the_papers_problem() {
     let options = SolverOptions::with_tolerance(Scheme::Order6, 1e-6);
     let settings = RunSettings {
