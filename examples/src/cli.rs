@@ -6,6 +6,7 @@ use std::path::PathBuf;
 use bvp_core::{Scheme, SolverOptions};
 use continuation::ContinuityOptions;
 
+use crate::note;
 use crate::pipeline::RunSettings;
 
 /// Smallest relative tolerance accepted by `--rtol`: the absolute and
@@ -113,6 +114,43 @@ pub enum ArgsError {
     /// Unknown flag or scenario, missing or out-of-range value.
     #[error("{0}\n{1}\n(--help for the flags)")]
     Usage(String, String),
+}
+
+/// The whole of a binary's `main`: parses the flags (help to stdout with
+/// exit 0, a usage error with exit 2), runs `run`, and exits 0 when it
+/// finished, 3 when the continuation stopped early (its failure on stderr)
+/// and 1 on an error.
+pub fn run_binary<E: std::fmt::Display>(
+    command: &Command<'_>,
+    run: impl FnOnce(&Args) -> Result<Option<String>, E>,
+) -> ! {
+    let name = command.name;
+    let args = match parse(command) {
+        Ok(Parsed::Run(args)) => args,
+        Ok(Parsed::Help(text)) => {
+            let _ = std::io::Write::write_all(&mut std::io::stdout(), text.as_bytes());
+            std::process::exit(EXIT_OK);
+        }
+        Err(e) => {
+            note(&format!("{name}: {e}"));
+            std::process::exit(EXIT_USAGE);
+        }
+    };
+    let code = match run(&args) {
+        Ok(None) => EXIT_OK,
+        Ok(Some(failure)) => {
+            note(&format!(
+                "{name}: the continuation stopped early: {failure} (outputs in {})",
+                args.out.display()
+            ));
+            EXIT_STOPPED_EARLY
+        }
+        Err(e) => {
+            note(&format!("{name}: {e}"));
+            EXIT_ERROR
+        }
+    };
+    std::process::exit(code);
 }
 
 /// Parses `std::env::args()`.

@@ -16,7 +16,7 @@
 //! `cargo run --release -p contbvp-examples --bin rolling-disk`
 
 use bvp_core::{Solution, SolverOptions};
-use contbvp_examples::cli::{self, Args, Command, Parsed};
+use contbvp_examples::cli::{self, Args, Command};
 use contbvp_examples::disk::{characterize, plot_solution, trajectory};
 use contbvp_examples::output::OutDir;
 use contbvp_examples::pipeline::{
@@ -55,32 +55,7 @@ const COMMAND: Command<'static> = Command {
 };
 
 fn main() {
-    let args = match cli::parse(&COMMAND) {
-        Ok(Parsed::Run(args)) => args,
-        Ok(Parsed::Help(text)) => {
-            let _ = std::io::Write::write_all(&mut std::io::stdout(), text.as_bytes());
-            std::process::exit(cli::EXIT_OK);
-        }
-        Err(e) => {
-            note(&format!("{NAME}: {e}"));
-            std::process::exit(cli::EXIT_USAGE);
-        }
-    };
-    let code = match run(&args) {
-        Ok(None) => cli::EXIT_OK,
-        Ok(Some(failure)) => {
-            note(&format!(
-                "{NAME}: the continuation stopped early: {failure} (outputs in {})",
-                args.out.display()
-            ));
-            cli::EXIT_STOPPED_EARLY
-        }
-        Err(e) => {
-            note(&format!("{NAME}: {e}"));
-            cli::EXIT_ERROR
-        }
-    };
-    std::process::exit(code);
+    cli::run_binary(&COMMAND, run)
 }
 
 /// The run; its value is the continuation's failure if it stopped early.
