@@ -195,3 +195,26 @@ impl SolveError {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A long history keeps its first and last three residuals and says
+    /// how many it leaves out; a short one is shown whole.
+    #[test]
+    fn a_long_residual_history_is_summarized() {
+        let record = |k: usize| NewtonRecord {
+            residual: 10f64.powi(-(k as i32)),
+            correction: 0.0,
+            damping: 1.0,
+        };
+        let long: Vec<NewtonRecord> = (0..40).map(record).collect();
+        assert_eq!(
+            residual_summary(&long),
+            "[1.00e0, 1.00e-1, 1.00e-2, … 34 more …, 1.00e-37, 1.00e-38, 1.00e-39]"
+        );
+        let short: Vec<NewtonRecord> = (0..2).map(record).collect();
+        assert_eq!(residual_summary(&short), "[1.00e0, 1.00e-1]");
+    }
+}

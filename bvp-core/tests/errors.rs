@@ -199,7 +199,8 @@ fn a_pass_limit_says_so_with_the_mesh_it_stopped_on() {
 
 #[test]
 fn a_newton_failure_is_reported_on_one_short_line() {
-    // Bratu beyond its fold with a long iteration budget: a long history.
+    // Bratu beyond its fold diverges; the truncation of long histories is
+    // tested next to the message (`residual_summary`).
     let opts = SolverOptions {
         newton: bvp_core::NewtonOptions {
             max_iterations: 200,
@@ -214,7 +215,6 @@ fn a_newton_failure_is_reported_on_one_short_line() {
             assert!(text.len() < 400, "{} characters: {text}", text.len());
             assert!(!text.contains('\n'));
         }
-        Err(SolveError::SingularJacobian { .. }) => {}
         other => panic!("expected a Newton failure, got {other:?}"),
     }
 }
