@@ -14,9 +14,8 @@ use crate::dense::{gemm_acc, lu_factor, lu_solve};
 use crate::determinant::Determinant;
 use crate::error::{Evaluation, SolveError};
 use crate::linear_solve::{resize_zeroed, LinearSolveError, LinearSystem};
-use crate::problem::{
-    BcJacobian, Block, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian, ProblemError,
-};
+use crate::problem::{BcJacobian, Block, BvpFunctions, BvpProblem, Dims, PointError, Points};
+use crate::quadrature::GAUSS6_NODES;
 use crate::scheme::{Scheme, Tableau};
 use crate::threading::{Gates, Pass};
 
@@ -93,7 +92,7 @@ fn point_jacobian_len(dims: Dims) -> usize {
 /// The first non-finite value among the first `checked` entries of each
 /// `len`-long chunk of `values`, in chunk order, as the error of the point
 /// `s(k)` of chunk k.
-fn check_chunks(
+pub(crate) fn check_chunks(
     values: &[f64],
     len: usize,
     checked: usize,
@@ -117,20 +116,39 @@ fn check_finite(values: &[f64], evaluation: Evaluation, s: f64) -> Result<(), So
     check_chunks(values, len, values.len(), evaluation, |_| s)
 }
 
+/// A batched evaluation's error as the solver's, at its point of `s` (the
+/// first point when the problem did not say which).
+pub(crate) fn point_error(evaluation: Evaluation, s: &[f64], e: PointError) -> SolveError {
+    SolveError::Problem {
+        evaluation,
+        s: s[e.point.unwrap_or(0).min(s.len().saturating_sub(1))],
+        source: e.source,
+    }
+}
+
 /// Mesh, scheme and all per-point and per-interval buffers.
 pub(crate) struct Collocation {
     pub scheme: Scheme,
     tab: Tableau,
     pub dims: Dims,
     pub mesh: Vec<f64>,
-    /// F at the nodes and interior stages (filled by `residual`).
-    pub node_f: Vec<f64>,
-    stage_f: Vec<f64>,
-    /// [F_y | F_p | F_λ] at the nodes and interior stages, column-major
-    /// n × (n + n_p + 1) per point: one chunk per point, so that points can
-    /// be evaluated in parallel.
-    node_jac: Vec<f64>,
-    stage_jac: Vec<f64>,
+    /// The collocation points: the N + 1 nodes, then the interior stages
+    /// (interval-major, then stage), as one batch.
+    pub point_s: Vec<f64>,
+    /// The iterate at the collocation points, point-major (gathered from
+    /// the [`Iterate`] by each pass).
+    pub point_y: Vec<f64>,
+    /// F at the collocation points, point-major (filled by `residual`).
+    pub point_f: Vec<f64>,
+    /// [F_y | F_p | F_λ] at the collocation points, column-major
+    /// n × (n + n_p + 1) per point.
+    point_jac: Vec<f64>,
+    /// The error indicators' quadrature points (six per interval), the
+    /// interpolant's values and slopes there, and F there.
+    pub quad_s: Vec<f64>,
+    pub quad_y: Vec<f64>,
+    pub quad_slope: Vec<f64>,
+    pub quad_f: Vec<f64>,
     /// Per interval: LU of the interior block D, its pivots, the node row's
     /// interior coupling E, and W = D⁻¹ K_int.
     d_lu: Vec<f64>,
@@ -166,10 +184,14 @@ impl Collocation {
             scheme,
             tab: scheme.tableau(),
             dims,
-            node_f: Vec::new(),
-            stage_f: Vec::new(),
-            node_jac: Vec::new(),
-            stage_jac: Vec::new(),
+            point_s: Vec::new(),
+            point_y: Vec::new(),
+            point_f: Vec::new(),
+            point_jac: Vec::new(),
+            quad_s: Vec::new(),
+            quad_y: Vec::new(),
+            quad_slope: Vec::new(),
+            quad_f: Vec::new(),
             d_lu: Vec::new(),
             d_piv: Vec::new(),
             e: Vec::new(),
@@ -197,22 +219,28 @@ impl Collocation {
         let m = self.scheme.interior_stages();
         let mn = m * n;
         let width = 2 * n + np;
+        let points = big_n + 1 + big_n * m;
+        let quad = big_n * GAUSS6_NODES.len();
         self.system
             .resize(big_n)
             .map_err(|e| linear_error(e, big_n))?;
         self.mesh.clear();
         self.mesh.extend_from_slice(mesh);
+        self.point_s.clear();
+        self.point_s.extend_from_slice(mesh);
+        for k in 0..big_n {
+            for j in 1..=m {
+                self.point_s.push(stage_point(mesh, &self.tab, k, j));
+            }
+        }
         for (v, len) in [
-            (&mut self.node_f, (big_n + 1) * n),
-            (&mut self.stage_f, big_n * mn),
-            (
-                &mut self.node_jac,
-                (big_n + 1) * point_jacobian_len(self.dims),
-            ),
-            (
-                &mut self.stage_jac,
-                big_n * m * point_jacobian_len(self.dims),
-            ),
+            (&mut self.point_y, points * n),
+            (&mut self.point_f, points * n),
+            (&mut self.point_jac, points * point_jacobian_len(self.dims)),
+            (&mut self.quad_s, quad),
+            (&mut self.quad_y, quad * n),
+            (&mut self.quad_slope, quad * n),
+            (&mut self.quad_f, quad * n),
             (&mut self.d_lu, big_n * mn * mn),
             (&mut self.e, big_n * n * mn),
             (&mut self.w, big_n * mn * width),
@@ -255,14 +283,31 @@ impl Collocation {
     fn stage_f_of(&self, k: usize, j: usize) -> &[f64] {
         let n = self.dims.n;
         let s = self.tab.stages();
-        if j == 0 {
-            &self.node_f[k * n..(k + 1) * n]
+        let node = if j == 0 {
+            k
         } else if j == s - 1 {
-            &self.node_f[(k + 1) * n..(k + 2) * n]
+            k + 1
         } else {
-            let o = (k * (s - 2) + j - 1) * n;
-            &self.stage_f[o..o + n]
+            self.mesh.len() + k * (s - 2) + j - 1
+        };
+        &self.point_f[node * n..(node + 1) * n]
+    }
+
+    /// F at the nodes, node-major (valid after `residual`).
+    pub fn node_f(&self) -> &[f64] {
+        &self.point_f[..self.mesh.len() * self.dims.n]
+    }
+
+    /// Copies the iterate's nodes (and interior stages unless `nodes_only`)
+    /// into the batch of collocation points; returns the number of points.
+    fn gather(&mut self, it: &Iterate, nodes_only: bool) -> usize {
+        let nodes = it.y.len();
+        self.point_y[..nodes].copy_from_slice(&it.y);
+        if nodes_only {
+            return self.mesh.len();
         }
+        self.point_y[nodes..].copy_from_slice(&it.stages);
+        self.point_s.len()
     }
 
     /// Evaluates F at every collocation point and the discrete residual.
@@ -276,27 +321,17 @@ impl Collocation {
         let (n, big_n) = (self.dims.n, self.intervals());
         let s = self.tab.stages();
         let m = s - 2;
-        let points = Points {
-            mesh: &self.mesh,
-            tab: &self.tab,
-            it,
-            n,
-        };
-        let (node_f, stage_f) = (&mut self.node_f, &mut self.stage_f);
+        self.gather(it, false);
+        self.point_f.fill(f64::NAN);
+        let (point_s, point_y, point_f) = (&self.point_s, &self.point_y, &mut self.point_f);
         let failed = self.gates.run(Pass::Residual, |min_len| {
-            points.evaluate(node_f, Some(stage_f), n, min_len, |t, y, out| {
-                out.fill(f64::NAN);
-                problem.ode(t, y, &it.params, lambda, out)
-            })
+            let points = Points::with_min_len(point_s, point_y, n, min_len);
+            problem.ode_batch(points, &it.params, lambda, point_f).err()
         });
-        if let Some((s, source)) = failed {
-            return Err(SolveError::Problem {
-                evaluation: Evaluation::Ode,
-                s,
-                source,
-            });
+        if let Some(e) = failed {
+            return Err(point_error(Evaluation::Ode, &self.point_s, e));
         }
-        points.check(&self.node_f, Some(&self.stage_f), n, n, Evaluation::Ode)?;
+        check_chunks(&self.point_f, n, n, Evaluation::Ode, |k| self.point_s[k])?;
         for k in 0..big_n {
             let h = self.mesh[k + 1] - self.mesh[k];
             let yk = &it.y[k * n..(k + 1) * n];
@@ -351,45 +386,37 @@ impl Collocation {
     ) -> Result<(), SolveError> {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let len = point_jacobian_len(self.dims);
-        let points = Points {
-            mesh: &self.mesh,
-            tab: &self.tab,
-            it,
-            n,
-        };
-        let node_jac = &mut self.node_jac;
-        let stage_jac = (!nodes_only).then_some(&mut self.stage_jac[..]);
+        let count = self.gather(it, nodes_only);
+        let jac = &mut self.point_jac[..count * len];
+        jac.fill(0.0);
+        let (point_s, point_y) = (&self.point_s[..count], &self.point_y[..count * n]);
         let failed = self.gates.run(Pass::Jacobians, |min_len| {
-            points.evaluate(node_jac, stage_jac, len, min_len, |t, y, jac| {
-                jac.fill(0.0);
-                let (fy, rest) = jac.split_at_mut(n * n);
-                let (fp, dl) = rest.split_at_mut(n * np);
-                problem.ode_jacobian(
-                    t,
-                    y,
-                    &it.params,
-                    lambda,
-                    OdeJacobian {
-                        dy: Block::new(fy, n, n),
-                        dp: Block::new(fp, n, np),
-                        dlambda: dl,
-                    },
-                )
-            })
+            let points = Points::with_min_len(point_s, point_y, n, min_len);
+            problem
+                .ode_jacobian_batch(points, &it.params, lambda, jac)
+                .err()
         });
-        if let Some((s, source)) = failed {
-            return Err(SolveError::Problem {
-                evaluation: Evaluation::OdeJacobian,
-                s,
-                source,
-            });
+        if let Some(e) = failed {
+            return Err(point_error(Evaluation::OdeJacobian, point_s, e));
         }
-        points.check(
-            &self.node_jac,
-            (!nodes_only).then_some(&self.stage_jac[..]),
+        check_chunks(
+            &self.point_jac[..count * len],
             len,
             n * (n + np),
             Evaluation::OdeJacobian,
+            |k| self.point_s[k],
+        )
+    }
+
+    /// The nodes as a batch of points with the iterate's values (valid
+    /// after `point_jacobians` or `residual`), evaluated on the calling
+    /// thread.
+    pub fn node_points(&self) -> Points<'_> {
+        let nodes = self.mesh.len();
+        Points::new(
+            &self.point_s[..nodes],
+            &self.point_y[..nodes * self.dims.n],
+            self.dims.n,
         )
     }
 
@@ -397,7 +424,7 @@ impl Collocation {
     pub fn node_jacobian(&self, k: usize) -> &[f64] {
         let n = self.dims.n;
         let len = point_jacobian_len(self.dims);
-        &self.node_jac[k * len..k * len + n * n]
+        &self.point_jac[k * len..k * len + n * n]
     }
 
     /// Evaluates the Jacobian, condenses every interval and factorizes the
@@ -414,12 +441,7 @@ impl Collocation {
         let width = 2 * n + np;
         let mn = self.scheme.interior_stages() * n;
         let mesh = &self.mesh;
-        let jacs = StageJacobians {
-            dims: self.dims,
-            tab: &self.tab,
-            node_jac: &self.node_jac,
-            stage_jac: &self.stage_jac,
-        };
+        let jacs = StageJacobians::new(self.dims, &self.tab, &self.point_jac, self.mesh.len());
         let (d_lu, d_piv, e, w) = (&mut self.d_lu, &mut self.d_piv, &mut self.e, &mut self.w);
         let blocks = self.system.interval_blocks_mut();
         let singular = self.gates.run(Pass::Condensation, |min_len| {
@@ -502,12 +524,7 @@ impl Collocation {
         let len = point_jacobian_len(self.dims);
         let mut rhs = Residual::new(self.dims, big_n, self.scheme);
         rhs.bc.copy_from_slice(&self.dlambda[..n + np]);
-        let jacs = StageJacobians {
-            dims: self.dims,
-            tab: &self.tab,
-            node_jac: &self.node_jac,
-            stage_jac: &self.stage_jac,
-        };
+        let jacs = StageJacobians::new(self.dims, &self.tab, &self.point_jac, self.mesh.len());
         for k in 0..big_n {
             let h = self.mesh[k + 1] - self.mesh[k];
             for j in 1..s {
@@ -538,7 +555,7 @@ impl Collocation {
     pub fn lambda_derivative_slope(&self, k: usize, dy: &[f64], dp: &[f64], out: &mut [f64]) {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let len = point_jacobian_len(self.dims);
-        let jac = &self.node_jac[k * len..(k + 1) * len];
+        let jac = &self.point_jac[k * len..(k + 1) * len];
         out.copy_from_slice(&jac[n * (n + np)..]);
         for c in 0..n {
             for i in 0..n {
@@ -642,85 +659,6 @@ fn stage_point(mesh: &[f64], tab: &Tableau, k: usize, j: usize) -> f64 {
     }
 }
 
-/// The collocation points of an iterate, where the residual and Jacobian
-/// passes evaluate the problem.
-struct Points<'a> {
-    mesh: &'a [f64],
-    tab: &'a Tableau,
-    it: &'a Iterate,
-    n: usize,
-}
-
-impl Points<'_> {
-    /// s of interior stage point `idx` (interval-major, then stage).
-    fn stage_s(&self, idx: usize) -> f64 {
-        let m = self.tab.stages() - 2;
-        stage_point(self.mesh, self.tab, idx / m, idx % m + 1)
-    }
-
-    /// Runs `eval(s, y, out)` at every node, `out` the node's `len`-long
-    /// chunk of `node_out`, and at every interior stage into `stage_out`
-    /// when given; pool tasks take at least `min_len` points. Returns the
-    /// error of the failing point with the smallest s (nodes before stages
-    /// at equal s), if any failed.
-    fn evaluate(
-        &self,
-        node_out: &mut [f64],
-        stage_out: Option<&mut [f64]>,
-        len: usize,
-        min_len: usize,
-        eval: impl Fn(f64, &[f64], &mut [f64]) -> Evaluated + Sync,
-    ) -> Option<(f64, ProblemError)> {
-        let n = self.n;
-        let first = |a: (f64, ProblemError), b: (f64, ProblemError)| if b.0 < a.0 { b } else { a };
-        let nodes = node_out
-            .par_chunks_mut(len)
-            .with_min_len(min_len)
-            .enumerate()
-            .filter_map(|(k, out)| {
-                let s = self.mesh[k];
-                eval(s, &self.it.y[k * n..(k + 1) * n], out)
-                    .err()
-                    .map(|e| (s, e))
-            })
-            .reduce_with(first);
-        let stages = stage_out.and_then(|stage_out| {
-            stage_out
-                .par_chunks_mut(len)
-                .with_min_len(min_len)
-                .enumerate()
-                .filter_map(|(idx, out)| {
-                    let s = self.stage_s(idx);
-                    eval(s, &self.it.stages[idx * n..(idx + 1) * n], out)
-                        .err()
-                        .map(|e| (s, e))
-                })
-                .reduce_with(first)
-        });
-        match (nodes, stages) {
-            (Some(a), Some(b)) => Some(first(a, b)),
-            (a, b) => a.or(b),
-        }
-    }
-
-    /// The first non-finite value among the first `checked` entries of each
-    /// point's chunk, nodes before stages, as [`Self::evaluate`] laid them out.
-    fn check(
-        &self,
-        node: &[f64],
-        stage: Option<&[f64]>,
-        len: usize,
-        checked: usize,
-        evaluation: Evaluation,
-    ) -> Result<(), SolveError> {
-        check_chunks(node, len, checked, evaluation, |k| self.mesh[k])?;
-        match stage {
-            Some(stage) => check_chunks(stage, len, checked, evaluation, |idx| self.stage_s(idx)),
-            None => Ok(()),
-        }
-    }
-}
-
 /// Read access to the point Jacobians by (interval, stage).
 struct StageJacobians<'a> {
     dims: Dims,
@@ -729,7 +667,18 @@ struct StageJacobians<'a> {
     stage_jac: &'a [f64],
 }
 
-impl StageJacobians<'_> {
+impl<'a> StageJacobians<'a> {
+    /// The point Jacobians `point_jac` of a mesh of `nodes` nodes.
+    fn new(dims: Dims, tab: &'a Tableau, point_jac: &'a [f64], nodes: usize) -> Self {
+        let (node_jac, stage_jac) = point_jac.split_at(nodes * point_jacobian_len(dims));
+        Self {
+            dims,
+            tab,
+            node_jac,
+            stage_jac,
+        }
+    }
+
     /// [F_y | F_p | F_λ] at stage j of interval k.
     fn chunk(&self, k: usize, j: usize) -> &[f64] {
         let len = point_jacobian_len(self.dims);

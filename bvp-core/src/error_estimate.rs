@@ -9,11 +9,11 @@
 //! the collocation quadrature integrates δ to zero exactly). The global
 //! error is estimated separately by mesh halving (see the solver).
 
-use crate::collocation::{Collocation, Iterate};
+use crate::collocation::{check_chunks, point_error, Collocation, Iterate};
 use crate::error::{Evaluation, SolveError};
 use crate::interpolant::{hermite_weights, IntervalData};
 use crate::options::SolverOptions;
-use crate::problem::BvpProblem;
+use crate::problem::{BvpProblem, Points};
 use crate::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
 use crate::threading::Pass;
 
@@ -37,32 +37,14 @@ pub(crate) fn second_derivatives<P: BvpProblem + ?Sized>(
     let n = colloc.dims.n;
     colloc.point_jacobians(problem, x, lambda, true)?;
     let mut ypp = vec![0.0; colloc.mesh.len() * n];
-    let mut scratch = vec![0.0; n];
-    for k in 0..colloc.mesh.len() {
-        let out = &mut ypp[k * n..(k + 1) * n];
-        problem
-            .ode_ds(
-                colloc.mesh[k],
-                &x.y[k * n..(k + 1) * n],
-                &x.params,
-                lambda,
-                out,
-                &mut scratch,
-            )
-            .map_err(|source| SolveError::Problem {
-                evaluation: Evaluation::OdeDs,
-                s: colloc.mesh[k],
-                source,
-            })?;
-        if let Some(component) = out.iter().position(|v| !v.is_finite()) {
-            return Err(SolveError::NonFinite {
-                evaluation: Evaluation::OdeDs,
-                s: colloc.mesh[k],
-                component,
-            });
-        }
+    problem
+        .ode_ds_batch(colloc.node_points(), &x.params, lambda, &mut ypp)
+        .map_err(|e| point_error(Evaluation::OdeDs, &colloc.mesh, e))?;
+    check_chunks(&ypp, n, n, Evaluation::OdeDs, |k| colloc.mesh[k])?;
+    let node_f = colloc.node_f();
+    for (k, out) in ypp.chunks_exact_mut(n).enumerate() {
         let fy = colloc.node_jacobian(k);
-        let f = &colloc.node_f[k * n..(k + 1) * n];
+        let f = &node_f[k * n..(k + 1) * n];
         for (c, fc) in f.iter().enumerate() {
             for i in 0..n {
                 out[i] += fy[c * n + i] * fc;
@@ -73,7 +55,8 @@ pub(crate) fn second_derivatives<P: BvpProblem + ?Sized>(
 }
 
 /// Local indicators of the converged iterate `x`; `ypp` is empty for
-/// the order-4 scheme.
+/// the order-4 scheme. F at all quadrature points is one batch
+/// ([`crate::BvpFunctions::ode_batch`]).
 pub(crate) fn estimate<P: BvpProblem + ?Sized>(
     problem: &P,
     colloc: &mut Collocation,
@@ -84,72 +67,80 @@ pub(crate) fn estimate<P: BvpProblem + ?Sized>(
 ) -> Result<ErrorEstimate, SolveError> {
     let n = colloc.dims.n;
     let big_n = colloc.intervals();
+    let q = GAUSS6_NODES.len();
     let mut local = vec![0.0; big_n];
     let second = !ypp.is_empty();
-    let (mesh, node_f, scheme) = (&colloc.mesh, &colloc.node_f, colloc.scheme);
-    let indicator = |k: usize, scratch: &mut [Vec<f64>; 4]| -> Result<f64, SolveError> {
-        let [value, slope, f, mean_square] = scratch;
-        let h = mesh[k + 1] - mesh[k];
+    let scheme = colloc.scheme;
+    let Collocation {
+        mesh,
+        point_f,
+        quad_s,
+        quad_y,
+        quad_slope,
+        quad_f,
+        gates,
+        ..
+    } = colloc;
+    let node_f = &point_f[..(big_n + 1) * n];
+    let data = |k: usize| {
         let (r0, r1) = (k * n..(k + 1) * n, (k + 1) * n..(k + 2) * n);
-        let data = IntervalData {
+        IntervalData {
             y0: &x.y[r0.clone()],
             yp0: &node_f[r0.clone()],
             ypp0: if second { &ypp[r0.clone()] } else { &[] },
             y1: &x.y[r1.clone()],
             yp1: &node_f[r1.clone()],
             ypp1: if second { &ypp[r1] } else { &[] },
-        };
-        mean_square.fill(0.0);
-        for (theta, wq) in GAUSS6_NODES.iter().zip(GAUSS6_WEIGHTS) {
-            let s = mesh[k] + theta * h;
-            let w = hermite_weights(scheme, *theta, h);
-            data.eval(&w, Some(value), Some(slope));
-            f.fill(f64::NAN);
-            problem
-                .ode(s, value, &x.params, lambda, f)
-                .map_err(|source| SolveError::Problem {
-                    evaluation: Evaluation::Ode,
-                    s,
-                    source,
-                })?;
-            if let Some(component) = f.iter().position(|v| !v.is_finite()) {
-                return Err(SolveError::NonFinite {
-                    evaluation: Evaluation::Ode,
-                    s,
-                    component,
-                });
-            }
-            for i in 0..n {
-                let d = slope[i] - f[i];
-                mean_square[i] += wq * d * d;
-            }
         }
-        Ok((0..n).fold(0.0f64, |m, i| {
-            let scale = opts.atol + opts.rtol * data.y0[i].abs().max(data.y1[i].abs());
-            m.max(h * mean_square[i].sqrt() / scale)
-        }))
     };
-    let failed = colloc.gates.run(Pass::Estimate, |min_len| {
+    gates.run(Pass::Estimate, |min_len| -> Result<(), SolveError> {
+        quad_s
+            .par_chunks_mut(q)
+            .zip(quad_y.par_chunks_mut(q * n))
+            .zip(quad_slope.par_chunks_mut(q * n))
+            .with_min_len(min_len)
+            .enumerate()
+            .for_each(|(k, ((s, value), slope))| {
+                let h = mesh[k + 1] - mesh[k];
+                let interval = data(k);
+                for (j, theta) in GAUSS6_NODES.iter().enumerate() {
+                    s[j] = mesh[k] + theta * h;
+                    let w = hermite_weights(scheme, *theta, h);
+                    let at = j * n..(j + 1) * n;
+                    interval.eval(&w, Some(&mut value[at.clone()]), Some(&mut slope[at]));
+                }
+            });
+        quad_f.fill(f64::NAN);
+        let points = Points::with_min_len(quad_s, quad_y, n, min_len);
+        problem
+            .ode_batch(points, &x.params, lambda, quad_f)
+            .map_err(|e| point_error(Evaluation::Ode, quad_s, e))?;
+        check_chunks(quad_f, n, n, Evaluation::Ode, |i| quad_s[i])?;
+        let (quad_slope, quad_f) = (&*quad_slope, &*quad_f);
         local
             .par_iter_mut()
             .with_min_len(min_len)
             .enumerate()
-            .map_init(
-                || std::array::from_fn(|_| vec![0.0; n]),
-                |scratch, (k, out)| match indicator(k, scratch) {
-                    Ok(v) => {
-                        *out = v;
-                        None
+            .for_each(|(k, out)| {
+                let h = mesh[k + 1] - mesh[k];
+                let interval = data(k);
+                let (slope, f) = (
+                    &quad_slope[k * q * n..(k + 1) * q * n],
+                    &quad_f[k * q * n..(k + 1) * q * n],
+                );
+                *out = (0..n).fold(0.0f64, |m, i| {
+                    let mut mean_square = 0.0;
+                    for (j, wq) in GAUSS6_WEIGHTS.iter().enumerate() {
+                        let d = slope[j * n + i] - f[j * n + i];
+                        mean_square += wq * d * d;
                     }
-                    Err(e) => Some((k, e)),
-                },
-            )
-            .flatten()
-            .min_by_key(|(k, _)| *k)
-    });
-    if let Some((_, e)) = failed {
-        return Err(e);
-    }
+                    let scale =
+                        opts.atol + opts.rtol * interval.y0[i].abs().max(interval.y1[i].abs());
+                    m.max(h * mean_square.sqrt() / scale)
+                });
+            });
+        Ok(())
+    })?;
     let max_local = local.iter().fold(0.0f64, |m, v| m.max(*v));
     Ok(ErrorEstimate { local, max_local })
 }

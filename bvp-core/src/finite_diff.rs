@@ -5,7 +5,8 @@
 use std::cell::RefCell;
 
 use crate::problem::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity, OdeJacobian,
+    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity, OdeJacobian, PointError,
+    Points,
 };
 
 /// Relative step of the central differences, ε^{1/3} (balances truncation
@@ -59,6 +60,15 @@ impl<P: BvpFunctions> BvpFunctions for FiniteDiff<P> {
     }
     fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) -> Evaluated {
         self.problem.bc(ya, yb, p, lambda, g)
+    }
+    fn ode_batch(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        f: &mut [f64],
+    ) -> Result<(), PointError> {
+        self.problem.ode_batch(points, p, lambda, f)
     }
     fn linearity(&self) -> Linearity {
         self.problem.linearity()

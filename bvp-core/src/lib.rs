@@ -46,7 +46,7 @@ pub use options::{ErrorControl, NewtonOptions, SolverOptions};
 pub use piecewise::{InvalidFunction, PiecewisePolynomial};
 pub use problem::{
     BcJacobian, Block, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity, OdeJacobian,
-    ProblemError,
+    PointError, Points, ProblemError,
 };
 pub use residuals::{residuals, Residuals};
 pub use scheme::Scheme;

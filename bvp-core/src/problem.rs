@@ -12,6 +12,7 @@
 
 use std::ops::{Index, IndexMut};
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 /// The error a problem's function returns when it cannot be evaluated at a
@@ -77,9 +78,139 @@ pub trait BvpFunctions: Sync {
     /// Writes G(y(a), y(b), p, λ) into `g` (length n + n_p).
     fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) -> Evaluated;
 
+    /// Writes F at every point of `points` into `f`, point-major (n values
+    /// per point, `f` arrives filled with NaN): the solver's passes over the
+    /// collocation points and the quadrature points of the error indicators
+    /// each make one call.
+    ///
+    /// The default calls [`Self::ode`] at each point, on the pool when the
+    /// pass is threaded. Override it when one call over all points is
+    /// cheaper than one per point (a problem defined in an interpreted
+    /// language, vectorized over points); the override runs on the
+    /// solver's thread.
+    fn ode_batch(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        f: &mut [f64],
+    ) -> Result<(), PointError> {
+        points.for_each(f, |s, y, out| self.ode(s, y, p, lambda, out))
+    }
+
     /// Declares the problem linear; the default is nonlinear.
     fn linearity(&self) -> Linearity {
         Linearity::Nonlinear
+    }
+}
+
+/// The points of one evaluation pass, all at once: point i lies at `s()[i]`
+/// with the value `y()[i·n..(i + 1)·n]`. See [`BvpFunctions::ode_batch`].
+#[derive(Clone, Copy, Debug)]
+pub struct Points<'a> {
+    s: &'a [f64],
+    y: &'a [f64],
+    n: usize,
+    min_len: usize,
+}
+
+impl<'a> Points<'a> {
+    /// The points `s` with their values `y` (point-major, n per point),
+    /// evaluated on the calling thread by [`Points::for_each`].
+    pub fn new(s: &'a [f64], y: &'a [f64], n: usize) -> Self {
+        Self::with_min_len(s, y, n, usize::MAX)
+    }
+
+    /// The same, with pool tasks of at least `min_len` points
+    /// (`usize::MAX`: one task on the calling thread).
+    pub(crate) fn with_min_len(s: &'a [f64], y: &'a [f64], n: usize, min_len: usize) -> Self {
+        debug_assert_eq!(y.len(), s.len() * n);
+        Self { s, y, n, min_len }
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.s.len()
+    }
+
+    /// Whether there are no points.
+    pub fn is_empty(&self) -> bool {
+        self.s.is_empty()
+    }
+
+    /// Number of components n of each value.
+    pub fn n(&self) -> usize {
+        self.n
+    }
+
+    /// The points s.
+    pub fn s(&self) -> &'a [f64] {
+        self.s
+    }
+
+    /// The values, point-major.
+    pub fn y(&self) -> &'a [f64] {
+        self.y
+    }
+
+    /// Runs `eval(s, y, out)` at every point, `out` the point's chunk of
+    /// `out_all` (`out_all.len() / self.len()` entries each), in parallel
+    /// when the pass is threaded. The error is that of the failing point
+    /// with the smallest s (the first at equal s).
+    pub fn for_each(
+        &self,
+        out_all: &mut [f64],
+        eval: impl Fn(f64, &[f64], &mut [f64]) -> Evaluated + Sync,
+    ) -> Result<(), PointError> {
+        if self.is_empty() {
+            return Ok(());
+        }
+        let len = out_all.len() / self.len();
+        let n = self.n;
+        let failed = out_all
+            .par_chunks_mut(len.max(1))
+            .with_min_len(self.min_len)
+            .enumerate()
+            .filter_map(|(i, out)| {
+                eval(self.s[i], &self.y[i * n..(i + 1) * n], out)
+                    .err()
+                    .map(|e| (i, e))
+            })
+            .reduce_with(|a, b| {
+                if (self.s[b.0], b.0) < (self.s[a.0], a.0) {
+                    b
+                } else {
+                    a
+                }
+            });
+        match failed {
+            Some((i, source)) => Err(PointError {
+                point: Some(i),
+                source,
+            }),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Why a batched evaluation failed: the problem's error and the index of
+/// the point it belongs to, when the problem knows it (the solver reports
+/// an error without a point at the pass's first point).
+#[derive(Debug)]
+pub struct PointError {
+    /// The failing point's index in the [`Points`].
+    pub point: Option<usize>,
+    /// The problem's error.
+    pub source: ProblemError,
+}
+
+impl PointError {
+    /// An error of the whole batch, with no point.
+    pub fn batch(source: impl Into<ProblemError>) -> Self {
+        Self {
+            point: None,
+            source: source.into(),
+        }
     }
 }
 
@@ -219,6 +350,65 @@ pub trait BvpProblem: BvpFunctions {
         }
         Ok(())
     }
+
+    /// Writes the Jacobians of F at every point of `points` into `jac`:
+    /// per point, n·(n + n_p + 1) entries, the column-major n×n F_y, then
+    /// the n×n_p F_p, then the n entries of F_λ; zeroed before the call.
+    /// One call per pass, as [`BvpFunctions::ode_batch`]; the default calls
+    /// [`Self::ode_jacobian`] at each point, on the pool when the pass is
+    /// threaded.
+    fn ode_jacobian_batch(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        jac: &mut [f64],
+    ) -> Result<(), PointError> {
+        let Dims { n, n_params: np } = self.dims();
+        points.for_each(jac, |s, y, chunk| {
+            let (fy, rest) = chunk.split_at_mut(n * n);
+            let (fp, dl) = rest.split_at_mut(n * np);
+            self.ode_jacobian(
+                s,
+                y,
+                p,
+                lambda,
+                OdeJacobian {
+                    dy: Block::new(fy, n, n),
+                    dp: Block::new(fp, n, np),
+                    dlambda: dl,
+                },
+            )
+        })
+    }
+
+    /// Writes ∂F/∂s at every point of `points` into `out` (n per point).
+    /// The default calls [`Self::ode_ds`] at each point in turn.
+    fn ode_ds_batch(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        out: &mut [f64],
+    ) -> Result<(), PointError> {
+        let n = points.n();
+        let mut scratch = vec![0.0; n];
+        for (i, (&s, o)) in points.s().iter().zip(out.chunks_exact_mut(n)).enumerate() {
+            self.ode_ds(
+                s,
+                &points.y()[i * n..(i + 1) * n],
+                p,
+                lambda,
+                o,
+                &mut scratch,
+            )
+            .map_err(|source| PointError {
+                point: Some(i),
+                source,
+            })?;
+        }
+        Ok(())
+    }
 }
 
 impl<T: BvpFunctions + ?Sized> BvpFunctions for &T {
@@ -233,6 +423,15 @@ impl<T: BvpFunctions + ?Sized> BvpFunctions for &T {
     }
     fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], lambda: f64, g: &mut [f64]) -> Evaluated {
         (**self).bc(ya, yb, p, lambda, g)
+    }
+    fn ode_batch(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        f: &mut [f64],
+    ) -> Result<(), PointError> {
+        (**self).ode_batch(points, p, lambda, f)
     }
     fn linearity(&self) -> Linearity {
         (**self).linearity()
@@ -270,5 +469,23 @@ impl<T: BvpProblem + ?Sized> BvpProblem for &T {
         scratch: &mut [f64],
     ) -> Evaluated {
         (**self).ode_ds(s, y, p, lambda, out, scratch)
+    }
+    fn ode_jacobian_batch(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        jac: &mut [f64],
+    ) -> Result<(), PointError> {
+        (**self).ode_jacobian_batch(points, p, lambda, jac)
+    }
+    fn ode_ds_batch(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        out: &mut [f64],
+    ) -> Result<(), PointError> {
+        (**self).ode_ds_batch(points, p, lambda, out)
     }
 }

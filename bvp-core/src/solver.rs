@@ -433,7 +433,7 @@ impl Solver {
                 dims,
                 mesh: mesh.to_vec(),
                 y: x.y.clone(),
-                yp: colloc.node_f.clone(),
+                yp: colloc.node_f().to_vec(),
                 ypp,
                 params: x.params.clone(),
             },
