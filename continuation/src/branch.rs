@@ -24,6 +24,12 @@ pub enum PointKind {
     Lambda,
     /// A point where a monitor reaches a given value.
     Monitor,
+    /// A simple branch point (AUTO's BP): det[H_x; tᵀ] changes sign, τ
+    /// does not; another branch crosses here.
+    Bifurcation,
+    /// A cusp on a fold curve: the second parameter turns, two turning
+    /// points of the one-parameter problem merge.
+    Cusp,
 }
 
 /// How a point was reached: the continuity measurements of its step,
@@ -95,6 +101,12 @@ pub struct BranchPoint {
     /// The continuity measurements of the step that produced it.
     #[serde(default)]
     pub diagnostics: StepDiagnostics,
+    /// At a [`PointKind::Bifurcation`]: the unit null function of
+    /// [H_x; tᵀ] there, t the branch's tangent, which is the other branch's
+    /// direction orthogonal to this one's (what
+    /// [`crate::Continuation::switch_branch`] steps along).
+    #[serde(default)]
+    pub null_direction: Option<crate::Tangent>,
 }
 
 /// A traced branch.
@@ -104,7 +116,8 @@ pub struct Branch {
     pub monitor_names: Vec<String>,
     /// The regular points c(1), c(2), … of the algorithm.
     pub points: Vec<BranchPoint>,
-    /// Located folds and user points, in the order found.
+    /// Located folds, branch points, cusps and user points, in the order
+    /// found.
     pub special: Vec<BranchPoint>,
 }
 
@@ -112,6 +125,18 @@ impl Branch {
     /// The folds found.
     pub fn folds(&self) -> impl Iterator<Item = &BranchPoint> {
         self.special.iter().filter(|p| p.kind == PointKind::Fold)
+    }
+
+    /// The simple branch points found.
+    pub fn bifurcations(&self) -> impl Iterator<Item = &BranchPoint> {
+        self.special
+            .iter()
+            .filter(|p| p.kind == PointKind::Bifurcation)
+    }
+
+    /// The cusps found (on a fold curve).
+    pub fn cusps(&self) -> impl Iterator<Item = &BranchPoint> {
+        self.special.iter().filter(|p| p.kind == PointKind::Cusp)
     }
 
     /// Pairs of consecutive regular points (indices) between which the sign
@@ -225,6 +250,17 @@ impl Branch {
                     format!("{} but its solution's λ is {}", p.lambda, p.solution.lambda),
                 ));
             }
+            if let Some(t) = &p.null_direction {
+                t.function
+                    .validate(dims)
+                    .map_err(|e| InvalidBranch::field(at("null_direction"), e.to_string()))?;
+                if !t.tau.is_finite() {
+                    return Err(InvalidBranch::field(
+                        at("null_direction.tau"),
+                        format!("{} is not finite", t.tau),
+                    ));
+                }
+            }
             if p.monitors.len() != self.monitor_names.len() {
                 return Err(InvalidBranch::field(
                     at("monitors"),
@@ -281,6 +317,8 @@ impl Branch {
                 PointKind::Fold => "fold",
                 PointKind::Lambda => "lambda",
                 PointKind::Monitor => "monitor",
+                PointKind::Bifurcation => "bifurcation",
+                PointKind::Cusp => "cusp",
             };
             let _ = write!(
                 out,

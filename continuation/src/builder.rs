@@ -6,13 +6,17 @@ use std::path::{Path, PathBuf};
 
 use bvp_core::{BvpProblem, InitialGuess, Solution, SolverOptions};
 
+use crate::branch::BranchPoint;
 use crate::continuity::{ContinuityOptions, Guard};
+use crate::direction::Direction;
 use crate::error::ContinuationError;
 use crate::events::{Event, EventKind, LocationOptions};
 use crate::predictor_corrector::PredictorCorrectorOptions;
+use crate::rules::StepRules;
 use crate::step_control::WorkBudget;
 use crate::stepper::{ContinuationResult, Stepper};
 use crate::sweep_predictor_corrector::SweepOptions;
+use crate::switch::{self, SwitchOptions};
 
 /// Which of the paper's algorithms traces the branch.
 #[derive(Clone, Debug, PartialEq)]
@@ -39,6 +43,7 @@ pub struct Continuation<'a, P: ?Sized> {
     pub(crate) budget: WorkBudget,
     pub(crate) location: LocationOptions,
     pub(crate) guards: Vec<Guard<'a>>,
+    pub(crate) switching: SwitchOptions,
     pub(crate) quiet: bool,
     pub(crate) checkpoint: Option<PathBuf>,
 }
@@ -60,6 +65,7 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
             budget: WorkBudget::default(),
             location: LocationOptions::default(),
             guards: Vec::new(),
+            switching: SwitchOptions::default(),
             quiet: false,
             checkpoint: None,
         }
@@ -129,6 +135,13 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
         self
     }
 
+    /// How [`switch_branch`](Self::switch_branch) finds the other
+    /// branch's first point (default [`SwitchOptions::default`]).
+    pub fn switching(mut self, options: SwitchOptions) -> Self {
+        self.switching = options;
+        self
+    }
+
     /// Suppresses the progress lines (default false).
     pub fn quiet(mut self, on: bool) -> Self {
         self.quiet = on;
@@ -150,7 +163,39 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
         start: &Solution,
         algorithm: Algorithm,
     ) -> Result<Stepper<'_, 'a, P>, ContinuationError> {
-        Stepper::start(self, start, algorithm)
+        Stepper::start(self, start, algorithm, None)
+    }
+
+    /// Switches to the other branch at the located branch point `at` (a
+    /// [`crate::PointKind::Bifurcation`] point of a branch of this
+    /// problem) and starts a run along it, leaving the branch point on the
+    /// side `direction` picks: [`Direction::Forward`] along its
+    /// [`BranchPoint::null_direction`], [`Direction::Backward`] against it,
+    /// or the side where λ increases or decreases. The first point solves
+    /// (D.14) along that direction and passes the continuity checks; the
+    /// run's first tangent is oriented away from the branch point, and the
+    /// algorithm's own direction option is not used.
+    pub fn switch_branch(
+        &self,
+        at: &BranchPoint,
+        direction: Direction,
+        algorithm: Algorithm,
+    ) -> Result<Stepper<'_, 'a, P>, ContinuationError> {
+        let mut solver = bvp_core::Solver::new(self.solver.clone());
+        let rules = StepRules {
+            continuity: &self.continuity,
+            guards: &self.guards,
+            budget: &self.budget,
+        };
+        let (first, along) = switch::first_point(
+            self.problem,
+            at,
+            direction,
+            &self.switching,
+            &rules,
+            &mut solver,
+        )?;
+        Stepper::start(self, &first, algorithm, Some(&along))
     }
 
     /// Starts the run and steps it to its end.

@@ -222,7 +222,10 @@ impl StepGeometry {
 /// The angle between two directions, degrees: 2 atan2(‖â − b̂‖, ‖â + b̂‖)
 /// of the unit directions, taken pointwise, which is accurate for small
 /// angles, where acos of the cosine loses half the digits.
-fn angle(a: &[(f64, PointView<'_>)], b: &[(f64, PointView<'_>)]) -> Result<f64, SolveError> {
+pub(crate) fn angle(
+    a: &[(f64, PointView<'_>)],
+    b: &[(f64, PointView<'_>)],
+) -> Result<f64, SolveError> {
     let (na, nb) = (combination_norm(a)?, combination_norm(b)?);
     let unit = |sign: f64| -> Vec<(f64, PointView<'_>)> {
         a.iter()

@@ -1,5 +1,6 @@
 //! Events on a step's segment of the branch: turning points (folds in λ,
-//! AUTO's LP), λ reaching a value (AUTO's UZ), a monitor reaching a value
+//! AUTO's LP), simple branch points (AUTO's BP), cusps on a fold curve, λ
+//! reaching a value (AUTO's UZ), a monitor reaching a value
 //! (BifurcationKit's events), each optionally stopping the run there.
 //!
 //! Between the point (y_j, λ_j) and the next one, the branch is the family
@@ -7,8 +8,10 @@
 //! parameterized by σ (the hyperplanes are transversal to the branch there,
 //! also at a fold in λ). On this family the pseudo-arclength tangent (C.12)
 //! with t_{j-1} = t_j is exactly d(y, p, λ)/dσ (differentiate (D.13) in σ),
-//! so its τ is dλ/dσ: a fold is a root of τ(σ), a λ event a root of
-//! λ(σ) − λ_u and a monitor event one of m(x(σ)) − m_u. Each is found by the
+//! so its τ is dλ/dσ: a fold is a root of τ(σ), a branch point one of
+//! det[H_x; t_jᵀ](σ) on a fixed mesh that resolves the linearization (the
+//! mesh [`crate::branch_point`]'s test function adapts), a λ event a root
+//! of λ(σ) − λ_u and a monitor event one of m(x(σ)) − m_u. Each is found by the
 //! Illinois variant of regula falsi on a bracket from the step's samples,
 //! every evaluation a solve of (D.14) checked for continuity.
 
@@ -16,12 +19,13 @@ use bvp_core::{BvpProblem, InitialGuess, Solution, SolveError, Solver};
 use serde::{Deserialize, Serialize};
 
 use crate::augment::strip;
+use crate::branch_point::test_function;
 use crate::continuity::StepGeometry;
 use crate::inner_product::{combination_norm, PointView};
 use crate::rules::{StepFailure, StepRules};
 use crate::sweep::{solve_at, sweep_solve_options, Sample};
 use crate::tangent::Tangent;
-use crate::tangent_problem::pseudo_arclength_tangent;
+use crate::tangent_problem::{bordered_determinant, pseudo_arclength_tangent};
 
 /// What an event watches for.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -39,6 +43,16 @@ pub enum EventKind {
     },
     /// τ = dλ/ds changes sign: a turning point (fold) in λ.
     TurningPoint,
+    /// The sign of det[H_x; tᵀ] changes while τ keeps its own: a simple
+    /// branch point (AUTO's BP), where another branch crosses this one.
+    /// The located point carries the other branch's direction
+    /// ([`crate::BranchPoint::null_direction`]) for
+    /// [`crate::Continuation::switch_branch`].
+    Bifurcation,
+    /// On a fold curve (the branch of a [`crate::FoldCurve`] problem, whose
+    /// λ is the second parameter μ): μ turns, τ = dμ/ds changes sign, where
+    /// two turning points of the one-parameter problem merge.
+    Cusp,
 }
 
 /// A special point to locate on the branch whenever a step crosses it.
@@ -75,6 +89,22 @@ impl Event {
     pub fn turning_points() -> Self {
         Self {
             kind: EventKind::TurningPoint,
+            stop: false,
+        }
+    }
+
+    /// Simple branch points.
+    pub fn bifurcations() -> Self {
+        Self {
+            kind: EventKind::Bifurcation,
+            stop: false,
+        }
+    }
+
+    /// Cusps of a fold curve.
+    pub fn cusps() -> Self {
+        Self {
+            kind: EventKind::Cusp,
             stop: false,
         }
     }
@@ -125,6 +155,8 @@ pub(crate) enum Target<'m> {
     Lambda(f64),
     /// τ(σ) = dλ/dσ = 0.
     Fold,
+    /// det[H_x; t_jᵀ](σ) = 0 on one mesh that resolves the linearization.
+    Bifurcation,
     /// m(x(σ)) = value.
     Monitor(&'m dyn Fn(&Solution) -> f64, f64),
 }
@@ -134,8 +166,11 @@ pub(crate) struct Located {
     pub sigma: f64,
     pub point: Solution,
     pub lambda: f64,
-    /// The unit tangent at the point, oriented along the step's.
+    /// The unit tangent at the point, oriented along the step's (at a
+    /// branch point, where it is not unique, the step's own).
     pub tangent: Tangent,
+    /// At a branch point, the null function of [H_x; t_jᵀ] there.
+    pub null_direction: Option<Tangent>,
     pub newton_iterations: usize,
     pub evaluations: usize,
 }
@@ -149,6 +184,9 @@ struct Ctx<'a, 'r, 'g, P: ?Sized> {
     solver: &'a mut Solver,
     samples: Vec<Sample>,
     iterations: usize,
+    /// For a branch point: the mesh every determinant is computed on, and
+    /// ln|det| at the step's start, which scales them.
+    determinant_mesh: Option<(Vec<f64>, f64)>,
 }
 
 impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
@@ -161,6 +199,32 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
             Target::Fold => {
                 let t = pseudo_arclength_tangent(self.problem, &point, self.tangent, self.solver)?;
                 (t.tau, lambda)
+            }
+            Target::Bifurcation => {
+                let (mesh, reference) = match &self.determinant_mesh {
+                    Some(m) => m,
+                    None => {
+                        // The test function's adapted mesh resolves the
+                        // linearization's near-null function.
+                        let (_, z) =
+                            test_function(self.problem, &point, self.tangent, self.solver)?;
+                        let mesh = z.function.mesh;
+                        let det = bordered_determinant(
+                            self.problem,
+                            &point,
+                            self.tangent,
+                            &mesh,
+                            self.solver,
+                        )?;
+                        self.determinant_mesh.insert((mesh, det.log_abs))
+                    }
+                };
+                let det =
+                    bordered_determinant(self.problem, &point, self.tangent, mesh, self.solver)?;
+                (
+                    f64::from(det.sign) * (det.log_abs - *reference).exp(),
+                    lambda,
+                )
             }
             Target::Monitor(m, value) => (m(&point) - value, lambda),
         })
@@ -239,6 +303,8 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         Target::Lambda(l) => options.value_tolerance * l.abs().max(1.0),
         Target::Monitor(_, v) => options.value_tolerance * v.abs().max(1.0),
         Target::Fold => options.turning_point_tolerance,
+        // Relative to the bracket's values below.
+        Target::Bifurcation => options.turning_point_tolerance,
     };
     let mut ctx = Ctx {
         problem,
@@ -249,6 +315,7 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         solver,
         samples: samples.to_vec(),
         iterations: 0,
+        determinant_mesh: None,
     };
     let solve_error = StepFailure::Solve;
     // Bracket: consecutive samples with a sign change of the target's
@@ -267,6 +334,9 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         .collect();
     let mut candidates: Vec<(usize, usize)> = Vec::new();
     match target {
+        // A branch point is bracketed by the step's ends (two within one
+        // step cancel).
+        Target::Bifurcation => candidates.push((0, samples.len() - 1)),
         Target::Lambda(_) | Target::Monitor(..) => {
             let mut values = Vec::with_capacity(samples.len());
             for s in samples {
@@ -312,6 +382,10 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         if ga * gb > 0.0 {
             continue;
         }
+        let value_tol = match target {
+            Target::Bifurcation => value_tol * ga.abs().max(gb.abs()),
+            _ => value_tol,
+        };
         found = Some(illinois(
             &mut ctx,
             target,
@@ -362,10 +436,31 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
             }
         }
     }
+    point.lambda = lambda;
+    if let Target::Bifurcation = target {
+        // [H_x; t_jᵀ] is singular here, so the tangent problem bordered by
+        // t_j is too: the step's tangent stands in, and the test function's
+        // solution is the other branch's direction.
+        let (_, mut null) =
+            test_function(problem, &point, tangent, ctx.solver).map_err(solve_error)?;
+        let norm = null.norm().map_err(solve_error)?;
+        null.scale(1.0 / norm);
+        return Ok(Some(Located {
+            sigma,
+            point,
+            lambda,
+            tangent: Tangent {
+                determinant_sign: None,
+                ..tangent.clone()
+            },
+            null_direction: Some(null),
+            newton_iterations: iterations,
+            evaluations,
+        }));
+    }
     // The unit tangent at the located point, oriented along the step's: its
     // τ (zero at a fold, to the location's accuracy) and the sign of the
     // bordered determinant.
-    point.lambda = lambda;
     let mut t =
         pseudo_arclength_tangent(problem, &point, tangent, ctx.solver).map_err(solve_error)?;
     let kappa = t.norm().map_err(solve_error)?;
@@ -375,6 +470,7 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         point,
         lambda,
         tangent: t,
+        null_direction: None,
         newton_iterations: iterations,
         evaluations,
     }))

@@ -25,6 +25,7 @@
 
 mod augment;
 mod branch;
+mod branch_point;
 mod builder;
 mod checkpoint;
 mod continuity;
@@ -45,6 +46,7 @@ mod stepper;
 mod sweep;
 mod sweep_predictor_corrector;
 mod sweep_problem;
+mod switch;
 mod tangent;
 mod tangent_problem;
 
@@ -62,6 +64,7 @@ pub use step_control::WorkBudget;
 pub use stepper::{ContinuationResult, StepReport, Stepper};
 pub use sweep::{SubstepOptions, SweepStop};
 pub use sweep_predictor_corrector::SweepOptions;
+pub use switch::SwitchOptions;
 pub use tangent::Tangent;
 pub use tangent_problem::{pseudo_arclength_tangent, unit_tangent};
 

@@ -144,21 +144,25 @@ fn normalized_tangent<P: BvpProblem + ?Sized>(
 
 /// Line 4 and lines 6-11 for j = 1: the tangent at the start from
 /// (v₀, τ₀) = (0, 1), which forces τ₁ = 1 before normalization, oriented
-/// by d.
+/// by d; or, given `along`, bordered by it and pointing its way.
 pub(crate) fn first_state<P: BvpProblem + ?Sized>(
     problem: &P,
     start: &Solution,
     options: &PredictorCorrectorOptions,
+    along: Option<&Tangent>,
     solver: &mut Solver,
 ) -> Result<PredictorCorrectorState, SolveError> {
     let dir = options.direction;
-    let tangent = normalized_tangent(
-        problem,
-        start,
-        &Tangent::initial(start),
-        |tau| dir.sign(tau),
-        solver,
-    )?;
+    let tangent = match along {
+        Some(border) => normalized_tangent(problem, start, border, |_| 1.0, solver)?,
+        None => normalized_tangent(
+            problem,
+            start,
+            &Tangent::initial(start),
+            |tau| dir.sign(tau),
+            solver,
+        )?,
+    };
     Ok(PredictorCorrectorState {
         step: options.initial_step,
         tangent,

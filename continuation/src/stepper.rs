@@ -201,7 +201,12 @@ fn watched_events(
             bound: false,
         })
         .collect();
-    if turning_points && !events.iter().any(|e| e.kind == EventKind::TurningPoint) {
+    // On a fold curve the turning points in μ are its cusps.
+    if turning_points
+        && !events
+            .iter()
+            .any(|e| matches!(e.kind, EventKind::TurningPoint | EventKind::Cusp))
+    {
         w.push(Watched {
             event: Event::turning_points(),
             bound: false,
@@ -219,10 +224,14 @@ fn watched_events(
 }
 
 impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
+    /// Starts a run from `start`; `along`, if given, orients the first
+    /// tangent (it borders (C.12), and the tangent points its way) in place
+    /// of the algorithm's direction option.
     pub(crate) fn start(
         config: &'c Continuation<'a, P>,
         start: &Solution,
         algorithm: Algorithm,
+        along: Option<&crate::tangent::Tangent>,
     ) -> Result<Self, ContinuationError> {
         let settings = Settings {
             continuity: config.continuity.clone(),
@@ -247,9 +256,14 @@ impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
         let method = match algorithm {
             Algorithm::PredictorCorrector(options) => {
                 options.validate()?;
-                let state =
-                    predictor_corrector::first_state(config.problem, &start, &options, &mut solver)
-                        .map_err(tangent_failed)?;
+                let state = predictor_corrector::first_state(
+                    config.problem,
+                    &start,
+                    &options,
+                    along,
+                    &mut solver,
+                )
+                .map_err(tangent_failed)?;
                 MethodState::PredictorCorrector { options, state }
             }
             Algorithm::Sweep(options) => {
@@ -258,6 +272,7 @@ impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
                     config.problem,
                     &start,
                     &options,
+                    along,
                     &mut solver,
                 )
                 .map_err(tangent_failed)?;
@@ -414,6 +429,7 @@ impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
             substeps,
             seconds: self.progress.elapsed(),
             diagnostics,
+            null_direction: None,
         }
     }
 
@@ -488,12 +504,18 @@ impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
         for w in self.watched.clone() {
             let monitor;
             let target = match &w.event.kind {
-                EventKind::TurningPoint => {
+                EventKind::TurningPoint | EventKind::Cusp => {
                     if tangent_before.tau * step.tangent.tau >= 0.0 {
                         continue;
                     }
                     Target::Fold
                 }
+                // The determinant's sign comes with every tangent, but on
+                // the point's mesh, which need not resolve the
+                // linearization (y = 0 is exact on two intervals, sin 3s is
+                // not): the test function's sign at the step's ends, on
+                // adapted meshes, decides.
+                EventKind::Bifurcation => Target::Bifurcation,
                 EventKind::Lambda(l) => {
                     if !lambdas
                         .windows(2)
@@ -594,6 +616,8 @@ impl<P: BvpProblem + ?Sized> Iterator for Stepper<'_, '_, P> {
         for (w, loc) in located {
             let kind = match w.event.kind {
                 EventKind::TurningPoint => PointKind::Fold,
+                EventKind::Bifurcation => PointKind::Bifurcation,
+                EventKind::Cusp => PointKind::Cusp,
                 EventKind::Lambda(_) => PointKind::Lambda,
                 EventKind::Monitor { .. } => PointKind::Monitor,
             };
@@ -601,7 +625,7 @@ impl<P: BvpProblem + ?Sized> Iterator for Stepper<'_, '_, P> {
                 determinant_sign: loc.tangent.determinant_sign,
                 ..StepDiagnostics::default()
             };
-            let bp = self.make_point(
+            let mut bp = self.make_point(
                 kind,
                 j - 1,
                 loc.point.clone(),
@@ -611,6 +635,7 @@ impl<P: BvpProblem + ?Sized> Iterator for Stepper<'_, '_, P> {
                 loc.evaluations,
                 diagnostics,
             );
+            bp.null_direction = loc.null_direction.clone();
             self.progress.note(
                 self.method.name(),
                 &format!(

@@ -74,10 +74,15 @@ pub(crate) fn first_state<P: BvpProblem + ?Sized>(
     problem: &P,
     start: &Solution,
     options: &SweepOptions,
+    along: Option<&Tangent>,
     solver: &mut Solver,
 ) -> Result<SweepState, bvp_core::SolveError> {
-    let mut tangent = unit_tangent(problem, start, None, solver)?;
-    tangent.scale(options.direction.sign(tangent.tau));
+    let mut tangent = unit_tangent(problem, start, along, solver)?;
+    let sign = match along {
+        Some(direction) => direction.dot(&tangent)?.signum(),
+        None => options.direction.sign(tangent.tau),
+    };
+    tangent.scale(sign);
     let first = options.step_schedule.first().copied().unwrap_or(1.0);
     Ok(SweepState {
         substep: options.substeps.initial_fraction * first,

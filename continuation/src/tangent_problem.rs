@@ -17,8 +17,8 @@
 //! (one copy of τ only) holds by construction.
 
 use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Evaluation, InitialGuess, Linearity,
-    OdeJacobian, Solution, SolveError, Solver, SolverOptions,
+    BcJacobian, BvpFunctions, BvpProblem, Determinant, Dims, Evaluated, Evaluation, InitialGuess,
+    Linearity, OdeJacobian, Solution, SolveError, Solver, SolverOptions,
 };
 
 use crate::augment::{augmented_dims, dot, strip, BcJac, OdeJac};
@@ -242,12 +242,17 @@ impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
     }
 }
 
-/// The guess of w(s) = ∫ₐˢ (u·v + u_p·v_p) at the mesh nodes of `point`,
+/// The guess of w(s) = ∫ₐˢ (u·v + u_p·v_p) at the nodes of `mesh`,
 /// u the normalization's weight (the previous tangent for (C.11), `start`
 /// itself for (D.1)): with it the guess satisfies the w equation, as the
 /// paper's cumtrapz initialization does, so that Newton on (D.2) is not
 /// thrown off by a w guess of 0 against a norm constraint of 1.
-fn w_guess(point: &Solution, normalization: &Normalization<'_>, start: &Tangent) -> Vec<f64> {
+fn w_guess(
+    point: &Solution,
+    mesh: &[f64],
+    normalization: &Normalization<'_>,
+    start: &Tangent,
+) -> Vec<f64> {
     let u = match normalization {
         Normalization::PseudoArclength(prev) => &prev.function,
         Normalization::Arclength => &start.function,
@@ -255,9 +260,9 @@ fn w_guess(point: &Solution, normalization: &Normalization<'_>, start: &Tangent)
     let n = point.function.dims.n;
     let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
     let pp = dot(&u.params, &start.function.params);
-    let mut w = Vec::with_capacity(point.function.mesh.len());
+    let mut w = Vec::with_capacity(mesh.len());
     w.push(0.0);
-    for m in point.function.mesh.windows(2) {
+    for m in mesh.windows(2) {
         let h = m[1] - m[0];
         // Three-point Gauss on each interval.
         let r = (0.6f64).sqrt();
@@ -283,11 +288,29 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
     normalization: Normalization<'_>,
     start: &Tangent,
     solver: &mut Solver,
-) -> Result<(Tangent, Option<i8>), SolveError> {
-    let w = w_guess(point, &normalization, start);
+) -> Result<(Tangent, Option<Determinant>), SolveError> {
+    solve_tangent_on(
+        problem,
+        point,
+        &point.function.mesh,
+        normalization,
+        start,
+        solver,
+    )
+}
+
+/// [`solve_tangent`] on `mesh` instead of the point's own.
+fn solve_tangent_on<P: BvpProblem + ?Sized>(
+    problem: &P,
+    point: &Solution,
+    mesh: &[f64],
+    normalization: Normalization<'_>,
+    start: &Tangent,
+    solver: &mut Solver,
+) -> Result<(Tangent, Option<Determinant>), SolveError> {
+    let w = w_guess(point, mesh, &normalization, start);
     let tp = TangentProblem::new(problem, point, normalization)?;
     let n = problem.dims().n;
-    let mesh = &point.function.mesh;
     let guess = |s: f64, out: &mut [f64]| {
         start.function.eval_into(s, &mut out[..n]);
         let k = mesh.partition_point(|m| *m <= s).clamp(1, mesh.len() - 1);
@@ -296,9 +319,9 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
     };
     let mut params = start.function.params.clone();
     params.push(start.tau);
-    // A tangent only orients the next step: it is solved on the point's own
-    // mesh, which resolves the point and so the linearization, without
-    // adapting or verifying a mesh of its own. It is a unit vector in the
+    // A tangent only orients the next step: it is solved on the given mesh
+    // (the point's own, which resolves the point), without adapting or
+    // verifying a mesh of its own. It is a unit vector in the
     // (C.4) norm, so its absolute tolerance is the relative one: a tiny atol
     // would make Newton chase rounding in components near zero.
     let base = solver.options();
@@ -312,13 +335,12 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
         &tp,
         point.lambda,
         InitialGuess::Function {
-            mesh: point.function.mesh.clone(),
+            mesh: mesh.to_vec(),
             y: &guess,
             params,
         },
         &options,
     )?;
-    let sign = sol.newton_determinant.map(|d| d.sign);
     let (v, tau) = strip(&sol, problem.dims(), Some(point.lambda));
     Ok((
         Tangent {
@@ -326,8 +348,34 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
             tau,
             determinant_sign: None,
         },
-        sign,
+        sol.newton_determinant,
     ))
+}
+
+/// The determinant of (C.12)'s collocation matrix at `point`, bordered by
+/// `normal`, on the fixed `mesh`: on one mesh a smooth function of the
+/// point, whose zeros are the discrete branch points (its sign is
+/// [`Tangent::determinant_sign`] when `mesh` is the point's).
+pub(crate) fn bordered_determinant<P: BvpProblem + ?Sized>(
+    problem: &P,
+    point: &Solution,
+    normal: &Tangent,
+    mesh: &[f64],
+    solver: &mut Solver,
+) -> Result<Determinant, SolveError> {
+    let (_, det) = solve_tangent_on(
+        problem,
+        point,
+        mesh,
+        Normalization::PseudoArclength(normal),
+        normal,
+        solver,
+    )?;
+    det.ok_or(SolveError::InvalidOption {
+        name: "bordered determinant",
+        value: f64::NAN,
+        reason: "the tangent problem's solve reported no determinant",
+    })
 }
 
 /// Tangent (C.12) at `point` from the previous unit tangent `prev`, with
@@ -342,14 +390,14 @@ pub fn pseudo_arclength_tangent<P: BvpProblem + ?Sized>(
     prev: &Tangent,
     solver: &mut Solver,
 ) -> Result<Tangent, SolveError> {
-    let (mut t, sign) = solve_tangent(
+    let (mut t, det) = solve_tangent(
         problem,
         point,
         Normalization::PseudoArclength(prev),
         prev,
         solver,
     )?;
-    t.determinant_sign = sign;
+    t.determinant_sign = det.map(|d| d.sign);
     Ok(t)
 }
 

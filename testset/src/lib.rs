@@ -379,3 +379,129 @@ impl AdFunctions for LinearSystem {
         Linearity::Linear
     }
 }
+
+/// The buckled elastica y'' + λ sin y = 0, y(0) = y(π) = 0, as y = (y, y'):
+/// a pendulum whose half-period is π. The trivial branch y = 0 has simple
+/// branch points (pitchforks) at λ = k², k = 1, 2, …, where the nontrivial
+/// branches with k − 1 interior zeros bifurcate.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Elastica;
+
+impl AdFunctions for Elastica {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, n_params: 0 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, std::f64::consts::PI)
+    }
+    fn ode<D: Scalar>(&self, _s: D, y: &[D], _p: &[D], lambda: D, f: &mut [D]) -> Evaluated {
+        f[0] = y[1];
+        f[1] = -lambda * y[0].sin();
+        Ok(())
+    }
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], _lambda: D, g: &mut [D]) -> Evaluated {
+        g[0] = ya[0];
+        g[1] = yb[0];
+        Ok(())
+    }
+}
+
+impl Elastica {
+    /// λ on the first nontrivial branch through a solution with slope
+    /// `slope` = y'(0) > 0: with m = sin²(y_max/2), energy conservation
+    /// gives y'(0)² = 4λm, and the half-period condition √λ·π = 2K(m).
+    /// Solved for λ by bisection on √λ·π − 2K(y'(0)²/(4λ)), which increases
+    /// in λ on λ > y'(0)²/4.
+    pub fn first_branch_lambda(slope: f64) -> f64 {
+        let residual = |lambda: f64| {
+            let m = slope * slope / (4.0 * lambda);
+            lambda.sqrt() * std::f64::consts::PI - 2.0 * elliptic_k(m)
+        };
+        let mut lo = 0.25 * slope * slope * (1.0 + 1e-15);
+        let mut hi = lo.max(1.0);
+        while residual(hi) < 0.0 {
+            hi *= 2.0;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if residual(mid) < 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+}
+
+/// The complete elliptic integral of the first kind K(m) = ∫₀^{π/2}
+/// (1 − m sin²θ)^{-1/2} dθ, 0 ≤ m < 1, by the arithmetic-geometric mean:
+/// K(m) = π / (2 AGM(1, √(1 − m))).
+pub fn elliptic_k(m: f64) -> f64 {
+    let (mut a, mut g) = (1.0f64, (1.0 - m).sqrt());
+    for _ in 0..60 {
+        let next = (0.5 * (a + g), (a * g).sqrt());
+        if (next.0 - next.1).abs() <= 1e-16 * next.0 {
+            a = next.0;
+            break;
+        }
+        (a, g) = next;
+    }
+    std::f64::consts::PI / (2.0 * a)
+}
+
+/// y'' + λ(y + y²) = 0, y(0) = y(π) = 0, as y = (y, y'): the trivial branch
+/// y = 0 has transcritical branch points at λ = k². Through λ = 1 the
+/// bifurcating branch is y = ε sin s + O(ε²), λ = 1 + λ₁ε + O(ε²) with
+/// λ₁ = −∫₀^π sin³ / ∫₀^π sin² = −8/(3π) (the solvability condition at
+/// second order).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Transcritical;
+
+impl AdFunctions for Transcritical {
+    fn dims(&self) -> Dims {
+        Dims { n: 2, n_params: 0 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, std::f64::consts::PI)
+    }
+    fn ode<D: Scalar>(&self, _s: D, y: &[D], _p: &[D], lambda: D, f: &mut [D]) -> Evaluated {
+        f[0] = y[1];
+        f[1] = -lambda * (y[0] + y[0] * y[0]);
+        Ok(())
+    }
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], _lambda: D, g: &mut [D]) -> Evaluated {
+        g[0] = ya[0];
+        g[1] = yb[0];
+        Ok(())
+    }
+}
+
+impl Transcritical {
+    /// dλ/dy'(0) on the bifurcating branch at the branch point λ = 1.
+    pub const SLOPE_AT_FIRST_BRANCH_POINT: f64 = -8.0 / (3.0 * std::f64::consts::PI);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// K(0) = π/2 and K(1/2) = Γ(1/4)²/(4√π) = 1.8540746773013719.
+    #[test]
+    fn elliptic_k_matches_closed_forms() {
+        assert!((elliptic_k(0.0) - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        assert!((elliptic_k(0.5) - 1.854_074_677_301_371_9).abs() < 1e-14);
+    }
+
+    /// The first elastica branch starts at λ = 1 as y'(0) → 0, and λ grows
+    /// with the amplitude (K increases in m).
+    #[test]
+    fn first_elastica_branch_starts_at_one() {
+        assert!((Elastica::first_branch_lambda(1e-6) - 1.0).abs() < 1e-10);
+        let (a, b) = (
+            Elastica::first_branch_lambda(0.5),
+            Elastica::first_branch_lambda(1.0),
+        );
+        assert!(1.0 < a && a < b, "{a} {b}");
+    }
+}
