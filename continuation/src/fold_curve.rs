@@ -204,7 +204,7 @@ impl<'a, P: TwoParameterFunctions> FoldCurve<'a, P> {
         let phi_p = &null.function.params;
         let scale = {
             let norm2 = 1.0 - null.tau * null.tau;
-            if !(norm2 > 0.0) {
+            if norm2.is_nan() || norm2 <= 0.0 {
                 return Err(invalid(format!(
                     "the tangent at the fold has τ = {}: not a turning point",
                     null.tau
