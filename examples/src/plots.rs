@@ -5,6 +5,8 @@
 use std::path::Path;
 use std::sync::Once;
 
+use continuation::{Branch, BranchPoint, PointKind};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::{register_font, FontStyle};
 
@@ -38,13 +40,16 @@ pub struct Series<'a> {
     pub points: &'a [(f64, f64)],
 }
 
-const COLORS: [RGBColor; 6] = [
+const COLORS: [RGBColor; 9] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
     RGBColor(255, 127, 14),
     RGBColor(148, 103, 189),
     RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
 ];
 
 fn range(series: &[Series<'_>], pick: impl Fn(&(f64, f64)) -> f64) -> (f64, f64) {
@@ -73,6 +78,35 @@ fn backend_error(path: &Path, e: impl std::fmt::Display) -> PlotError {
     }
 }
 
+type Chart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The chart on `root` with its caption, axes and labels over the ranges.
+fn axes<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    path: &Path,
+    title: &str,
+    labels: (&str, &str),
+    xr: (f64, f64),
+    yr: (f64, f64),
+) -> Result<Chart<'a, 'b>, PlotError> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(70)
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+        .map_err(|e| backend_error(path, e))?;
+    chart
+        .configure_mesh()
+        .x_desc(labels.0)
+        .y_desc(labels.1)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| backend_error(path, e))?;
+    Ok(chart)
+}
+
 /// A line chart of several series; `circles` (centre x, centre y, radius)
 /// are drawn as outlines (the ball's obstacles), and `equal_aspect` keeps
 /// one unit the same length on both axes (paths in the plane).
@@ -99,20 +133,7 @@ pub fn line_chart(
         xr = (mx - half, mx + half);
         yr = (my - half, my + half);
     }
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 22))
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(70)
-        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
-        .map_err(|e| backend_error(path, e))?;
-    chart
-        .configure_mesh()
-        .x_desc(labels.0)
-        .y_desc(labels.1)
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(|e| backend_error(path, e))?;
+    let mut chart = axes(&root, path, title, labels, xr, yr)?;
     for (cx, cy, r) in circles {
         let outline: Vec<(f64, f64)> = (0..=200)
             .map(|k| {
@@ -146,6 +167,116 @@ pub fn line_chart(
             .draw()
             .map_err(|e| backend_error(path, e))?;
     }
+    root.present().map_err(|e| backend_error(path, e))
+}
+
+/// One branch of a bifurcation diagram: `measure` of each point (a norm,
+/// a value of the solution) against λ.
+pub struct DiagramBranch<'a> {
+    /// Legend label.
+    pub label: &'a str,
+    /// The branch.
+    pub branch: &'a Branch,
+    /// The quantity on the vertical axis.
+    pub measure: &'a dyn Fn(&BranchPoint) -> f64,
+}
+
+/// The marker of a special point's kind, and its legend label; None for
+/// regular points.
+fn marker(kind: PointKind) -> Option<(&'static str, RGBColor)> {
+    match kind {
+        PointKind::Regular => None,
+        PointKind::Fold => Some(("turning point", RGBColor(0, 0, 0))),
+        PointKind::Bifurcation => Some(("branch point", RGBColor(214, 39, 40))),
+        PointKind::Cusp => Some(("cusp", RGBColor(148, 103, 189))),
+        PointKind::Lambda | PointKind::Monitor => Some(("user point", RGBColor(127, 127, 127))),
+    }
+}
+
+/// A bifurcation diagram in one call: every branch's regular points joined
+/// in order, and its special points marked by kind (turning points as
+/// triangles, branch points as filled circles, cusps as crosses, λ and
+/// monitor points as small circles), with a legend of both.
+pub fn bifurcation_diagram(
+    path: &Path,
+    title: &str,
+    labels: (&str, &str),
+    branches: &[DiagramBranch<'_>],
+) -> Result<(), PlotError> {
+    ensure_font();
+    let curves: Vec<Vec<(f64, f64)>> = branches
+        .iter()
+        .map(|b| {
+            b.branch
+                .points
+                .iter()
+                .chain(&b.branch.special)
+                .map(|p| (p.lambda, (b.measure)(p)))
+                .collect()
+        })
+        .collect();
+    let all: Vec<Series<'_>> = curves
+        .iter()
+        .map(|points| Series { label: "", points })
+        .collect();
+    let (xr, yr) = (range(&all, |p| p.0), range(&all, |p| p.1));
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| backend_error(path, e))?;
+    let mut chart = axes(&root, path, title, labels, xr, yr)?;
+    for (k, b) in branches.iter().enumerate() {
+        let color = COLORS[k % COLORS.len()];
+        let line: Vec<(f64, f64)> = b
+            .branch
+            .points
+            .iter()
+            .map(|p| (p.lambda, (b.measure)(p)))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(line, color.stroke_width(2)))
+            .map_err(|e| backend_error(path, e))?
+            .label(b.label)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2))
+            });
+    }
+    let mut seen: Vec<PointKind> = Vec::new();
+    for b in branches {
+        for p in &b.branch.special {
+            let Some((label, color)) = marker(p.kind) else {
+                continue;
+            };
+            let at = (p.lambda, (b.measure)(p));
+            let style = color.filled();
+            let drawn = match p.kind {
+                PointKind::Fold => chart.draw_series(std::iter::once(
+                    TriangleMarker::new(at, 7, style).into_dyn(),
+                )),
+                PointKind::Cusp => chart.draw_series(std::iter::once(
+                    Cross::new(at, 7, color.stroke_width(3)).into_dyn(),
+                )),
+                PointKind::Bifurcation => {
+                    chart.draw_series(std::iter::once(Circle::new(at, 6, style).into_dyn()))
+                }
+                _ => chart.draw_series(std::iter::once(
+                    Circle::new(at, 3, color.stroke_width(1)).into_dyn(),
+                )),
+            }
+            .map_err(|e| backend_error(path, e))?;
+            if !seen.contains(&p.kind) {
+                seen.push(p.kind);
+                drawn
+                    .label(label)
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
+            }
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| backend_error(path, e))?;
     root.present().map_err(|e| backend_error(path, e))
 }
 
