@@ -25,6 +25,7 @@
 
 mod augment;
 mod branch;
+mod branch_point;
 mod builder;
 mod checkpoint;
 mod continuity;
@@ -33,6 +34,7 @@ mod direction;
 mod error;
 mod events;
 mod files;
+mod fold_curve;
 mod inner_product;
 mod predictor;
 mod predictor_corrector;
@@ -45,6 +47,7 @@ mod stepper;
 mod sweep;
 mod sweep_predictor_corrector;
 mod sweep_problem;
+mod switch;
 mod tangent;
 mod tangent_problem;
 
@@ -55,6 +58,7 @@ pub use direction::Direction;
 pub use error::{ContinuationError, InvalidBranch};
 pub use events::{Event, EventKind, LocationOptions};
 pub use files::write_atomically;
+pub use fold_curve::{AtSecondParameter, FoldCurve, TwoParameterFunctions};
 pub use inner_product::{point_dot, point_norm};
 pub use predictor_corrector::PredictorCorrectorOptions;
 pub use step::StopReason;
@@ -62,6 +66,7 @@ pub use step_control::WorkBudget;
 pub use stepper::{ContinuationResult, StepReport, Stepper};
 pub use sweep::{SubstepOptions, SweepStop};
 pub use sweep_predictor_corrector::SweepOptions;
+pub use switch::SwitchOptions;
 pub use tangent::Tangent;
 pub use tangent_problem::{pseudo_arclength_tangent, unit_tangent};
 
