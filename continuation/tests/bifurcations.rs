@@ -192,3 +192,22 @@ fn transcritical_switch_crosses_with_the_predicted_slope() {
         Transcritical::SLOPE_AT_FIRST_BRANCH_POINT
     );
 }
+
+/// A turning point is not a branch point: through Bratu's fold τ changes
+/// sign and det[H_x; tᵀ] does not, so the fold is located and no branch
+/// point is reported.
+#[test]
+fn bratu_fold_is_not_a_branch_point() {
+    let problem = common::bratu();
+    let run = Continuation::new(&problem, common::options(Scheme::Order6))
+        .quiet(true)
+        .event(Event::bifurcations())
+        .lambda_bounds(-1.0, 4.0);
+    let start = common::bratu_start(Scheme::Order6);
+    let branch = common::completed(run.run(&start, common::predictor_corrector(30)));
+    let folds: Vec<f64> = branch.folds().map(|p| p.lambda).collect();
+    assert_eq!(folds.len(), 1, "{folds:?}");
+    assert!((folds[0] - 3.513830719125161).abs() < 1e-8, "{folds:?}");
+    assert_eq!(branch.bifurcations().count(), 0);
+    assert!(branch.determinant_changes().is_empty());
+}

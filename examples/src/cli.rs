@@ -57,6 +57,9 @@ pub struct Args {
     /// Accept every converged solve, as the paper's algorithms are written
     /// (`--no-continuity-checks`); default false.
     pub unchecked: bool,
+    /// Locate branch points too (`--branch-points`); default false, since
+    /// each step then solves a linear BVP and two determinants more.
+    pub branch_points: bool,
     /// Where the continuation writes its checkpoint after every accepted
     /// point (`--checkpoint FILE`).
     pub checkpoint: Option<PathBuf>,
@@ -160,7 +163,7 @@ pub fn parse(command: &Command<'_>) -> Result<Parsed, ArgsError> {
 
 fn usage(c: &Command<'_>) -> String {
     format!(
-        "usage: {} [--scenario {}] [--start {}] [--out DIR] [--rtol TOL] [--order 4|6] [--steps N] [--checkpoint FILE] [--resume FILE] [--no-continuity-checks] [--quiet] [--help]",
+        "usage: {} [--scenario {}] [--start {}] [--out DIR] [--rtol TOL] [--order 4|6] [--steps N] [--checkpoint FILE] [--resume FILE] [--no-continuity-checks] [--branch-points] [--quiet] [--help]",
         c.name,
         c.scenarios.join("|"),
         c.starts.join("|")
@@ -232,6 +235,8 @@ pub fn help(c: &Command<'_>) -> String {
                          uninterrupted run gives, bit for bit. Keeps checkpointing to FILE
                          unless --checkpoint names another file
   --no-continuity-checks accept every converged solve, as the paper's algorithms are written
+  --branch-points        locate branch points (sign changes of det[H_x; t^T] on meshes that
+                         resolve the linearization) as well as turning points
   --quiet                no progress lines
   -h, --help             this text
 
@@ -270,6 +275,7 @@ pub fn parse_from(
     let (mut out, mut rtol, mut scheme, mut quiet) = (None, None, Scheme::Order6, false);
     let mut steps = None;
     let mut unchecked = false;
+    let mut branch_points = false;
     let (mut checkpoint, mut resume) = (None, None);
     let mut args = args.peekable();
     while let Some(flag) = args.next() {
@@ -342,6 +348,7 @@ pub fn parse_from(
             }
             "--quiet" => quiet = true,
             "--no-continuity-checks" => unchecked = true,
+            "--branch-points" => branch_points = true,
             "--help" | "-h" => return Ok(Parsed::Help(help(c))),
             other => return Err(fail(format!("unknown flag {other}"))),
         }
@@ -356,6 +363,7 @@ pub fn parse_from(
         quiet,
         steps,
         unchecked,
+        branch_points,
         checkpoint,
         resume,
     }))
@@ -372,6 +380,7 @@ impl Args {
                 ContinuityOptions::default()
             },
             masses,
+            branch_points: self.branch_points,
             quiet: self.quiet,
         }
     }

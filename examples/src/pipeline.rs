@@ -32,6 +32,9 @@ pub struct RunSettings {
     /// the state's first components at s = 1, are recorded as monitors of
     /// every branch and guarded by [`RAIL_ANGLE_GUARD`].
     pub masses: usize,
+    /// Whether every continuation locates branch points as well as turning
+    /// points.
+    pub branch_points: bool,
     /// No progress lines.
     pub quiet: bool,
 }
@@ -42,6 +45,9 @@ impl RunSettings {
         let mut c = Continuation::new(problem, self.solver.clone())
             .continuity(self.continuity.clone())
             .quiet(self.quiet);
+        if self.branch_points {
+            c = c.event(Event::bifurcations());
+        }
         for i in 0..self.masses {
             let name = format!("theta_{}(b)", i + 1);
             c = c.monitor(&name, move |s| final_value(s, i)).guard(

@@ -65,14 +65,14 @@ pub struct Step {
     pub continuity: StepDiagnostics,
 }
 
-/// A turning point in μ.
+/// A located special point in μ: a turning point or a branch point.
 #[derive(Clone, Debug, Serialize)]
-pub struct TurningPoint {
-    /// Index of the branch point after which the fold lies.
+pub struct SpecialPoint {
+    /// Index of the regular point after which it lies.
     pub j: usize,
-    /// μ at the fold.
+    /// μ there.
     pub mu: f64,
-    /// Weight at the fold.
+    /// The weight there.
     pub weight: f64,
 }
 
@@ -112,7 +112,10 @@ pub struct Summary {
     /// Branch points of the paper's continuation.
     pub steps: Vec<Step>,
     /// Turning points in μ.
-    pub turning_points: Vec<TurningPoint>,
+    pub turning_points: Vec<SpecialPoint>,
+    /// The simple branch points located on the branch (none on the
+    /// paper's branches: det[H_x; tᵀ] keeps its sign).
+    pub branch_points: Vec<SpecialPoint>,
     /// Points located at the parameter values the paper reports.
     pub located: Vec<Characterized>,
     /// The start (our replacement of the direct-method solution).

@@ -64,6 +64,9 @@ pub struct RunFlags {
     pub steps: Option<usize>,
     /// Not `--no-continuity-checks`.
     pub continuity_checks: bool,
+    /// `--branch-points`.
+    #[serde(default)]
+    pub branch_points: bool,
 }
 
 impl RunFlags {
@@ -77,6 +80,7 @@ impl RunFlags {
             order: args.scheme.order() as u32,
             steps: args.steps,
             continuity_checks: !args.unchecked,
+            branch_points: args.branch_points,
         }
     }
 
@@ -104,6 +108,11 @@ impl RunFlags {
             "continuity checks",
             checks(self.continuity_checks),
             checks(now.continuity_checks),
+        );
+        differ(
+            "branch points",
+            checks(self.branch_points),
+            checks(now.branch_points),
         );
         d
     }
@@ -326,6 +335,7 @@ mod tests {
             order: 6,
             steps: Some(2),
             continuity_checks: true,
+            branch_points: false,
         };
         let b = RunFlags {
             rtol: 1e-8,

@@ -9,7 +9,7 @@ use optimal_control::{IndirectProblem, OptimalControlProblem};
 use crate::output::{OutDir, OutputError};
 use crate::pipeline::RunError;
 use crate::plots::{line_chart, Series};
-use crate::report::{Characterized, Merit, Step, Summary, TurningPoint};
+use crate::report::{Characterized, Merit, SpecialPoint, Step, Summary};
 
 /// How a scenario characterizes its solutions.
 pub struct Characterizer<'a> {
@@ -70,14 +70,13 @@ pub fn summarize(
             continuity: p.diagnostics.clone(),
         });
     }
-    let turning_points = branch
-        .folds()
-        .map(|p| TurningPoint {
-            j: p.index,
-            mu: p.lambda,
-            weight: (ch.weight)(p.lambda),
-        })
-        .collect();
+    let special = |p: &continuation::BranchPoint| SpecialPoint {
+        j: p.index,
+        mu: p.lambda,
+        weight: (ch.weight)(p.lambda),
+    };
+    let turning_points = branch.folds().map(special).collect();
+    let branch_points = branch.bifurcations().map(special).collect();
     let located = branch
         .lambda_points()
         .map(|p| (ch.characterize)(&p.solution))
@@ -91,6 +90,7 @@ pub fn summarize(
         scenario: scenario.to_string(),
         steps,
         turning_points,
+        branch_points,
         located,
         start,
         end,

@@ -17,6 +17,7 @@ fn spin_assisted_start_reaches_an_extremal_of_the_papers_problem() {
         solver: options.clone(),
         continuity: ContinuityOptions::default(),
         masses: rolling_control::ball::MASSES,
+        branch_points: false,
         quiet: true,
     };
     let reached = start(StartPath::SpinAssisted, Obstacle::Sigmoid, &settings)

@@ -26,6 +26,7 @@ fn displacement_homotopy_reaches_the_papers_start() {
         solver: options.clone(),
         continuity: ContinuityOptions::default(),
         masses: rolling_control::disk::MASSES,
+        branch_points: false,
         quiet: true,
     };
     let start = displacement_start(&problem, &rest, &settings).unwrap_or_else(|e| panic!("{e}"));

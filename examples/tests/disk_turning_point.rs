@@ -26,6 +26,7 @@ fn branch(scheme: Scheme, rtol: f64) -> (IndirectProblem<DiskTracking>, Branch) 
         solver: SolverOptions::with_tolerance(scheme, rtol),
         continuity: ContinuityOptions::default(),
         masses: MASSES,
+        branch_points: false,
         quiet: true,
     };
     let rest = |_t: f64, x: &mut [f64]| {
