@@ -157,3 +157,44 @@ fn the_arrhenius_fold_curve_ends_in_a_cusp() {
         assert!((a - b).abs() < 1e-7 * b, "{a} against {b}");
     }
 }
+
+/// Algorithm 2 traces the same fold curve: at ε = 0.1 the sweep's fold
+/// lies where Algorithm 1's does and where a one-parameter run at ε = 0.1
+/// locates its turning point.
+#[test]
+fn the_sweep_traces_the_same_fold_curve() {
+    let options = SolverOptions::with_tolerance(Scheme::Order6, 1e-8);
+    let bratu = one_parameter(&options, 0.0, 40);
+    let fold = bratu.folds().next().expect("Bratu's fold");
+    let curve = FoldCurve::new(&Arrhenius);
+    let start = curve.start(fold, 0.0, &options).expect("fold curve start");
+    let extended = AutoDiff::new(curve);
+    let at = |algorithm| {
+        let result = Continuation::new(&extended, options.clone())
+            .quiet(true)
+            .event(Event::lambda(0.1).and_stop())
+            .run(&start, algorithm)
+            .expect("fold curve run");
+        assert!(result.stop.is_success(), "{}", result.stop);
+        let point = result
+            .branch
+            .lambda_points()
+            .next()
+            .map(|p| curve.lambda(&p.solution));
+        point.expect("ε = 0.1 reached")
+    };
+    let pc = at(steps(40, Direction::IncreasingLambda));
+    let sweep = at(continuation::Algorithm::Sweep(
+        continuation::SweepOptions::new(vec![1.0; 20]).with_direction(Direction::IncreasingLambda),
+    ));
+    let direct = one_parameter(&options, 0.1, 40)
+        .folds()
+        .next()
+        .map(|p| p.lambda)
+        .expect("the fold at ε = 0.1");
+    assert!((pc - direct).abs() < 1e-8 * direct, "{pc} against {direct}");
+    assert!(
+        (sweep - direct).abs() < 1e-8 * direct,
+        "{sweep} against {direct}"
+    );
+}

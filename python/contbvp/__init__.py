@@ -12,7 +12,7 @@ solve_bvp
 continuation
     Follow a branch of solutions in a parameter ``lam`` (pseudo-arclength
     or sweep continuation) with its turning points and events.
-lambda_event, monitor_event, turning_point_event
+lambda_event, monitor_event, turning_point_event, bifurcation_event
     Events to locate during a continuation.
 
 Classes
@@ -27,6 +27,7 @@ from ._bvp import BVPResult, solve_bvp
 from ._continuation import (
     Branch,
     BranchPoint,
+    bifurcation_event,
     continuation,
     lambda_event,
     monitor_event,
@@ -39,6 +40,7 @@ __all__ = [
     "Branch",
     "BranchPoint",
     "Interpolant",
+    "bifurcation_event",
     "continuation",
     "lambda_event",
     "monitor_event",

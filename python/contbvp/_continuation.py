@@ -56,6 +56,13 @@ def turning_point_event(stop=False):
     return {"kind": "TurningPoint", "stop": bool(stop)}
 
 
+def bifurcation_event(stop=False):
+    """Simple branch points (AUTO's BP): the sign of the bordered Newton
+    determinant changes while ``tau`` keeps its own. Located points have
+    kind "Bifurcation"; see :attr:`Branch.bifurcations`."""
+    return {"kind": "Bifurcation", "stop": bool(stop)}
+
+
 class BranchPoint:
     """One point of a branch.
 
@@ -63,8 +70,8 @@ class BranchPoint:
     ----------
     kind : str
         "Regular" for a point of the algorithm's steps; for special points
-        "Fold" (turning point), "Lambda" or "Monitor" (an event), or a kind
-        the Rust side adds.
+        "Fold" (turning point), "Bifurcation" (branch point), "Cusp",
+        "Lambda" or "Monitor" (an event).
     index : int
         The regular point this one is, or follows.
     lam : float
@@ -135,6 +142,11 @@ class Branch:
     def folds(self):
         """The located turning points."""
         return [p for p in self.special if p.kind == "Fold"]
+
+    @property
+    def bifurcations(self):
+        """The located simple branch points."""
+        return [p for p in self.special if p.kind == "Bifurcation"]
 
     @property
     def lam(self):
@@ -276,7 +288,7 @@ def continuation(
         :func:`monitor_event`.
     events : sequence, optional
         From :func:`lambda_event`, :func:`monitor_event`,
-        :func:`turning_point_event`, or dicts in the Rust side's ``Event``
+        :func:`turning_point_event`, :func:`bifurcation_event`, or dicts in the Rust side's ``Event``
         serialization (for event kinds without a helper).
     algorithm : {"pseudo-arclength", "sweep"}
         Algorithm 1 or Algorithm 2.

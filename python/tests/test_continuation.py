@@ -186,3 +186,33 @@ def test_plot_draws_the_branch(to_the_fold):
 def test_module_exports():
     assert callable(contbvp.solve_bvp)
     assert callable(contbvp.continuation)
+
+
+def test_elastica_branch_points_from_python():
+    """y'' + lam sin y = 0, y(0) = y(pi) = 0: on the trivial branch the
+    branch points lie at lam = k^2 (here 1 and 4), and no turning point."""
+
+    def fun(x, y, lam):
+        return np.vstack((y[1], -lam * np.sin(y[0])))
+
+    def bc(ya, yb, lam):
+        return np.array([ya[0], yb[0]])
+
+    x = np.linspace(0, np.pi, 9)
+    branch = continuation(
+        fun,
+        bc,
+        x,
+        np.zeros((2, x.size)),
+        0.5,
+        events=[contbvp.bifurcation_event()],
+        lambda_bounds=(0.0, 5.0),
+        steps=40,
+        tol=1e-8,
+    )
+    assert branch.success, branch.message
+    located = [p.lam for p in branch.bifurcations]
+    assert len(located) == 2, located
+    for k, lam in zip((1, 2), located):
+        assert abs(lam - k * k) < 1e-8 * k * k, located
+    assert branch.folds == []
