@@ -34,6 +34,11 @@ pub enum InitialGuess<'a> {
 }
 
 impl InitialGuess<'_> {
+    /// Number of intervals of the guess's mesh.
+    pub(crate) fn intervals(&self) -> usize {
+        self.mesh().len().saturating_sub(1)
+    }
+
     fn mesh(&self) -> &[f64] {
         match self {
             InitialGuess::Solution(s) => &s.function.mesh,
@@ -45,6 +50,58 @@ impl InitialGuess<'_> {
         match self {
             InitialGuess::Solution(s) => &s.function.params,
             InitialGuess::Function { params, .. } | InitialGuess::Table { params, .. } => params,
+        }
+    }
+}
+
+/// The same guess on its mesh with every interval halved: a function is
+/// sampled there, a solution or a table gives its values at the new nodes
+/// (interpolant, linear interpolation).
+pub(crate) fn halved<'a>(guess: &InitialGuess<'a>) -> InitialGuess<'a> {
+    let mesh = guess.mesh();
+    let mut fine = Vec::with_capacity(2 * mesh.len() - 1);
+    for w in mesh.windows(2) {
+        fine.push(w[0]);
+        fine.push(0.5 * (w[0] + w[1]));
+    }
+    fine.push(mesh[mesh.len() - 1]);
+    let params = guess.params().to_vec();
+    match guess {
+        InitialGuess::Function { y, .. } => InitialGuess::Function {
+            mesh: fine,
+            y: *y,
+            params,
+        },
+        InitialGuess::Solution(sol) => {
+            let n = sol.function.dims.n;
+            let mut y = vec![0.0; fine.len() * n];
+            for (s, out) in fine.iter().zip(y.chunks_exact_mut(n)) {
+                sol.eval_into(*s, out);
+            }
+            InitialGuess::Table {
+                mesh: fine,
+                y,
+                params,
+            }
+        }
+        InitialGuess::Table { y: table, .. } => {
+            let n = if mesh.is_empty() {
+                0
+            } else {
+                table.len() / mesh.len()
+            };
+            let mut y = Vec::with_capacity(fine.len() * n);
+            for (k, node) in table.chunks_exact(n.max(1)).enumerate() {
+                y.extend_from_slice(node);
+                if let Some(next) = table.get((k + 1) * n..(k + 2) * n) {
+                    y.extend(node.iter().zip(next).map(|(a, b)| 0.5 * (a + b)));
+                }
+            }
+            InitialGuess::Table {
+                mesh: fine,
+                y,
+                params,
+            }
         }
     }
 }
@@ -163,4 +220,39 @@ pub(crate) fn build_iterate(
         }
     }
     Ok((mesh, Iterate { y, stages, params }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Halving keeps the nodes and puts the function's value, or the
+    /// table's linear interpolant, at the midpoints.
+    #[test]
+    fn halved_guesses_keep_nodes_and_fill_midpoints() {
+        let f = |s: f64, y: &mut [f64]| {
+            y[0] = s * s;
+            y[1] = -s;
+        };
+        let function = InitialGuess::Function {
+            mesh: vec![0.0, 0.5, 2.0],
+            y: &f,
+            params: vec![3.0],
+        };
+        let fine = halved(&function);
+        assert_eq!(fine.mesh(), &[0.0, 0.25, 0.5, 1.25, 2.0]);
+        assert_eq!(fine.params(), &[3.0]);
+        let table = InitialGuess::Table {
+            mesh: vec![0.0, 1.0, 3.0],
+            y: vec![0.0, 1.0, 2.0, 3.0, 6.0, 5.0],
+            params: vec![],
+        };
+        match halved(&table) {
+            InitialGuess::Table { mesh, y, .. } => {
+                assert_eq!(mesh, vec![0.0, 0.5, 1.0, 2.0, 3.0]);
+                assert_eq!(y, vec![0.0, 1.0, 1.0, 2.0, 2.0, 3.0, 4.0, 4.0, 6.0, 5.0]);
+            }
+            _ => panic!("a table stays a table"),
+        }
+    }
 }

@@ -112,6 +112,19 @@ pub struct SolverOptions {
     pub threading: Threading,
     /// Newton options.
     pub newton: NewtonOptions,
+    /// When Newton fails on a mesh, the solve starts again from the initial
+    /// guess on a mesh with every interval of the initial one (or of the
+    /// last restart's) halved, at most this many times (COLNEW's strategy):
+    /// a coarse initial mesh can have spurious discrete solutions, or put
+    /// the guess outside Newton's basin, that a finer one does not.
+    /// Continuation runs with none, since its step control is the restart
+    /// there. Ignored without mesh adaptation. Default 3.
+    #[serde(default = "default_restarts")]
+    pub restarts: usize,
+}
+
+fn default_restarts() -> usize {
+    3
 }
 
 impl Default for SolverOptions {
@@ -130,6 +143,7 @@ impl Default for SolverOptions {
             parameter_derivative: false,
             threading: Threading::default(),
             newton: NewtonOptions::default(),
+            restarts: default_restarts(),
         }
     }
 }

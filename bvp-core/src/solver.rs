@@ -7,7 +7,7 @@ use std::time::Instant;
 use crate::collocation::{Collocation, Iterate, Residual};
 use crate::error::{Evaluation, SolveError};
 use crate::error_estimate::{estimate, second_derivatives};
-use crate::guess::{build_iterate, InitialGuess};
+use crate::guess::{build_iterate, halved, InitialGuess};
 use crate::mesh_selection::{
     equidistribute, required_intervals, ACCEPTED_COARSENING, REFINE_COARSENING,
 };
@@ -138,6 +138,8 @@ impl Solver {
         }
         let (mut mesh, mut x) = build_iterate(&guess, dims, opts.scheme, a, b)?;
         check_guess(&mesh, &x, dims)?;
+        let mut restart_from = guess;
+        let mut restarts = 0;
         let order = opts.scheme.order();
         let mut best: Option<Solution> = None;
         let mut fallback: Option<Solution> = None;
@@ -154,6 +156,18 @@ impl Solver {
                 Err(e) => {
                     if let Some(accepted) = fallback.take() {
                         return Ok(finish(accepted, stats, start));
+                    }
+                    let finer = 2 * restart_from.intervals();
+                    if matches!(e, SolveError::NewtonFailed { .. })
+                        && opts.adapt_mesh
+                        && restarts < opts.restarts
+                        && finer <= opts.max_intervals
+                    {
+                        restarts += 1;
+                        restart_from = halved(&restart_from);
+                        (mesh, x) = build_iterate(&restart_from, dims, opts.scheme, a, b)?;
+                        coarsened = false;
+                        continue;
                     }
                     return Err(attach(e, best.map(Box::new), stats, start));
                 }

@@ -12,7 +12,7 @@ use crate::direction::Direction;
 use crate::error::ContinuationError;
 use crate::events::{Event, EventKind, LocationOptions};
 use crate::predictor_corrector::PredictorCorrectorOptions;
-use crate::rules::StepRules;
+use crate::rules::{path_solver, StepRules};
 use crate::step_control::WorkBudget;
 use crate::stepper::{ContinuationResult, Stepper};
 use crate::sweep_predictor_corrector::SweepOptions;
@@ -181,7 +181,7 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
         direction: Direction,
         algorithm: Algorithm,
     ) -> Result<Stepper<'_, 'a, P>, ContinuationError> {
-        let mut solver = bvp_core::Solver::new(self.solver.clone());
+        let mut solver = path_solver(self.solver.clone());
         let rules = StepRules {
             continuity: &self.continuity,
             guards: &self.guards,

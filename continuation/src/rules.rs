@@ -53,6 +53,16 @@ impl StepRules<'_, '_> {
     }
 }
 
+/// The solver of a run's steps: `options` without the solver's own
+/// restarts after a Newton failure, since the step control is the
+/// continuation's restart (a failed solve shortens the step at once).
+pub(crate) fn path_solver(options: SolverOptions) -> Solver {
+    Solver::new(SolverOptions {
+        restarts: 0,
+        ..options
+    })
+}
+
 /// Why a solve of a step did not give the next point.
 #[derive(Debug)]
 pub(crate) enum StepFailure {

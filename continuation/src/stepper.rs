@@ -17,7 +17,7 @@ use crate::error::{positive, ContinuationError};
 use crate::events::{locate, Event, EventKind, Located, LocationOptions, Target};
 use crate::predictor_corrector::{self, PredictorCorrectorOptions, PredictorCorrectorState};
 use crate::progress::Progress;
-use crate::rules::StepRules;
+use crate::rules::{path_solver, StepRules};
 use crate::step::{StepContext, StepOutcome, StepPoint, StopReason};
 use crate::step_control::WorkBudget;
 use crate::sweep_predictor_corrector::{self, SweepOptions, SweepState};
@@ -241,7 +241,7 @@ impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
         };
         settings.validate()?;
         config.check_events(&config.events)?;
-        let mut solver = Solver::new(config.solver.clone());
+        let mut solver = path_solver(config.solver.clone());
         let progress = Progress {
             quiet: config.quiet,
             start: Instant::now(),
@@ -362,7 +362,7 @@ impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
         Ok(Self {
             config,
             settings,
-            solver: Solver::new(cp.solver),
+            solver: path_solver(cp.solver),
             progress: Progress {
                 quiet: config.quiet,
                 start: Instant::now(),
