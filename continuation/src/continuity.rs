@@ -28,7 +28,7 @@ use std::fmt;
 use bvp_core::{Solution, SolveError};
 use serde::{Deserialize, Serialize};
 
-use crate::inner_product::{combination_norm, PointView};
+use crate::inner_product::{gram, PointView};
 
 /// Thresholds of the continuity checks, with measured defaults.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -180,18 +180,25 @@ impl StepGeometry {
         miss.extend(predictor.iter().map(|(c, v)| (-c, *v)));
         let mut before: Vec<(f64, PointView<'_>)> = predictor.to_vec();
         before.push((-1.0, from));
-        let miss_norm = combination_norm(&miss)?;
-        let before_norm = combination_norm(&before)?;
         let chord = [(1.0, point), (-1.0, from)];
-        let chord_norm = combination_norm(&chord)?;
+        let direction: Vec<(f64, PointView<'_>)> = match after {
+            After::Tangent { scale, direction } => vec![(scale, direction)],
+            After::Chord { .. } => Vec::new(),
+        };
+        // One pass over the functions for every norm and angle of the step.
+        let g = gram([&miss[..], &before[..], &chord[..], &direction[..]])?;
+        let (miss_norm, before_norm, chord_norm) = (
+            g[0][0].max(0.0).sqrt(),
+            g[1][1].max(0.0).sqrt(),
+            g[2][2].max(0.0).sqrt(),
+        );
+        let turn = |i: usize, j: usize| angle_of(g[i][i], g[j][j], g[i][j]);
         let resolved = chord_norm > 10.0 * noise && before_norm > 10.0 * noise;
         let angle_degrees = match after {
-            After::Tangent { scale, direction } if resolved => {
-                angle(&before, &chord)? + angle(&chord, &[(scale, direction)])?
-            }
-            After::Tangent { scale, direction } => angle(&before, &[(scale, direction)])?,
+            After::Tangent { .. } if resolved => turn(1, 2) + turn(2, 3),
+            After::Tangent { .. } => turn(1, 3),
             After::Chord { previous } if resolved => {
-                2.0 * angle(&before, &chord)? * chord_norm / (previous + chord_norm)
+                2.0 * turn(1, 2) * chord_norm / (previous + chord_norm)
             }
             After::Chord { .. } => 0.0,
         };
@@ -219,23 +226,21 @@ impl StepGeometry {
     }
 }
 
-/// The angle between two directions, degrees: 2 atan2(‖â − b̂‖, ‖â + b̂‖)
-/// of the unit directions, taken pointwise, which is accurate for small
-/// angles, where acos of the cosine loses half the digits.
+/// The angle between two directions, degrees.
 pub(crate) fn angle(
     a: &[(f64, PointView<'_>)],
     b: &[(f64, PointView<'_>)],
 ) -> Result<f64, SolveError> {
-    let (na, nb) = (combination_norm(a)?, combination_norm(b)?);
-    let unit = |sign: f64| -> Vec<(f64, PointView<'_>)> {
-        a.iter()
-            .map(|(c, v)| (c / na, *v))
-            .chain(b.iter().map(|(c, v)| (sign * c / nb, *v)))
-            .collect()
-    };
-    let diff = combination_norm(&unit(-1.0))?;
-    let sum = combination_norm(&unit(1.0))?;
-    Ok((2.0 * diff.atan2(sum)).to_degrees())
+    let g = gram([a, b])?;
+    Ok(angle_of(g[0][0], g[1][1], g[0][1]))
+}
+
+/// The angle between a and b from ⟨a, a⟩, ⟨b, b⟩ and ⟨a, b⟩, degrees:
+/// atan2(|a ∧ b|, a·b). Its absolute accuracy is about 1e-8 rad (the
+/// rounding of ⟨a, a⟩⟨b, b⟩ − ⟨a, b⟩²), far below any angle limit.
+fn angle_of(aa: f64, bb: f64, ab: f64) -> f64 {
+    let wedge = (aa * bb - ab * ab).max(0.0).sqrt();
+    wedge.atan2(ab).to_degrees()
 }
 
 pub(crate) type GuardFn<'a> = Box<dyn Fn(&Solution) -> f64 + 'a>;
@@ -274,6 +279,16 @@ mod tests {
     use super::*;
     use bvp_core::{Dims, PiecewisePolynomial};
     use proptest::prelude::*;
+
+    /// The angle from the Gram entries of |a| = 1, |b| = 2 at angles from
+    /// 1e-6 rad to π, to the accuracy its formula claims (1e-8 rad).
+    #[test]
+    fn angle_of_gram_entries() {
+        for theta in [1e-6, 1e-3, 0.3, 1.0, 2.0, std::f64::consts::PI] {
+            let got = angle_of(1.0, 4.0, 2.0 * f64::cos(theta)).to_radians();
+            assert!((got - theta).abs() < 1e-8, "{theta}: {got}");
+        }
+    }
 
     /// The point x ∈ R² as a constant function of two components on [0, 1]
     /// (so that the (C.4) norm is the Euclidean one), λ = 0.

@@ -60,60 +60,63 @@ impl<'a> PointView<'a> {
     }
 }
 
-/// ⟨Σ aᵢ uᵢ, Σ bⱼ vⱼ⟩ of (C.3) with parameters, exact for the
-/// interpolants. All views must have the same sizes and interval.
-pub(crate) fn combination_dot(
-    a: &[(f64, PointView<'_>)],
-    b: &[(f64, PointView<'_>)],
-) -> Result<f64, SolveError> {
-    let Some((_, first)) = a.first().or(b.first()) else {
-        return Ok(0.0);
+/// The Gram matrix G_ij = ⟨c_i, c_j⟩ of (C.3) with parameters of the
+/// combinations c_i = Σ_k a_ik u_k, exact for the interpolants: one pass of
+/// Gauss–Legendre quadrature over the union of all meshes involved, every
+/// distinct function evaluated once per node and every combination formed
+/// there, so that the norm of a difference of nearby points keeps its
+/// digits. All views must have the same sizes and interval.
+pub(crate) fn gram<const K: usize>(
+    combinations: [&[(f64, PointView<'_>)]; K],
+) -> Result<[[f64; K]; K], SolveError> {
+    let mut g = [[0.0; K]; K];
+    let Some((_, first)) = combinations.iter().flat_map(|c| c.iter()).next() else {
+        return Ok(g);
     };
     let (n, n_params) = (first.n, first.n_params);
     let (lo, hi) = first.function.interval();
     let scale = (hi - lo).abs().max(1.0);
-    let mut nodes: Vec<f64> = Vec::new();
-    for (_, v) in a.iter().chain(b) {
-        if v.n != n || v.n_params != n_params {
-            return Err(SolveError::DimensionMismatch {
-                what: "points in an inner product (n + n_p)",
-                expected: n + n_params,
-                got: v.n + v.n_params,
-            });
+    // The distinct functions, and each term as (combination, coefficient,
+    // function index).
+    let mut functions: Vec<&PiecewisePolynomial> = Vec::new();
+    let mut terms: Vec<(usize, f64, usize)> = Vec::new();
+    for (i, combination) in combinations.iter().enumerate() {
+        for (c, v) in combination.iter() {
+            if v.n != n || v.n_params != n_params {
+                return Err(SolveError::DimensionMismatch {
+                    what: "points in an inner product (n + n_p)",
+                    expected: n + n_params,
+                    got: v.n + v.n_params,
+                });
+            }
+            let k = match functions.iter().position(|f| std::ptr::eq(*f, v.function)) {
+                Some(k) => k,
+                None => {
+                    let (va, vb) = v.function.interval();
+                    if (va - lo).abs() > 1e-12 * scale || (vb - hi).abs() > 1e-12 * scale {
+                        return Err(SolveError::InvalidInterval { a: va, b: vb });
+                    }
+                    if let Some(bad) = v.function.mesh.iter().find(|s| !s.is_finite()) {
+                        return Err(SolveError::InvalidMesh(format!(
+                            "mesh node {bad} in an inner product"
+                        )));
+                    }
+                    functions.push(v.function);
+                    functions.len() - 1
+                }
+            };
+            terms.push((i, *c, k));
         }
-        let (va, vb) = v.function.interval();
-        if (va - lo).abs() > 1e-12 * scale || (vb - hi).abs() > 1e-12 * scale {
-            return Err(SolveError::InvalidInterval { a: va, b: vb });
-        }
-        if let Some(bad) = v.function.mesh.iter().find(|s| !s.is_finite()) {
-            return Err(SolveError::InvalidMesh(format!(
-                "mesh node {bad} in an inner product"
-            )));
-        }
-        nodes.extend_from_slice(&v.function.mesh);
     }
+    let mut nodes: Vec<f64> = functions
+        .iter()
+        .flat_map(|f| f.mesh.iter().copied())
+        .collect();
     nodes.sort_by(f64::total_cmp);
     nodes.dedup();
-    let widest = a
-        .iter()
-        .chain(b)
-        .map(|(_, v)| v.function.dims.n)
-        .max()
-        .unwrap_or(n);
-    let mut values = vec![0.0; widest];
-    let mut u = vec![0.0; n];
-    let mut w = vec![0.0; n];
-    let mut integral = 0.0;
-    let mut add_into = |terms: &[(f64, PointView<'_>)], s: f64, out: &mut [f64]| {
-        out.fill(0.0);
-        for (c, v) in terms {
-            let buf = &mut values[..v.function.dims.n];
-            v.function.eval_into(s, buf);
-            for (o, x) in out.iter_mut().zip(buf.iter()) {
-                *o += c * x;
-            }
-        }
-    };
+    let widest = functions.iter().map(|f| f.dims.n).max().unwrap_or(n);
+    let mut values = vec![0.0; functions.len() * widest];
+    let mut combined = vec![0.0; K * n];
     for pair in nodes.windows(2) {
         let h = pair[1] - pair[0];
         if h <= 0.0 {
@@ -121,26 +124,66 @@ pub(crate) fn combination_dot(
         }
         for (x, wq) in GAUSS6_NODES.iter().zip(GAUSS6_WEIGHTS) {
             let s = pair[0] + x * h;
-            add_into(a, s, &mut u);
-            add_into(b, s, &mut w);
-            integral += wq * h * u.iter().zip(&w).map(|(p, q)| p * q).sum::<f64>();
+            for (f, out) in functions.iter().zip(values.chunks_exact_mut(widest)) {
+                f.eval_into(s, &mut out[..f.dims.n]);
+            }
+            combined.fill(0.0);
+            for &(i, c, k) in &terms {
+                let value = &values[k * widest..k * widest + n];
+                for (o, x) in combined[i * n..(i + 1) * n].iter_mut().zip(value) {
+                    *o += c * x;
+                }
+            }
+            for i in 0..K {
+                for j in i..K {
+                    let (u, w) = (&combined[i * n..(i + 1) * n], &combined[j * n..(j + 1) * n]);
+                    g[i][j] += wq * h * u.iter().zip(w).map(|(p, q)| p * q).sum::<f64>();
+                }
+            }
         }
     }
-    let combine = |terms: &[(f64, PointView<'_>)], k: usize| -> f64 {
-        terms.iter().map(|(c, v)| c * v.function.params[k]).sum()
-    };
-    let mut params = 0.0;
-    for k in 0..n_params {
-        params += combine(a, k) * combine(b, k);
+    // The parameters count as constants over [a, b], λ as itself.
+    let mut constants = vec![0.0; K * (n_params + 1)];
+    for (combination, row) in combinations
+        .iter()
+        .zip(constants.chunks_exact_mut(n_params + 1))
+    {
+        for (c, v) in combination.iter() {
+            for (r, p) in row.iter_mut().zip(&v.function.params[..n_params]) {
+                *r += c * p;
+            }
+            row[n_params] += c * v.lambda;
+        }
     }
-    let la: f64 = a.iter().map(|(c, v)| c * v.lambda).sum();
-    let lb: f64 = b.iter().map(|(c, v)| c * v.lambda).sum();
-    Ok(integral + (hi - lo) * params + la * lb)
+    for i in 0..K {
+        for j in i..K {
+            let (u, w) = (
+                &constants[i * (n_params + 1)..(i + 1) * (n_params + 1)],
+                &constants[j * (n_params + 1)..(j + 1) * (n_params + 1)],
+            );
+            let params: f64 = u[..n_params]
+                .iter()
+                .zip(&w[..n_params])
+                .map(|(p, q)| p * q)
+                .sum();
+            g[i][j] += (hi - lo) * params + u[n_params] * w[n_params];
+            g[j][i] = g[i][j];
+        }
+    }
+    Ok(g)
+}
+
+/// ⟨Σ aᵢ uᵢ, Σ bⱼ vⱼ⟩ of (C.3) with parameters (see [`gram`]).
+pub(crate) fn combination_dot(
+    a: &[(f64, PointView<'_>)],
+    b: &[(f64, PointView<'_>)],
+) -> Result<f64, SolveError> {
+    Ok(gram([a, b])?[0][1])
 }
 
 /// The norm (C.4) of Σ aᵢ uᵢ.
 pub(crate) fn combination_norm(a: &[(f64, PointView<'_>)]) -> Result<f64, SolveError> {
-    Ok(combination_dot(a, a)?.max(0.0).sqrt())
+    Ok(gram([a])?[0][0].max(0.0).sqrt())
 }
 
 /// ⟨(y, λ), (z, μ)⟩ of (C.3) with parameters.
