@@ -128,6 +128,22 @@ impl<'a> Points<'a> {
         Self { s, y, n, min_len }
     }
 
+    /// The same points with the values `y` (point-major, `n` per point),
+    /// evaluated as these are (on the pool when the pass is threaded): how
+    /// a problem that wraps another passes its batch on.
+    pub fn with_values<'b>(&self, y: &'b [f64], n: usize) -> Points<'b>
+    where
+        'a: 'b,
+    {
+        debug_assert_eq!(y.len(), self.s.len() * n);
+        Points {
+            s: self.s,
+            y,
+            n,
+            min_len: self.min_len,
+        }
+    }
+
     /// Number of points.
     pub fn len(&self) -> usize {
         self.s.len()

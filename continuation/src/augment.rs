@@ -4,7 +4,8 @@
 //! augmented one ([y, w], [p, λ]).
 
 use bvp_core::{
-    BcJacobian, Block, BvpProblem, Dims, Evaluated, OdeJacobian, PiecewisePolynomial, Solution,
+    BcJacobian, Block, BvpProblem, Dims, Evaluated, OdeJacobian, PiecewisePolynomial, PointError,
+    Points, Solution,
 };
 
 /// F_y, F_p, F_λ at one point, column-major.
@@ -52,6 +53,16 @@ impl OdeJac {
         )
     }
 
+    /// Takes the Jacobians of one point from a batch (F_y, F_p, F_λ
+    /// contiguous, as [`BvpProblem::ode_jacobian_batch`] writes them).
+    pub fn load(&mut self, chunk: &[f64]) {
+        let (fy, rest) = chunk.split_at(self.fy.len());
+        let (fp, fl) = rest.split_at(self.fp.len());
+        self.fy.copy_from_slice(fy);
+        self.fp.copy_from_slice(fp);
+        self.fl.copy_from_slice(fl);
+    }
+
     /// F_y[i, k].
     pub fn y(&self, i: usize, k: usize) -> f64 {
         self.fy[i + k * self.n]
@@ -60,6 +71,106 @@ impl OdeJac {
     /// F_p[i, l].
     pub fn p(&self, i: usize, l: usize) -> f64 {
         self.fp[i + l * self.n]
+    }
+}
+
+/// The user's problem evaluated over a whole batch of points for an
+/// augmented problem, so that a problem with cheap batched calls (one
+/// defined in Python) makes one call per pass here too: the user's values
+/// y at the points, F there and its Jacobians, point-major. Pooled, so it
+/// allocates only while its buffers grow.
+#[derive(Clone, Default)]
+pub(crate) struct Batch {
+    pub y: Vec<f64>,
+    pub f: Vec<f64>,
+    pub jac: Vec<f64>,
+}
+
+impl Batch {
+    /// Sets y at every point to `value(i, s, out)` (n entries).
+    pub fn gather(
+        &mut self,
+        points: &Points<'_>,
+        n: usize,
+        mut value: impl FnMut(usize, f64, &mut [f64]),
+    ) {
+        self.y.resize(points.len() * n, 0.0);
+        for (i, (&s, out)) in points
+            .s()
+            .iter()
+            .zip(self.y.chunks_exact_mut(n))
+            .enumerate()
+        {
+            value(i, s, out);
+        }
+    }
+
+    /// F of `problem` at the gathered values, in one batched call.
+    pub fn eval_f<P: BvpProblem + ?Sized>(
+        &mut self,
+        problem: &P,
+        points: &Points<'_>,
+        p: &[f64],
+        lambda: f64,
+    ) -> Result<(), PointError> {
+        let n = problem.dims().n;
+        self.f.clear();
+        self.f.resize(points.len() * n, f64::NAN);
+        problem.ode_batch(points.with_values(&self.y, n), p, lambda, &mut self.f)
+    }
+
+    /// The Jacobians of F at the gathered values, in one batched call.
+    pub fn eval_jacobians<P: BvpProblem + ?Sized>(
+        &mut self,
+        problem: &P,
+        points: &Points<'_>,
+        p: &[f64],
+        lambda: f64,
+    ) -> Result<(), PointError> {
+        let d = problem.dims();
+        self.jac.clear();
+        self.jac
+            .resize(points.len() * d.n * (d.n + d.n_params + 1), 0.0);
+        problem.ode_jacobian_batch(points.with_values(&self.y, d.n), p, lambda, &mut self.jac)
+    }
+
+    /// The Jacobians of point `i`.
+    pub fn jacobians(&self, i: usize, d: Dims) -> &[f64] {
+        let len = d.n * (d.n + d.n_params + 1);
+        &self.jac[i * len..(i + 1) * len]
+    }
+}
+
+/// `eval` at every point of a batch (s, its augmented value, its output
+/// chunk, its augmented Jacobian blocks when `jac` is given), the first
+/// error reported with its point.
+pub(crate) fn each_point(
+    points: &Points<'_>,
+    out: &mut [f64],
+    mut eval: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Evaluated,
+) -> Result<(), PointError> {
+    if points.is_empty() {
+        return Ok(());
+    }
+    let (n, len) = (points.n(), out.len() / points.len());
+    for (i, (&s, chunk)) in points.s().iter().zip(out.chunks_exact_mut(len)).enumerate() {
+        eval(i, s, &points.y()[i * n..(i + 1) * n], chunk).map_err(|source| PointError {
+            point: Some(i),
+            source,
+        })?;
+    }
+    Ok(())
+}
+
+/// The augmented Jacobian blocks of one point of a batch's chunk (laid out
+/// as [`BvpProblem::ode_jacobian_batch`] writes them) for dimensions `d`.
+pub(crate) fn jacobian_blocks(chunk: &mut [f64], d: Dims) -> OdeJacobian<'_> {
+    let (fy, rest) = chunk.split_at_mut(d.n * d.n);
+    let (fp, dl) = rest.split_at_mut(d.n * d.n_params);
+    OdeJacobian {
+        dy: Block::new(fy, d.n, d.n),
+        dp: Block::new(fp, d.n, d.n_params),
+        dlambda: dl,
     }
 }
 

@@ -31,10 +31,10 @@
 
 use bvp_core::{
     BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Evaluation, InitialGuess, Linearity,
-    OdeJacobian, PiecewisePolynomial, Solution, SolveError, Solver,
+    OdeJacobian, PiecewisePolynomial, PointError, Points, Solution, SolveError, Solver,
 };
 
-use crate::augment::{dot, BcJac, OdeJac};
+use crate::augment::{dot, each_point, jacobian_blocks, Batch, BcJac, OdeJac};
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
 
@@ -63,6 +63,7 @@ struct BorderedProblem<'a, P: ?Sized> {
     interval: (f64, f64),
     g: BcJac,
     scratch: Pool<Scratch>,
+    batch: Pool<Batch>,
 }
 
 impl<'a, P: BvpProblem + ?Sized> BorderedProblem<'a, P> {
@@ -94,6 +95,7 @@ impl<'a, P: BvpProblem + ?Sized> BorderedProblem<'a, P> {
                 t: vec![0.0; dims.n],
                 jac: OdeJac::new(dims),
             }),
+            batch: Pool::new(Batch::default()),
         })
     }
 
@@ -113,25 +115,37 @@ impl<'a, P: BvpProblem + ?Sized> BorderedProblem<'a, P> {
             self.point.lambda,
         )
     }
-}
 
-impl<P: BvpProblem + ?Sized> BvpFunctions for BorderedProblem<'_, P> {
-    fn dims(&self) -> Dims {
-        Dims {
-            n: self.dims.n + 2,
-            n_params: self.dims.n_params + 2,
-        }
+    /// [`Self::linearize`] for a batch: the user's Jacobians in one
+    /// batched call, then `eval` at each point with them in `sc.jac`.
+    fn each_linearized(
+        &self,
+        points: &Points<'_>,
+        out: &mut [f64],
+        mut eval: impl FnMut(f64, &[f64], &mut Scratch, &mut [f64]),
+    ) -> Result<(), PointError> {
+        let (sc, batch) = (&mut *self.scratch.take(), &mut *self.batch.take());
+        batch.gather(points, self.dims.n, |_, s, out| {
+            self.point.eval_into(s, out)
+        });
+        batch.eval_jacobians(
+            self.problem,
+            points,
+            &self.point.function.params,
+            self.point.lambda,
+        )?;
+        each_point(points, out, |i, s, x, chunk| {
+            sc.jac.load(batch.jacobians(i, self.dims));
+            self.normal.function.eval_into(s, &mut sc.t);
+            eval(s, x, sc, chunk);
+            Ok(())
+        })
     }
-    fn interval(&self) -> (f64, f64) {
-        self.interval
-    }
-    fn linearity(&self) -> Linearity {
-        Linearity::Linear
-    }
-    fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, f: &mut [f64]) -> Evaluated {
+
+    /// The bordered problem's rows at s, from `sc` as [`Self::linearize`]
+    /// leaves it.
+    fn rows(&self, s: f64, x: &[f64], q: &[f64], sc: &Scratch, f: &mut [f64]) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let sc = &mut *self.scratch.take();
-        self.linearize(s, sc)?;
         let (v, vp, tau, g) = (&x[..n], &q[..np], q[np], q[np + 1]);
         let xi = self.xi(s);
         let mut wc = 0.0;
@@ -149,7 +163,59 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for BorderedProblem<'_, P> {
         }
         f[n] = dot(&sc.t, v) + dot(&self.normal.function.params, vp);
         f[n + 1] = wc;
+    }
+
+    /// The bordered problem's Jacobian at s, from `sc` as
+    /// [`Self::linearize`] leaves it.
+    fn fill_jacobian(&self, s: f64, sc: &Scratch, mut jac: OdeJacobian<'_>) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let xi = self.xi(s);
+        for i in 0..n {
+            let c = border(xi, i);
+            for k in 0..n {
+                jac.dy[(i, k)] = sc.jac.y(i, k);
+            }
+            for l in 0..np {
+                jac.dp[(i, l)] = sc.jac.p(i, l);
+            }
+            jac.dp[(i, np)] = sc.jac.fl[i];
+            jac.dp[(i, np + 1)] = c;
+            jac.dy[(n, i)] = sc.t[i];
+            jac.dy[(n + 1, i)] = c;
+        }
+        for l in 0..np {
+            jac.dp[(n, l)] = self.normal.function.params[l];
+        }
+    }
+}
+
+impl<P: BvpProblem + ?Sized> BvpFunctions for BorderedProblem<'_, P> {
+    fn dims(&self) -> Dims {
+        Dims {
+            n: self.dims.n + 2,
+            n_params: self.dims.n_params + 2,
+        }
+    }
+    fn interval(&self) -> (f64, f64) {
+        self.interval
+    }
+    fn linearity(&self) -> Linearity {
+        Linearity::Linear
+    }
+    fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, f: &mut [f64]) -> Evaluated {
+        let sc = &mut *self.scratch.take();
+        self.linearize(s, sc)?;
+        self.rows(s, x, q, sc, f);
         Ok(())
+    }
+    fn ode_batch(
+        &self,
+        points: Points<'_>,
+        q: &[f64],
+        _mu: f64,
+        f: &mut [f64],
+    ) -> Result<(), PointError> {
+        self.each_linearized(&points, f, |s, x, sc, out| self.rows(s, x, q, sc, out))
     }
     fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
@@ -180,29 +246,24 @@ impl<P: BvpProblem + ?Sized> BvpProblem for BorderedProblem<'_, P> {
         _x: &[f64],
         _q: &[f64],
         _mu: f64,
-        mut jac: OdeJacobian<'_>,
+        jac: OdeJacobian<'_>,
     ) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         self.linearize(s, sc)?;
-        let xi = self.xi(s);
-        for i in 0..n {
-            let c = border(xi, i);
-            for k in 0..n {
-                jac.dy[(i, k)] = sc.jac.y(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = sc.jac.p(i, l);
-            }
-            jac.dp[(i, np)] = sc.jac.fl[i];
-            jac.dp[(i, np + 1)] = c;
-            jac.dy[(n, i)] = sc.t[i];
-            jac.dy[(n + 1, i)] = c;
-        }
-        for l in 0..np {
-            jac.dp[(n, l)] = self.normal.function.params[l];
-        }
+        self.fill_jacobian(s, sc, jac);
         Ok(())
+    }
+    fn ode_jacobian_batch(
+        &self,
+        points: Points<'_>,
+        _q: &[f64],
+        _mu: f64,
+        jac: &mut [f64],
+    ) -> Result<(), PointError> {
+        let aug = self.dims();
+        self.each_linearized(&points, jac, |s, _, sc, chunk| {
+            self.fill_jacobian(s, sc, jacobian_blocks(chunk, aug))
+        })
     }
     fn bc_jacobian(
         &self,
@@ -376,5 +437,23 @@ mod tests {
         )
         .expect("finite evaluations");
         assert!(err < 1e-7, "largest Jacobian error {err:.3e}");
+        // The batched evaluations are the per-point ones.
+        let s = [0.1, 0.37, 0.8];
+        let x = [
+            0.2, -0.4, 0.1, 0.3, 0.5, 0.1, -0.2, 0.0, -0.3, 0.7, 0.2, 0.4,
+        ];
+        let points = bvp_core::Points::new(&s, &x, 4);
+        let q = [0.5, -0.2];
+        let mut batch = vec![f64::NAN; 12];
+        bordered
+            .ode_batch(points, &q, 1.0, &mut batch)
+            .expect("finite evaluations");
+        for (k, &sk) in s.iter().enumerate() {
+            let mut one = [f64::NAN; 4];
+            bordered
+                .ode(sk, &x[4 * k..4 * k + 4], &q, 1.0, &mut one)
+                .expect("finite evaluations");
+            assert_eq!(&batch[4 * k..4 * k + 4], &one[..]);
+        }
     }
 }

@@ -15,11 +15,11 @@
 
 use bvp_core::{
     BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Evaluation, InitialGuess, Linearity,
-    OdeJacobian, Solution, SolveError, Solver, SolverOptions,
+    OdeJacobian, PointError, Points, Solution, SolveError, Solver, SolverOptions,
 };
 
 use crate::augment::dot;
-use crate::augment::{augmented_dims, strip, BcJac, OdeJac};
+use crate::augment::{augmented_dims, each_point, jacobian_blocks, strip, Batch, BcJac, OdeJac};
 use crate::predictor::Combination;
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
@@ -43,6 +43,7 @@ pub struct CorrectorProblem<'a, P: ?Sized> {
     g: BcJac,
     g0: Vec<f64>,
     scratch: Pool<Scratch>,
+    batch: Pool<Batch>,
 }
 
 impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
@@ -87,7 +88,67 @@ impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
                 v: vec![0.0; dims.n],
                 jac: OdeJac::new(dims),
             }),
+            batch: Pool::new(Batch::default()),
         })
+    }
+
+    /// H^c of (C.29) at s, from F and its Jacobians at the iterate in
+    /// `sc.f` and `sc.jac`.
+    fn rows(&self, s: f64, x: &[f64], q: &[f64], sc: &mut Scratch, out: &mut [f64]) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        self.iterate.eval_derivative_into(s, &mut sc.yd);
+        let (dy, dp, dl) = (&x[..n], &q[..np], q[np]);
+        for i in 0..n {
+            let mut acc = sc.jac.fl[i] * dl - sc.yd[i] + sc.f[i];
+            for k in 0..n {
+                acc += sc.jac.y(i, k) * dy[k];
+            }
+            for l in 0..np {
+                acc += sc.jac.p(i, l) * dp[l];
+            }
+            out[i] = acc;
+        }
+        self.tangent.function.eval_into(s, &mut sc.v);
+        out[n] = dot(&sc.v, dy) + dot(&self.tangent.function.params, dp);
+    }
+
+    /// The Jacobian (C.30) at s, from the user's Jacobians in `sc.jac`.
+    fn fill_jacobian(&self, s: f64, sc: &mut Scratch, mut jac: OdeJacobian<'_>) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        for i in 0..n {
+            for k in 0..n {
+                jac.dy[(i, k)] = sc.jac.y(i, k);
+            }
+            for l in 0..np {
+                jac.dp[(i, l)] = sc.jac.p(i, l);
+            }
+            jac.dp[(i, np)] = sc.jac.fl[i];
+        }
+        self.tangent.function.eval_into(s, &mut sc.v);
+        for k in 0..n {
+            jac.dy[(n, k)] = sc.v[k];
+        }
+        for l in 0..np {
+            jac.dp[(n, l)] = self.tangent.function.params[l];
+        }
+    }
+
+    /// The iterate's values at the points, and the user's Jacobians (and F
+    /// when `with_f`) there in one batched call each.
+    fn linearize_batch(
+        &self,
+        points: &Points<'_>,
+        batch: &mut Batch,
+        with_f: bool,
+    ) -> Result<(), PointError> {
+        batch.gather(points, self.dims.n, |_, s, out| {
+            self.iterate.eval_into(s, out)
+        });
+        let lam = self.iterate.lambda;
+        if with_f {
+            batch.eval_f(self.problem, points, &self.params, lam)?;
+        }
+        batch.eval_jacobians(self.problem, points, &self.params, lam)
     }
 }
 
@@ -102,27 +163,30 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for CorrectorProblem<'_, P> {
         Linearity::Linear
     }
     fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, out: &mut [f64]) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         let lam = self.iterate.lambda;
         self.iterate.eval_into(s, &mut sc.y);
-        self.iterate.eval_derivative_into(s, &mut sc.yd);
         self.problem.ode(s, &sc.y, &self.params, lam, &mut sc.f)?;
         sc.jac.eval(self.problem, s, &sc.y, &self.params, lam)?;
-        let (dy, dp, dl) = (&x[..n], &q[..np], q[np]);
-        for i in 0..n {
-            let mut acc = sc.jac.fl[i] * dl - sc.yd[i] + sc.f[i];
-            for k in 0..n {
-                acc += sc.jac.y(i, k) * dy[k];
-            }
-            for l in 0..np {
-                acc += sc.jac.p(i, l) * dp[l];
-            }
-            out[i] = acc;
-        }
-        self.tangent.function.eval_into(s, &mut sc.v);
-        out[n] = dot(&sc.v, dy) + dot(&self.tangent.function.params, dp);
+        self.rows(s, x, q, sc, out);
         Ok(())
+    }
+    fn ode_batch(
+        &self,
+        points: Points<'_>,
+        q: &[f64],
+        _mu: f64,
+        out: &mut [f64],
+    ) -> Result<(), PointError> {
+        let n = self.dims.n;
+        let (sc, batch) = (&mut *self.scratch.take(), &mut *self.batch.take());
+        self.linearize_batch(&points, batch, true)?;
+        each_point(&points, out, |i, s, x, chunk| {
+            sc.f.copy_from_slice(&batch.f[i * n..(i + 1) * n]);
+            sc.jac.load(batch.jacobians(i, self.dims));
+            self.rows(s, x, q, sc, chunk);
+            Ok(())
+        })
     }
     fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
@@ -151,30 +215,30 @@ impl<P: BvpProblem + ?Sized> BvpProblem for CorrectorProblem<'_, P> {
         _x: &[f64],
         _q: &[f64],
         _mu: f64,
-        mut jac: OdeJacobian<'_>,
+        jac: OdeJacobian<'_>,
     ) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         self.iterate.eval_into(s, &mut sc.y);
         sc.jac
             .eval(self.problem, s, &sc.y, &self.params, self.iterate.lambda)?;
-        for i in 0..n {
-            for k in 0..n {
-                jac.dy[(i, k)] = sc.jac.y(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = sc.jac.p(i, l);
-            }
-            jac.dp[(i, np)] = sc.jac.fl[i];
-        }
-        self.tangent.function.eval_into(s, &mut sc.v);
-        for k in 0..n {
-            jac.dy[(n, k)] = sc.v[k];
-        }
-        for l in 0..np {
-            jac.dp[(n, l)] = self.tangent.function.params[l];
-        }
+        self.fill_jacobian(s, sc, jac);
         Ok(())
+    }
+    fn ode_jacobian_batch(
+        &self,
+        points: Points<'_>,
+        _q: &[f64],
+        _mu: f64,
+        jac: &mut [f64],
+    ) -> Result<(), PointError> {
+        let (sc, batch) = (&mut *self.scratch.take(), &mut *self.batch.take());
+        self.linearize_batch(&points, batch, false)?;
+        let aug = augmented_dims(self.dims);
+        each_point(&points, jac, |i, s, _, chunk| {
+            sc.jac.load(batch.jacobians(i, self.dims));
+            self.fill_jacobian(s, sc, jacobian_blocks(chunk, aug));
+            Ok(())
+        })
     }
     fn bc_jacobian(
         &self,

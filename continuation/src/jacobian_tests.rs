@@ -1,8 +1,9 @@
-//! Every augmented problem's Jacobians against central finite differences.
+//! Every augmented problem's Jacobians against central finite differences,
+//! and its batched evaluations against its per-point ones.
 
 use bvp_core::{
-    AdFunctions, AutoDiff, BvpFunctions, Dims, Evaluated, PiecewisePolynomial, Scalar, Scheme,
-    Solution, SolveStats,
+    AdFunctions, AutoDiff, Block, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian,
+    PiecewisePolynomial, Points, Scalar, Scheme, Solution, SolveStats,
 };
 
 use crate::augment::fd::max_jacobian_error;
@@ -105,6 +106,48 @@ const XS: [Case; 2] = [
     ),
 ];
 
+/// The batched evaluations of an augmented problem equal its per-point
+/// ones exactly, F and the Jacobians, at the points of `XS`.
+fn assert_batch_matches_points<A: BvpProblem>(a: &A, q: &[f64], lambda: f64) {
+    let d = a.dims();
+    let s: Vec<f64> = XS.iter().map(|c| c.0).collect();
+    let y: Vec<f64> = XS.iter().flat_map(|c| c.1).collect();
+    let points = Points::new(&s, &y, d.n);
+    let mut f = vec![f64::NAN; s.len() * d.n];
+    a.ode_batch(points, q, lambda, &mut f)
+        .unwrap_or_else(|e| panic!("{}", e.source));
+    let len = d.n * (d.n + d.n_params + 1);
+    let mut jac = vec![0.0; s.len() * len];
+    a.ode_jacobian_batch(points, q, lambda, &mut jac)
+        .unwrap_or_else(|e| panic!("{}", e.source));
+    for (i, (si, x)) in s.iter().zip(y.chunks_exact(d.n)).enumerate() {
+        let mut one = vec![f64::NAN; d.n];
+        a.ode(*si, x, q, lambda, &mut one)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(&f[i * d.n..(i + 1) * d.n], &one[..], "F at point {i}");
+        let mut block = vec![0.0; len];
+        let (fy, rest) = block.split_at_mut(d.n * d.n);
+        let (fp, fl) = rest.split_at_mut(d.n * d.n_params);
+        a.ode_jacobian(
+            *si,
+            x,
+            q,
+            lambda,
+            OdeJacobian {
+                dy: Block::new(fy, d.n, d.n),
+                dp: Block::new(fp, d.n, d.n_params),
+                dlambda: fl,
+            },
+        )
+        .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            &jac[i * len..(i + 1) * len],
+            &block[..],
+            "Jacobians at point {i}"
+        );
+    }
+}
+
 #[test]
 fn tangent_problems_match_finite_differences() {
     let (p, point, prev) = fixtures();
@@ -119,6 +162,7 @@ fn tangent_problems_match_finite_differences() {
                 max_jacobian_error(&tp, s, &x, &xa, &xb, &q, 0.7).unwrap_or_else(|e| panic!("{e}"));
             assert!(e < 1e-7, "{norm:?}: {e:e}");
         }
+        assert_batch_matches_points(&tp, &[0.3, 0.9], 0.7);
     }
 }
 
@@ -133,6 +177,7 @@ fn corrector_problem_matches_finite_differences() {
         let e = max_jacobian_error(&cp, s, &x, &xa, &xb, &q, 0.0).unwrap_or_else(|e| panic!("{e}"));
         assert!(e < 1e-7, "{e:e}");
     }
+    assert_batch_matches_points(&cp, &[0.3, 0.4], 0.0);
 }
 
 #[test]
@@ -145,4 +190,5 @@ fn sweep_problem_matches_finite_differences() {
             max_jacobian_error(&sp, s, &x, &xa, &xb, &q, 0.45).unwrap_or_else(|e| panic!("{e}"));
         assert!(e < 1e-7, "{e:e}");
     }
+    assert_batch_matches_points(&sp, &[0.3, 1.2], 0.45);
 }

@@ -13,10 +13,13 @@
 //! (C.35) is the same problem at the fixed σ of the tangent predictor
 //! (C.22), since y_1^c = y_j + σ v_j.
 
-use bvp_core::{BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian, Solution};
+use bvp_core::{
+    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian, PointError, Points,
+    Solution,
+};
 
 use crate::augment::dot;
-use crate::augment::{augmented_dims, BcJac, OdeJac};
+use crate::augment::{augmented_dims, each_point, jacobian_blocks, Batch, BcJac, OdeJac};
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
 
@@ -37,6 +40,7 @@ pub struct SweepProblem<'a, P: ?Sized> {
     dims: Dims,
     vv: f64,
     scratch: Pool<Scratch>,
+    batch: Pool<Batch>,
 }
 
 impl<'a, P: BvpProblem + ?Sized> SweepProblem<'a, P> {
@@ -56,7 +60,46 @@ impl<'a, P: BvpProblem + ?Sized> SweepProblem<'a, P> {
                 jac: OdeJac::new(dims),
                 bc: BcJac::new(dims),
             }),
+            batch: Pool::new(Batch::default()),
         }
+    }
+
+    /// The w row of (D.16) at s: v_j·(y − (y_j + σ v_j)) + v_p·(p − (p_j + σ v_p)).
+    fn w_row(&self, s: f64, x: &[f64], q: &[f64], sigma: f64, sc: &mut Scratch) -> f64 {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        self.base.eval_into(s, &mut sc.yj);
+        self.tangent.function.eval_into(s, &mut sc.v);
+        let mut w = 0.0;
+        for i in 0..n {
+            w += sc.v[i] * (x[i] - (sc.yj[i] + sigma * sc.v[i]));
+        }
+        let vp = &self.tangent.function.params;
+        for l in 0..np {
+            w += vp[l] * (q[l] - (self.base.function.params[l] + sigma * vp[l]));
+        }
+        w
+    }
+
+    /// The Jacobian (D.17) at s from the user's Jacobians in `sc.jac`.
+    fn fill_jacobian(&self, s: f64, sc: &mut Scratch, mut jac: OdeJacobian<'_>) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        for i in 0..n {
+            for k in 0..n {
+                jac.dy[(i, k)] = sc.jac.y(i, k);
+            }
+            for l in 0..np {
+                jac.dp[(i, l)] = sc.jac.p(i, l);
+            }
+            jac.dp[(i, np)] = sc.jac.fl[i];
+        }
+        self.tangent.function.eval_into(s, &mut sc.v);
+        for k in 0..n {
+            jac.dy[(n, k)] = sc.v[k];
+        }
+        for l in 0..np {
+            jac.dp[(n, l)] = self.tangent.function.params[l];
+        }
+        jac.dlambda[n] = -(dot(&sc.v, &sc.v) + self.vv);
     }
 }
 
@@ -71,18 +114,28 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for SweepProblem<'_, P> {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         self.problem.ode(s, &x[..n], &q[..np], q[np], &mut f[..n])?;
-        self.base.eval_into(s, &mut sc.yj);
-        self.tangent.function.eval_into(s, &mut sc.v);
-        let mut w = 0.0;
-        for i in 0..n {
-            w += sc.v[i] * (x[i] - (sc.yj[i] + sigma * sc.v[i]));
-        }
-        let vp = &self.tangent.function.params;
-        for l in 0..np {
-            w += vp[l] * (q[l] - (self.base.function.params[l] + sigma * vp[l]));
-        }
-        f[n] = w;
+        f[n] = self.w_row(s, x, q, sigma, sc);
         Ok(())
+    }
+    fn ode_batch(
+        &self,
+        points: Points<'_>,
+        q: &[f64],
+        sigma: f64,
+        f: &mut [f64],
+    ) -> Result<(), PointError> {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let (sc, batch) = (&mut *self.scratch.take(), &mut *self.batch.take());
+        let na = n + 1;
+        batch.gather(&points, n, |i, _, out| {
+            out.copy_from_slice(&points.y()[i * na..i * na + n]);
+        });
+        batch.eval_f(self.problem, &points, &q[..np], q[np])?;
+        each_point(&points, f, |i, s, x, out| {
+            out[..n].copy_from_slice(&batch.f[i * n..(i + 1) * n]);
+            out[n] = self.w_row(s, x, q, sigma, sc);
+            Ok(())
+        })
     }
     fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], sigma: f64, r: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
@@ -103,29 +156,34 @@ impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
         x: &[f64],
         q: &[f64],
         _sigma: f64,
-        mut jac: OdeJacobian<'_>,
+        jac: OdeJacobian<'_>,
     ) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         sc.jac.eval(self.problem, s, &x[..n], &q[..np], q[np])?;
-        for i in 0..n {
-            for k in 0..n {
-                jac.dy[(i, k)] = sc.jac.y(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = sc.jac.p(i, l);
-            }
-            jac.dp[(i, np)] = sc.jac.fl[i];
-        }
-        self.tangent.function.eval_into(s, &mut sc.v);
-        for k in 0..n {
-            jac.dy[(n, k)] = sc.v[k];
-        }
-        for l in 0..np {
-            jac.dp[(n, l)] = self.tangent.function.params[l];
-        }
-        jac.dlambda[n] = -(dot(&sc.v, &sc.v) + self.vv);
+        self.fill_jacobian(s, sc, jac);
         Ok(())
+    }
+    fn ode_jacobian_batch(
+        &self,
+        points: Points<'_>,
+        q: &[f64],
+        _sigma: f64,
+        jac: &mut [f64],
+    ) -> Result<(), PointError> {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let (sc, batch) = (&mut *self.scratch.take(), &mut *self.batch.take());
+        let na = n + 1;
+        batch.gather(&points, n, |i, _, out| {
+            out.copy_from_slice(&points.y()[i * na..i * na + n]);
+        });
+        batch.eval_jacobians(self.problem, &points, &q[..np], q[np])?;
+        let aug = augmented_dims(self.dims);
+        each_point(&points, jac, |i, s, _, chunk| {
+            sc.jac.load(batch.jacobians(i, self.dims));
+            self.fill_jacobian(s, sc, jacobian_blocks(chunk, aug));
+            Ok(())
+        })
     }
     fn bc_jacobian(
         &self,

@@ -18,10 +18,12 @@
 
 use bvp_core::{
     BcJacobian, BvpFunctions, BvpProblem, Determinant, Dims, Evaluated, Evaluation, InitialGuess,
-    Linearity, OdeJacobian, Solution, SolveError, Solver, SolverOptions,
+    Linearity, OdeJacobian, PointError, Points, Solution, SolveError, Solver, SolverOptions,
 };
 
-use crate::augment::{augmented_dims, dot, strip, BcJac, OdeJac};
+use crate::augment::{
+    augmented_dims, dot, each_point, jacobian_blocks, strip, Batch, BcJac, OdeJac,
+};
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
 
@@ -53,6 +55,7 @@ pub struct TangentProblem<'a, P: ?Sized> {
     dims: Dims,
     g: BcJac,
     scratch: Pool<Scratch>,
+    batch: Pool<Batch>,
 }
 
 impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
@@ -90,34 +93,38 @@ impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
                 u: vec![0.0; dims.n],
                 jac: OdeJac::new(dims),
             }),
+            batch: Pool::new(Batch::default()),
         })
     }
-}
 
-impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
-    fn dims(&self) -> Dims {
-        augmented_dims(self.dims)
-    }
-    fn interval(&self) -> (f64, f64) {
-        self.problem.interval()
-    }
-    fn linearity(&self) -> Linearity {
-        match self.normalization {
-            Normalization::PseudoArclength(_) => Linearity::Linear,
-            Normalization::Arclength => Linearity::Nonlinear,
-        }
-    }
-    fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, f: &mut [f64]) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let sc = &mut *self.scratch.take();
-        self.point.eval_into(s, &mut sc.y);
-        sc.jac.eval(
+    /// The user's Jacobians at the point, in one batched call, for each
+    /// point of `points` in turn in `sc.jac`.
+    fn each_linearized(
+        &self,
+        points: &Points<'_>,
+        out: &mut [f64],
+        mut eval: impl FnMut(f64, &[f64], &mut Scratch, &mut [f64]),
+    ) -> Result<(), PointError> {
+        let (sc, batch) = (&mut *self.scratch.take(), &mut *self.batch.take());
+        batch.gather(points, self.dims.n, |_, s, out| {
+            self.point.eval_into(s, out)
+        });
+        batch.eval_jacobians(
             self.problem,
-            s,
-            &sc.y,
+            points,
             &self.point.function.params,
             self.lambda,
         )?;
+        each_point(points, out, |i, s, x, chunk| {
+            sc.jac.load(batch.jacobians(i, self.dims));
+            eval(s, x, sc, chunk);
+            Ok(())
+        })
+    }
+
+    /// H^t of (C.14)/(D.4) at s, from the user's Jacobians in `sc.jac`.
+    fn rows(&self, s: f64, x: &[f64], q: &[f64], sc: &mut Scratch, f: &mut [f64]) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
         let (v, vp, tau) = (&x[..n], &q[..np], q[np]);
         for i in 0..n {
             let mut acc = sc.jac.fl[i] * tau;
@@ -136,7 +143,84 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
             }
             Normalization::Arclength => dot(v, v) + dot(vp, vp),
         };
+    }
+
+    /// The Jacobian (C.15)/(D.5) at s, from the user's Jacobians in
+    /// `sc.jac`.
+    fn fill_jacobian(
+        &self,
+        s: f64,
+        x: &[f64],
+        q: &[f64],
+        sc: &mut Scratch,
+        mut jac: OdeJacobian<'_>,
+    ) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        for i in 0..n {
+            for k in 0..n {
+                jac.dy[(i, k)] = sc.jac.y(i, k);
+            }
+            for l in 0..np {
+                jac.dp[(i, l)] = sc.jac.p(i, l);
+            }
+            jac.dp[(i, np)] = sc.jac.fl[i];
+        }
+        match self.normalization {
+            Normalization::PseudoArclength(prev) => {
+                prev.function.eval_into(s, &mut sc.u);
+                for k in 0..n {
+                    jac.dy[(n, k)] = sc.u[k];
+                }
+                for l in 0..np {
+                    jac.dp[(n, l)] = prev.function.params[l];
+                }
+            }
+            Normalization::Arclength => {
+                for k in 0..n {
+                    jac.dy[(n, k)] = 2.0 * x[k];
+                }
+                for l in 0..np {
+                    jac.dp[(n, l)] = 2.0 * q[l];
+                }
+            }
+        }
+    }
+}
+
+impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
+    fn dims(&self) -> Dims {
+        augmented_dims(self.dims)
+    }
+    fn interval(&self) -> (f64, f64) {
+        self.problem.interval()
+    }
+    fn linearity(&self) -> Linearity {
+        match self.normalization {
+            Normalization::PseudoArclength(_) => Linearity::Linear,
+            Normalization::Arclength => Linearity::Nonlinear,
+        }
+    }
+    fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, f: &mut [f64]) -> Evaluated {
+        let sc = &mut *self.scratch.take();
+        self.point.eval_into(s, &mut sc.y);
+        sc.jac.eval(
+            self.problem,
+            s,
+            &sc.y,
+            &self.point.function.params,
+            self.lambda,
+        )?;
+        self.rows(s, x, q, sc, f);
         Ok(())
+    }
+    fn ode_batch(
+        &self,
+        points: Points<'_>,
+        q: &[f64],
+        _mu: f64,
+        f: &mut [f64],
+    ) -> Result<(), PointError> {
+        self.each_linearized(&points, f, |s, x, sc, out| self.rows(s, x, q, sc, out))
     }
     fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
@@ -170,9 +254,8 @@ impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
         x: &[f64],
         q: &[f64],
         _mu: f64,
-        mut jac: OdeJacobian<'_>,
+        jac: OdeJacobian<'_>,
     ) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         self.point.eval_into(s, &mut sc.y);
         sc.jac.eval(
@@ -182,35 +265,20 @@ impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
             &self.point.function.params,
             self.lambda,
         )?;
-        for i in 0..n {
-            for k in 0..n {
-                jac.dy[(i, k)] = sc.jac.y(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = sc.jac.p(i, l);
-            }
-            jac.dp[(i, np)] = sc.jac.fl[i];
-        }
-        match self.normalization {
-            Normalization::PseudoArclength(prev) => {
-                prev.function.eval_into(s, &mut sc.u);
-                for k in 0..n {
-                    jac.dy[(n, k)] = sc.u[k];
-                }
-                for l in 0..np {
-                    jac.dp[(n, l)] = prev.function.params[l];
-                }
-            }
-            Normalization::Arclength => {
-                for k in 0..n {
-                    jac.dy[(n, k)] = 2.0 * x[k];
-                }
-                for l in 0..np {
-                    jac.dp[(n, l)] = 2.0 * q[l];
-                }
-            }
-        }
+        self.fill_jacobian(s, x, q, sc, jac);
         Ok(())
+    }
+    fn ode_jacobian_batch(
+        &self,
+        points: Points<'_>,
+        q: &[f64],
+        _mu: f64,
+        jac: &mut [f64],
+    ) -> Result<(), PointError> {
+        let aug = augmented_dims(self.dims);
+        self.each_linearized(&points, jac, |s, x, sc, chunk| {
+            self.fill_jacobian(s, x, q, sc, jacobian_blocks(chunk, aug))
+        })
     }
     fn bc_jacobian(
         &self,
