@@ -178,6 +178,8 @@ pub(crate) fn jacobian_blocks(chunk: &mut [f64], d: Dims) -> OdeJacobian<'_> {
 #[derive(Clone, Default)]
 pub(crate) struct BcJac {
     m: usize,
+    n: usize,
+    np: usize,
     pub ga: Vec<f64>,
     pub gb: Vec<f64>,
     pub gp: Vec<f64>,
@@ -189,6 +191,8 @@ impl BcJac {
         let m = d.n_bc();
         Self {
             m,
+            n: d.n,
+            np: d.n_params,
             ga: vec![0.0; m * d.n],
             gb: vec![0.0; m * d.n],
             gp: vec![0.0; m * d.n_params],
@@ -231,6 +235,48 @@ impl BcJac {
     }
     pub fn p(&self, i: usize, l: usize) -> f64 {
         self.gp[i + l * self.m]
+    }
+
+    /// The linearized boundary rows G_ya v(a) + G_yb v(b) + G_p v_p + G_λ τ
+    /// (plus `offset`, when given) into the first n + n_p entries of `out`:
+    /// the boundary conditions of the tangent, corrector and bordered
+    /// problems.
+    pub fn linear_rows(
+        &self,
+        va: &[f64],
+        vb: &[f64],
+        vp: &[f64],
+        tau: f64,
+        offset: Option<&[f64]>,
+        out: &mut [f64],
+    ) {
+        let (n, np) = (self.n, self.np);
+        for i in 0..self.m {
+            let mut acc = self.gl[i] * tau + offset.map_or(0.0, |o| o[i]);
+            for k in 0..n {
+                acc += self.a(i, k) * va[k] + self.b(i, k) * vb[k];
+            }
+            for l in 0..np {
+                acc += self.p(i, l) * vp[l];
+            }
+            out[i] = acc;
+        }
+    }
+
+    /// Writes G_ya, G_yb, G_p and, as the parameter column after them,
+    /// G_λ into the first n + n_p rows of an augmented boundary Jacobian.
+    pub fn write_blocks(&self, jac: &mut BcJacobian<'_>) {
+        let (n, np) = (self.n, self.np);
+        for i in 0..self.m {
+            for k in 0..n {
+                jac.dya[(i, k)] = self.a(i, k);
+                jac.dyb[(i, k)] = self.b(i, k);
+            }
+            for l in 0..np {
+                jac.dp[(i, l)] = self.p(i, l);
+            }
+            jac.dp[(i, np)] = self.gl[i];
+        }
     }
 }
 

@@ -221,16 +221,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for BorderedProblem<'_, P> {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
         let (vp, tau) = (&q[..np], q[np]);
-        for i in 0..m {
-            let mut acc = self.g.gl[i] * tau;
-            for k in 0..n {
-                acc += self.g.a(i, k) * xa[k] + self.g.b(i, k) * xb[k];
-            }
-            for l in 0..np {
-                acc += self.g.p(i, l) * vp[l];
-            }
-            r[i] = acc;
-        }
+        self.g.linear_rows(xa, xb, vp, tau, None, r);
         r[m] = xa[n];
         r[m + 1] = xa[n + 1];
         r[m + 2] = xb[n] + self.normal.tau * tau;
@@ -275,16 +266,7 @@ impl<P: BvpProblem + ?Sized> BvpProblem for BorderedProblem<'_, P> {
     ) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
-        for i in 0..m {
-            for k in 0..n {
-                jac.dya[(i, k)] = self.g.a(i, k);
-                jac.dyb[(i, k)] = self.g.b(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = self.g.p(i, l);
-            }
-            jac.dp[(i, np)] = self.g.gl[i];
-        }
+        self.g.write_blocks(&mut jac);
         jac.dya[(m, n)] = 1.0;
         jac.dya[(m + 1, n + 1)] = 1.0;
         jac.dyb[(m + 2, n)] = 1.0;

@@ -192,16 +192,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for CorrectorProblem<'_, P> {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
         let (dp, dl) = (&q[..np], q[np]);
-        for i in 0..m {
-            let mut acc = self.g.gl[i] * dl + self.g0[i];
-            for k in 0..n {
-                acc += self.g.a(i, k) * xa[k] + self.g.b(i, k) * xb[k];
-            }
-            for l in 0..np {
-                acc += self.g.p(i, l) * dp[l];
-            }
-            r[i] = acc;
-        }
+        self.g.linear_rows(xa, xb, dp, dl, Some(&self.g0), r);
         r[m] = xa[n];
         r[m + 1] = xb[n] + self.tangent.tau * dl;
         Ok(())
@@ -250,16 +241,7 @@ impl<P: BvpProblem + ?Sized> BvpProblem for CorrectorProblem<'_, P> {
     ) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
-        for i in 0..m {
-            for k in 0..n {
-                jac.dya[(i, k)] = self.g.a(i, k);
-                jac.dyb[(i, k)] = self.g.b(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = self.g.p(i, l);
-            }
-            jac.dp[(i, np)] = self.g.gl[i];
-        }
+        self.g.write_blocks(&mut jac);
         jac.dya[(m, n)] = 1.0;
         jac.dyb[(m + 1, n)] = 1.0;
         jac.dp[(m + 1, np)] = self.tangent.tau;

@@ -198,16 +198,7 @@ impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
         let sc = &mut *self.scratch.take();
         sc.bc
             .eval(self.problem, &xa[..n], &xb[..n], &q[..np], q[np])?;
-        for i in 0..m {
-            for k in 0..n {
-                jac.dya[(i, k)] = sc.bc.a(i, k);
-                jac.dyb[(i, k)] = sc.bc.b(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = sc.bc.p(i, l);
-            }
-            jac.dp[(i, np)] = sc.bc.gl[i];
-        }
+        sc.bc.write_blocks(&mut jac);
         jac.dya[(m, n)] = 1.0;
         jac.dyb[(m + 1, n)] = 1.0;
         let t = self.tangent.tau;
