@@ -268,7 +268,7 @@ pub fn newton_correction<P: BvpProblem + ?Sized>(
     let cp = CorrectorProblem::new(problem, iterate, tangent)?;
     let d = problem.dims();
     let zero = |_s: f64, out: &mut [f64]| out.fill(0.0);
-    let mesh = iterate.finest_mesh().to_vec();
+    let mesh = iterate.start_mesh();
     let mut value = vec![0.0; d.n];
     let mut squares = 0.0;
     for s in &mesh {

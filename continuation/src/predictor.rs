@@ -86,6 +86,12 @@ impl Combination {
         Ok((functions + self.lambda * self.lambda).max(0.0).sqrt())
     }
 
+    /// The mesh a solve of the combination starts on: the finest among the
+    /// terms, [`start_mesh`].
+    pub fn start_mesh(&self) -> Vec<f64> {
+        start_mesh(self.finest_mesh())
+    }
+
     /// The finest mesh among the terms.
     pub fn finest_mesh(&self) -> &[f64] {
         let mut best = &self.terms[0].1.mesh;
@@ -126,5 +132,56 @@ impl Combination {
             parameter_derivative: None,
             stats: SolveStats::default(),
         }
+    }
+}
+
+/// The mesh a step's adaptive solve starts on, given the mesh of the point
+/// it starts from. A verified solution lives on the halving of the mesh it
+/// was verified from (every odd node is the exact midpoint of its
+/// neighbours); starting there, the step's own verification would halve it
+/// again and carry twice the intervals the tolerance needs, step after
+/// step. So such a mesh gives back the one it halves; any other mesh is
+/// kept.
+pub(crate) fn start_mesh(mesh: &[f64]) -> Vec<f64> {
+    let intervals = mesh.len().saturating_sub(1);
+    let halving = intervals >= 2
+        && intervals % 2 == 0
+        && mesh
+            .windows(3)
+            .step_by(2)
+            .all(|w| w[1] == 0.5 * (w[0] + w[2]));
+    if halving {
+        mesh.iter().step_by(2).copied().collect()
+    } else {
+        mesh.to_vec()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::start_mesh;
+
+    #[test]
+    fn a_halved_mesh_gives_back_the_mesh_it_halves() {
+        let coarse = [0.0, 0.1, 0.35, 0.4, 1.0];
+        let mut fine = Vec::new();
+        for w in coarse.windows(2) {
+            fine.push(w[0]);
+            fine.push(0.5 * (w[0] + w[1]));
+        }
+        fine.push(1.0);
+        assert_eq!(start_mesh(&fine), coarse.to_vec());
+    }
+
+    #[test]
+    fn any_other_mesh_is_kept() {
+        // An odd node off the midpoint of its neighbours.
+        let skewed = [0.0, 0.3, 0.5, 0.75, 1.0];
+        assert_eq!(start_mesh(&skewed), skewed.to_vec());
+        // An odd number of intervals.
+        let odd = [0.0, 0.25, 0.5, 1.0];
+        assert_eq!(start_mesh(&odd), odd.to_vec());
+        // One interval.
+        assert_eq!(start_mesh(&[0.0, 1.0]), vec![0.0, 1.0]);
     }
 }

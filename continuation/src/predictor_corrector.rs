@@ -405,7 +405,7 @@ fn polish<P: BvpProblem + ?Sized>(
         &sp,
         sigma,
         InitialGuess::Function {
-            mesh: iterate.finest_mesh().to_vec(),
+            mesh: iterate.start_mesh(),
             y: &guess,
             params,
         },

@@ -14,6 +14,7 @@ use crate::augment::{lift, strip};
 use crate::continuity::{After, StepGeometry};
 use crate::error::{positive, ContinuationError};
 use crate::inner_product::{combination_norm, PointView};
+use crate::predictor::start_mesh;
 use crate::rules::{StepFailure, StepRules};
 use crate::sweep_problem::SweepProblem;
 use crate::tangent::Tangent;
@@ -384,7 +385,7 @@ pub(crate) fn solve_at<P: BvpProblem + ?Sized>(
             &sp,
             sigma,
             InitialGuess::Function {
-                mesh,
+                mesh: start_mesh(&mesh),
                 y: &*f,
                 params,
             },
