@@ -316,7 +316,8 @@ impl<'s> Prediction<'s> {
                         }
                     }
                 };
-                (near.solution.function.mesh.clone(), Box::new(f), params)
+                let mesh = finer(&near.solution.function.mesh, &other.solution.function.mesh);
+                (mesh.to_vec(), Box::new(f), params)
             }
             Prediction::Tangent { near, tangent, d } => {
                 let n = tangent.function.dims.n;
@@ -342,9 +343,21 @@ impl<'s> Prediction<'s> {
                         }
                     }
                 };
-                (near.solution.function.mesh.clone(), Box::new(f), params)
+                let mesh = finer(&near.solution.function.mesh, &tangent.function.mesh);
+                (mesh.to_vec(), Box::new(f), params)
             }
         }
+    }
+}
+
+/// The mesh with more intervals: a guess that sums two functions starts
+/// on a mesh that resolves both (at a branch switch the point is trivial
+/// and the direction φ carries all the structure).
+fn finer<'m>(a: &'m [f64], b: &'m [f64]) -> &'m [f64] {
+    if b.len() > a.len() {
+        b
+    } else {
+        a
     }
 }
 
