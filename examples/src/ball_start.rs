@@ -6,7 +6,7 @@ use bvp_core::SolverOptions;
 use optimal_control::IndirectProblem;
 use rolling_control::{BallHomotopy, BallObstacles, Obstacle};
 
-use crate::pipeline::{continue_to_one, displacement_start, RunError, RunSettings, Start};
+use crate::pipeline::{displacement_start, reach_one, RunError, RunSettings, Start};
 
 /// γ of Table 3.6, the starting control weight of both ball scenarios.
 pub const GAMMA: f64 = 10.0;
@@ -137,22 +137,18 @@ pub fn start(
     };
     let moved = displacement_start(&first, &rest, settings)?;
     crate::note(&format!(
-        "start: displacement {} reached z_b in {:.1} s ({} points)",
-        what.0,
-        moved.seconds,
-        moved.branch.points.len()
+        "start: displacement {} reached z_b in {:.1} s ({})",
+        what.0, moved.seconds, moved.route
     ));
     // At μ = `handover` the second stage's problem is the first stage's at
     // full displacement: the same TPBVP.
     let second = model(obstacle, second)?;
     let mut from = moved.solution;
     from.lambda = handover;
-    let mut start = continue_to_one(&second, &from, settings)?;
+    let mut start = reach_one(&second, &from, settings)?;
     crate::note(&format!(
-        "start: {} in {:.1} s ({} points)",
-        what.1,
-        start.seconds,
-        start.branch.points.len()
+        "start: {} in {:.1} s ({})",
+        what.1, start.seconds, start.route
     ));
     start.seconds += moved.seconds;
     Ok(start)

@@ -5,7 +5,9 @@
 use std::path::Path;
 use std::time::Instant;
 
-use bvp_core::{uniform_mesh, BvpProblem, Solution, SolveError, Solver, SolverOptions};
+use bvp_core::{
+    uniform_mesh, BvpProblem, InitialGuess, Solution, SolveError, Solver, SolverOptions,
+};
 use continuation::{
     Algorithm, Branch, Continuation, ContinuationError, ContinuityOptions, Direction, Event,
     EventKind, PointKind, StopReason, SweepOptions,
@@ -112,17 +114,34 @@ pub enum RunError {
 pub struct Start {
     /// The solution at full displacement and the paper's starting weights.
     pub solution: Solution,
-    /// The homotopy branch from rest.
-    pub branch: Branch,
+    /// How it was reached from rest.
+    pub route: Route,
     /// Wall time, s.
     pub seconds: f64,
 }
 
+/// How a start was reached from rest.
+pub enum Route {
+    /// One solve at μ = 1 from the solution before, which moved no mass's
+    /// final rail angle by more than [`RAIL_ANGLE_GUARD`].
+    Direct,
+    /// The homotopy branch from rest.
+    Homotopy(Branch),
+}
+
+impl std::fmt::Display for Route {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Route::Direct => write!(f, "one solve"),
+            Route::Homotopy(branch) => write!(f, "homotopy, {} points", branch.points.len()),
+        }
+    }
+}
+
 /// Solves the rest problem at zero displacement (μ = 0) from the rest state
-/// `rest(t, x)` with zero costates and multipliers, then continues the
-/// displacement scale μ from 0 to 1 ([`continue_to_one`]): that point
-/// replaces the paper's direct-method solution (or is the first stage of
-/// it).
+/// `rest(t, x)` with zero costates and multipliers, then reaches full
+/// displacement μ = 1 from it ([`reach_one`]): that point replaces the
+/// paper's direct-method solution (or is the first stage of it).
 pub fn displacement_start<P: OptimalControlProblem>(
     problem: &IndirectProblem<P>,
     rest: &dyn Fn(f64, &mut [f64]),
@@ -131,12 +150,47 @@ pub fn displacement_start<P: OptimalControlProblem>(
     let begin = Instant::now();
     let guess = problem.guess_from_states(&uniform_mesh(0.0, 1.0, 20), rest)?;
     let at_rest = bvp_core::solve(problem, 0.0, guess.to_initial_guess(), &settings.solver)?;
-    let mut start = continue_to_one(problem, &at_rest, settings)?;
+    let mut start = reach_one(problem, &at_rest, settings)?;
     start.seconds = begin.elapsed().as_secs_f64();
     Ok(start)
 }
 
-/// Continues a homotopy parameter μ from `from.lambda` (0) to 1 with
+/// Reaches μ = 1 from `from` (at μ = `from.lambda`): first by one solve at
+/// μ = 1 from it, as the paper's direct method starts, kept only if no
+/// mass's final rail angle moved by more than [`RAIL_ANGLE_GUARD`], the
+/// bound every continuation step of a scenario is held to (a mass gone
+/// once more round its rail is another extremal); otherwise, or if Newton
+/// fails, by the homotopy ([`continue_to_one`]).
+pub fn reach_one<P: OptimalControlProblem>(
+    problem: &IndirectProblem<P>,
+    from: &Solution,
+    settings: &RunSettings,
+) -> Result<Start, RunError> {
+    let begin = Instant::now();
+    // Without the solver's restarts, a failed attempt costs one Newton
+    // run.
+    let direct = SolverOptions {
+        restarts: 0,
+        ..settings.solver.clone()
+    };
+    if let Ok(solution) = bvp_core::solve(problem, 1.0, InitialGuess::Solution(from), &direct) {
+        let moved = (0..settings.masses)
+            .map(|i| (final_value(&solution, i) - final_value(from, i)).abs())
+            .fold(0.0f64, f64::max);
+        if moved <= RAIL_ANGLE_GUARD {
+            return Ok(Start {
+                solution,
+                route: Route::Direct,
+                seconds: begin.elapsed().as_secs_f64(),
+            });
+        }
+    }
+    let mut start = continue_to_one(problem, from, settings)?;
+    start.seconds = begin.elapsed().as_secs_f64();
+    Ok(start)
+}
+
+/// Continues a homotopy parameter μ from `from.lambda` to 1 with
 /// Algorithm 2 and locates μ = 1 exactly.
 pub fn continue_to_one<P: OptimalControlProblem>(
     problem: &IndirectProblem<P>,
@@ -174,7 +228,7 @@ pub fn continue_to_one<P: OptimalControlProblem>(
     };
     Ok(Start {
         solution,
-        branch,
+        route: Route::Homotopy(branch),
         seconds: begin.elapsed().as_secs_f64(),
     })
 }

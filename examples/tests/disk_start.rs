@@ -1,19 +1,20 @@
-//! The whole stack against the paper: the displacement homotopy from the
-//! disk at rest (bvp-core, continuation, the optimal-control layer and the
-//! mechanics) reaches the α = 0.1 extremal whose minimum friction
+//! The whole stack against the paper: the start at full displacement from
+//! the disk at rest (bvp-core, continuation, the optimal-control layer and
+//! the mechanics) is the α = 0.1 extremal whose minimum friction
 //! coefficient the paper reports from its direct method, 0.07799
-//! (Section 2.2, Figure 2.3c).
+//! (Section 2.2, Figure 2.3c), and the one the displacement homotopy from
+//! rest reaches.
 
-use bvp_core::{Scheme, SolverOptions};
+use bvp_core::{uniform_mesh, Scheme, SolverOptions};
 use contbvp_examples::disk::characterize;
-use contbvp_examples::pipeline::{displacement_start, RunSettings};
+use contbvp_examples::pipeline::{continue_to_one, displacement_start, Route, RunSettings};
 use continuation::ContinuityOptions;
 use optimal_control::IndirectProblem;
 use rolling_control::disk::{DiskHomotopy, DiskTracking};
 use rolling_mechanics::disk::SECTION_2_1_THETA_A;
 
 #[test]
-fn displacement_homotopy_reaches_the_papers_start() {
+fn the_start_from_rest_is_the_papers_and_the_homotopys() {
     let model = DiskTracking::section_2_1(DiskHomotopy::Displacement { alpha: 0.1 })
         .unwrap_or_else(|e| panic!("{e}"));
     let problem = IndirectProblem::new(model).unwrap_or_else(|e| panic!("{e}"));
@@ -52,5 +53,37 @@ fn displacement_homotopy_reaches_the_papers_start() {
         start.solution.max_error <= 1.0,
         "error estimate {}",
         start.solution.max_error
+    );
+    // One solve from rest suffices for the disk; the homotopy from the same
+    // rest solution is the independent check that it found the extremal
+    // connected to rest.
+    assert!(
+        matches!(start.route, Route::Direct),
+        "route: {}",
+        start.route
+    );
+    let guess = problem
+        .guess_from_states(&uniform_mesh(0.0, 1.0, 20), &rest)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let at_rest = bvp_core::solve(&problem, 0.0, guess.to_initial_guess(), &options)
+        .unwrap_or_else(|e| panic!("{e}"));
+    let homotopy = continue_to_one(&problem, &at_rest, &settings).unwrap_or_else(|e| panic!("{e}"));
+    let (a, b) = (&start.solution, &homotopy.solution);
+    let mut worst = 0.0f64;
+    let mut ya = vec![0.0; a.dims().n];
+    let mut yb = vec![0.0; a.dims().n];
+    for k in 0..=400 {
+        let t = k as f64 / 400.0;
+        a.eval_into(t, &mut ya);
+        b.eval_into(t, &mut yb);
+        for (u, v) in ya.iter().zip(&yb) {
+            worst = worst.max((u - v).abs() / (options.atol + options.rtol * v.abs()));
+        }
+    }
+    // Each is within its verified error (≤ 1 in these units) of the
+    // extremal.
+    assert!(
+        worst <= 2.0,
+        "direct and homotopy starts differ by {worst:.2} tolerances"
     );
 }

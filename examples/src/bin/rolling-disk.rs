@@ -108,9 +108,8 @@ fn run(args: &Args) -> Result<Option<String>, RunError> {
             };
             let start = displacement_start(&start_problem, &rest, &settings)?;
             note(&format!(
-                "start: displacement homotopy from rest reached z_b = 1 in {:.1} s ({} points)",
-                start.seconds,
-                start.branch.points.len()
+                "start: full displacement z_b = 1 reached in {:.1} s ({})",
+                start.seconds, start.route
             ));
             // At μ = 0.95 the path-weight problem is the displacement
             // problem at full displacement with α = 0.1: the same TPBVP,
