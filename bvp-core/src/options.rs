@@ -62,6 +62,12 @@ pub enum ErrorControl {
     /// intermediate solves whose accuracy is not reported (continuation
     /// sub-steps).
     Residual,
+    /// Nothing measured: the solution on the given mesh as Newton leaves
+    /// it, without the indicators' quadrature pass, and `interval_errors`
+    /// and `max_error` NaN. Only with `adapt_mesh: false`, for solves on a
+    /// mesh chosen elsewhere whose accuracy nobody reads (continuation's
+    /// tangents, which only orient the next step).
+    Unmeasured,
 }
 
 /// Options of the adaptive solver.
@@ -219,6 +225,14 @@ impl SolverOptions {
         at_least_one("max_mesh_passes", self.max_mesh_passes)?;
         at_least_one("newton.max_iterations", self.newton.max_iterations)?;
         at_least_one("newton.max_jacobians", self.newton.max_jacobians)?;
-        at_least_one("newton.stagnation_steps", self.newton.stagnation_steps)
+        at_least_one("newton.stagnation_steps", self.newton.stagnation_steps)?;
+        if self.error_control == ErrorControl::Unmeasured && self.adapt_mesh {
+            return Err(SolveError::InvalidOption {
+                name: "error_control",
+                value: f64::NAN,
+                reason: "Unmeasured needs adapt_mesh: false (a mesh cannot adapt to nothing)",
+            });
+        }
+        Ok(())
     }
 }

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use crate::collocation::{Collocation, Iterate, Residual};
 use crate::error::{Evaluation, SolveError};
-use crate::error_estimate::{estimate, second_derivatives};
+use crate::error_estimate::{estimate, second_derivatives, ErrorEstimate};
 use crate::guess::{build_iterate, halved, InitialGuess};
 use crate::mesh_selection::{
     equidistribute, required_intervals, ACCEPTED_COARSENING, REFINE_COARSENING,
@@ -430,7 +430,14 @@ impl Solver {
         } else {
             Vec::new()
         };
-        let est = estimate(problem, colloc, x, &ypp, lambda, opts)?;
+        let est = if opts.error_control == ErrorControl::Unmeasured {
+            ErrorEstimate {
+                local: vec![f64::NAN; intervals],
+                max_local: f64::NAN,
+            }
+        } else {
+            estimate(problem, colloc, x, &ypp, lambda, opts)?
+        };
         let parameter_derivative = if opts.parameter_derivative {
             Some(Box::new(lambda_derivative(colloc, x)?))
         } else {
@@ -438,7 +445,7 @@ impl Solver {
         };
         let bc_residual = res.bc_norm();
         let bc_ok = bc_residual <= opts.bc_tol;
-        record.max_local_error = Some(est.max_local);
+        record.max_local_error = (!est.max_local.is_nan()).then_some(est.max_local);
         stats.mesh_history.push(record);
         let solution = Solution {
             scheme: opts.scheme,
@@ -573,5 +580,70 @@ fn attach(
             last: with_stats(best),
         },
         other => other,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::{
+        from_closures, uniform_mesh, Dims, ErrorControl, InitialGuess, Scheme, SolveError,
+        SolverOptions,
+    };
+
+    fn bratu_on_fixed_mesh(
+        control: ErrorControl,
+        adapt_mesh: bool,
+    ) -> Result<crate::Solution, SolveError> {
+        let bratu = from_closures(
+            Dims { n: 2, n_params: 0 },
+            (0.0, 1.0),
+            |_s, y, _p, lambda, f| {
+                f[0] = y[1];
+                f[1] = -lambda * y[0].exp();
+            },
+            |ya, yb, _p, _lambda, g| {
+                g[0] = ya[0];
+                g[1] = yb[0];
+            },
+        );
+        let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
+        crate::solve(
+            &bratu,
+            1.0,
+            InitialGuess::Function {
+                mesh: uniform_mesh(0.0, 1.0, 12),
+                y: &zero,
+                params: vec![],
+            },
+            &SolverOptions {
+                adapt_mesh,
+                error_control: control,
+                ..SolverOptions::with_tolerance(Scheme::Order6, 1e-8)
+            },
+        )
+    }
+
+    #[test]
+    fn an_unmeasured_solve_is_the_measured_one_without_its_indicators() {
+        let measured = bratu_on_fixed_mesh(ErrorControl::Residual, false).unwrap();
+        let unmeasured = bratu_on_fixed_mesh(ErrorControl::Unmeasured, false).unwrap();
+        assert_eq!(measured.function.y, unmeasured.function.y);
+        assert_eq!(measured.function.ypp, unmeasured.function.ypp);
+        assert!(measured.max_error.is_finite() && measured.max_error > 0.0);
+        assert!(unmeasured.max_error.is_nan());
+        assert_eq!(unmeasured.interval_errors.len(), 12);
+        assert!(unmeasured.interval_errors.iter().all(|e| e.is_nan()));
+        assert_eq!(unmeasured.stats.mesh_history[0].max_local_error, None);
+    }
+
+    #[test]
+    fn an_adaptive_solve_cannot_be_unmeasured() {
+        match bratu_on_fixed_mesh(ErrorControl::Unmeasured, true) {
+            Err(SolveError::InvalidOption { name, .. }) => assert_eq!(name, "error_control"),
+            other => panic!(
+                "expected InvalidOption, got {:?}",
+                other.map(|s| s.max_error)
+            ),
+        }
     }
 }

@@ -14,8 +14,8 @@
 //! H^c of (C.29) with Jacobian (C.30); K^c of (C.32) with (C.33)-(C.34).
 
 use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Evaluation, InitialGuess, Linearity,
-    OdeJacobian, PointError, Points, Solution, SolveError, Solver, SolverOptions,
+    BcJacobian, BvpFunctions, BvpProblem, Dims, ErrorControl, Evaluated, Evaluation, InitialGuess,
+    Linearity, OdeJacobian, PointError, Points, Solution, SolveError, Solver, SolverOptions,
 };
 
 use crate::augment::dot;
@@ -278,6 +278,13 @@ pub fn newton_correction<P: BvpProblem + ?Sized>(
     let size = (squares / (mesh.len() * d.n) as f64).sqrt();
     let options = SolverOptions {
         atol: options.atol.max(options.rtol * size),
+        // A correction's own error is never read; on a fixed mesh nothing
+        // needs its indicators either.
+        error_control: if options.adapt_mesh {
+            options.error_control
+        } else {
+            ErrorControl::Unmeasured
+        },
         ..options.clone()
     };
     let sol = solver.solve_with(

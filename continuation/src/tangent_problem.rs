@@ -17,8 +17,9 @@
 //! (one copy of τ only) holds by construction.
 
 use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Determinant, Dims, Evaluated, Evaluation, InitialGuess,
-    Linearity, OdeJacobian, PointError, Points, Solution, SolveError, Solver, SolverOptions,
+    BcJacobian, BvpFunctions, BvpProblem, Determinant, Dims, ErrorControl, Evaluated, Evaluation,
+    InitialGuess, Linearity, OdeJacobian, PointError, Points, Solution, SolveError, Solver,
+    SolverOptions,
 };
 
 use crate::augment::{
@@ -370,13 +371,14 @@ fn solve_tangent_on<P: BvpProblem + ?Sized>(
     let mut params = start.function.params.clone();
     params.push(start.tau);
     // A tangent only orients the next step: it is solved on the given mesh
-    // (the point's own, which resolves the point), without adapting or
-    // verifying a mesh of its own. It is a unit vector in the
+    // (the point's own, which resolves the point), without adapting,
+    // verifying or measuring a mesh of its own. It is a unit vector in the
     // (C.4) norm, so its absolute tolerance is the relative one: a tiny atol
     // would make Newton chase rounding in components near zero.
     let base = solver.options();
     let options = SolverOptions {
         adapt_mesh: false,
+        error_control: ErrorControl::Unmeasured,
         atol: base.atol.max(base.rtol),
         bc_tol: base.bc_tol.max(base.rtol),
         ..base.clone()

@@ -464,6 +464,7 @@ fn control_name(c: ErrorControl) -> &'static str {
     match c {
         ErrorControl::GlobalError => "global",
         ErrorControl::Residual => "residual",
+        ErrorControl::Unmeasured => "unmeasured",
     }
 }
 
