@@ -2,6 +2,7 @@
 //! failed ones included. One test in this binary, so that no other solve
 //! runs between the readings.
 
+#[path = "integration/common/mod.rs"]
 mod common;
 
 use bvp_core::{work_totals, AutoDiff, SolveError, SolverOptions, WorkTotals};

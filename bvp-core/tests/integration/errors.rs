@@ -1,13 +1,11 @@
 //! Bad input and impossible problems give their error variants.
 
-mod common;
-
+use crate::common::solve_from_constant;
 use bvp_core::{
     uniform_mesh, AdFunctions, AutoDiff, Dims, Evaluated, Evaluation, InitialGuess, Scalar, Scheme,
     SolveError, SolverOptions,
 };
 use bvp_testset::Bratu;
-use common::solve_from_constant;
 
 /// F is NaN for s > 0.5.
 struct NanAfterHalf;

@@ -1,10 +1,8 @@
 //! Bad input gives its typed error, never a panic escaping the layer.
 
-mod common;
-
+use crate::common::DoubleIntegrator;
 use bvp_core::BvpFunctions;
 use bvp_core::Scalar;
-use common::DoubleIntegrator;
 use optimal_control::{IndirectProblem, OcpError, OptimalControlProblem, Time};
 
 /// A configurable double-integrator-like problem for bad inputs.

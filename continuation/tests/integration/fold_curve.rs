@@ -4,8 +4,6 @@
 //! its points agree with the folds that one-parameter runs at fixed ε
 //! locate.
 
-mod common;
-
 use bvp_core::{
     uniform_mesh, AutoDiff, Dims, Evaluated, InitialGuess, Scalar, Scheme, Solution, Solver,
     SolverOptions,

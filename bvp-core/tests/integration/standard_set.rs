@@ -1,10 +1,8 @@
 //! The standard set: published or exact values, at the paper's tolerances.
 
-mod common;
-
+use crate::common::{max_error, solve_from_constant, SCHEMES};
 use bvp_core::{AutoDiff, Scheme, SolverOptions};
 use bvp_testset::{BoundaryLayer, Bratu, Eigenvalue, Periodic, Troesch, TROESCH_SLOPE_MU5};
-use common::{max_error, solve_from_constant, SCHEMES};
 
 #[test]
 fn bratu_lower_branch_matches_closed_form() {

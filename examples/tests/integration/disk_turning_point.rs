@@ -6,7 +6,7 @@
 //! tighter tolerance put the fold at the same μ.
 //!
 //! Slow (more than ten minutes on two cores): `cargo test --profile ci -p
-//! contbvp-examples --test disk_turning_point -- --ignored`.
+//! contbvp-examples --test integration disk_turning_point:: -- --ignored`.
 
 use bvp_core::{InitialGuess, Scheme, Solution, SolverOptions};
 use contbvp_examples::pipeline::{displacement_start, paper_continuation, RunSettings, Schedule};

@@ -1,10 +1,8 @@
 //! Bratu's problem around its fold with both algorithms and both schemes.
 
-mod common;
-
+use crate::common::*;
 use bvp_core::Scheme;
 use bvp_testset::Bratu;
-use common::*;
 use continuation::*;
 
 /// λ_c of Bratu's problem, from the closed form (θ_c/4) tanh(θ_c/4) = 1.

@@ -1,12 +1,10 @@
 //! A closed-form branch, checkpoint/resume, and branches that end.
 
-mod common;
-
+use crate::common::*;
 use bvp_core::{
     uniform_mesh, AdFunctions, AutoDiff, Dims, Evaluated, InitialGuess, Linearity, Scalar, Scheme,
     Solution, Solver,
 };
-use common::*;
 use continuation::*;
 
 /// u'' = −(λ + λ³) π² sin(πs), u(0) = u(1) = 0, p = u'(0): the exact branch

@@ -2,9 +2,7 @@
 //! buckled branch on √λ·π = 2K(m), the branch files it writes read back
 //! and validated, and the diagram a PNG.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 use continuation::Branch;
 
 const ELASTICA: &str = env!("CARGO_BIN_EXE_elastica");

@@ -4,13 +4,11 @@
 //! starts that are not solutions; a branch that becomes singular, on which
 //! the work budget keeps every step cheap.
 
-mod common;
-
+use crate::common::*;
 use bvp_core::{
     uniform_mesh, AdFunctions, AutoDiff, Dims, Evaluated, InitialGuess, Scalar, Scheme, Solution,
 };
 use bvp_testset::Catenary;
-use common::*;
 use continuation::*;
 
 /// y' = 0, sin(π (y(0) − φ(λ))) = 0 with φ(λ) = 2 cos λ: the solutions are

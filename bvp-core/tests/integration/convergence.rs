@@ -1,10 +1,8 @@
 //! Observed orders of convergence on fixed, repeatedly halved meshes.
 
-mod common;
-
+use crate::common::{solve_from_constant, SCHEMES};
 use bvp_core::{AutoDiff, SolverOptions};
 use bvp_testset::Cubic;
-use common::{solve_from_constant, SCHEMES};
 
 /// Max nodal error and max interpolant error over a fine grid.
 fn errors(intervals: usize, scheme: bvp_core::Scheme) -> (f64, f64) {

@@ -1,9 +1,9 @@
 //! Extremals computed with the bvp-core solver against closed forms.
 
-mod common;
+use crate::common;
 
+use crate::common::{DoubleIntegrator, FreeFinalTime, Quartic};
 use bvp_core::{solve, uniform_mesh, BvpFunctions, SolverOptions};
-use common::{DoubleIntegrator, FreeFinalTime, Quartic};
 use optimal_control::{Extremal, IndirectProblem, OptimalControlProblem};
 
 fn options() -> SolverOptions {

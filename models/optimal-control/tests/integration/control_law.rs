@@ -1,10 +1,8 @@
 //! π by Newton's method (A.11) against the closed form (Cardano) for the
 //! quartic cost, and the derived ODE/BC functions and Jacobians built on each.
 
-mod common;
-
+use crate::common::{cardano, Quartic};
 use bvp_core::{Block, BvpFunctions, BvpProblem, OdeJacobian};
-use common::{cardano, Quartic};
 use optimal_control::{ControlMethod, IndirectProblem};
 use proptest::collection::vec;
 use proptest::prelude::*;

@@ -6,9 +6,7 @@
 //! seconds (the disk) to minutes (the ball), so a run that got as far as
 //! computing shows in its time and its progress lines.
 
-mod common;
-
-use common::*;
+use crate::common::*;
 
 /// Any run that computed would print the start homotopy's line and take
 /// seconds.

@@ -1,9 +1,7 @@
 //! Every generated Jacobian (F_y, F_p, F_λ, ∂F/∂s, G_ya, G_yb, G_p, G_λ)
 //! against central differences at random points.
 
-mod common;
-
-use common::{jacobian_errors, DoubleIntegrator, FreeFinalTime, KitchenSink, Quartic};
+use crate::common::{jacobian_errors, DoubleIntegrator, FreeFinalTime, KitchenSink, Quartic};
 use optimal_control::{IndirectProblem, OptimalControlProblem};
 use proptest::collection::vec;
 use proptest::prelude::*;

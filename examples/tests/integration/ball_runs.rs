@@ -4,15 +4,13 @@
 //! one.
 //!
 //! Slow (five minutes and more on two cores each): `cargo test --profile
-//! quick -p contbvp-examples --test ball_runs -- --ignored`.
-
-mod common;
+//! quick -p contbvp-examples --test integration ball_runs:: -- --ignored`.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
-use common::*;
+use crate::common::*;
 use contbvp_examples::resume::record_path;
 
 fn s(p: &Path) -> String {

@@ -2,11 +2,9 @@
 //! checked against Bratu's closed form u(1/2) = 2 ln cosh(θ/4),
 //! λ = θ² / (2 cosh²(θ/4)).
 
-mod common;
-
+use crate::common::*;
 use bvp_core::Scheme;
 use bvp_testset::Bratu;
-use common::*;
 use continuation::*;
 
 fn midpoint(s: &bvp_core::Solution) -> f64 {

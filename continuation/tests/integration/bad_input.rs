@@ -2,13 +2,11 @@
 //! typed errors that name what is wrong, never a panic or a hang; a branch
 //! with located points reads back.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use crate::common::*;
 use bvp_core::Scheme;
-use common::*;
 use continuation::*;
 use proptest::prelude::*;
 use serde_json::Value;

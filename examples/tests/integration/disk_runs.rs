@@ -5,14 +5,12 @@
 //! summary and the exit status, and a rerun replaces the previous run's
 //! outputs as a whole.
 
-mod common;
-
 use std::collections::BTreeSet;
 use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
-use common::*;
+use crate::common::*;
 
 fn disk(steps: usize, extra: &[&str]) -> Vec<String> {
     let mut args = quick_disk(steps);

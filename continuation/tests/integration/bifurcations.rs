@@ -4,7 +4,7 @@
 //! transcritical branch points of y'' + λ(y + y²) = 0 (λ = k², the
 //! bifurcating branch checked by shooting).
 
-mod common;
+use crate::common;
 
 use bvp_core::{uniform_mesh, AutoDiff, BvpProblem, InitialGuess, Scheme, Solution, Solver};
 use bvp_testset::{Elastica, Transcritical};

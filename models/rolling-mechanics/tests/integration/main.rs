@@ -1,0 +1,6 @@
+//! The integration tests as one binary, one module per former test file: one
+//! build and link of the stack instead of one per file.
+
+mod control;
+mod dynamics;
+mod validation;
