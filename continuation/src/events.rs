@@ -321,17 +321,7 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
     // Bracket: consecutive samples with a sign change of the target's
     // function; for a fold, around the λ-extremal sample, widened to all
     // samples if that fails.
-    let lambdas: Vec<f64> = samples
-        .iter()
-        .map(|s| {
-            s.solution
-                .function
-                .params
-                .last()
-                .copied()
-                .unwrap_or(f64::NAN)
-        })
-        .collect();
+    let lambdas: Vec<f64> = samples.iter().map(Sample::lambda).collect();
     let mut candidates: Vec<(usize, usize)> = Vec::new();
     match target {
         // A branch point is bracketed by the step's ends (two within one

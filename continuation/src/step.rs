@@ -15,6 +15,10 @@ pub(crate) struct StepContext<'s, 'r, 'g, P: ?Sized> {
     pub problem: &'s P,
     pub solver: &'s mut Solver,
     pub rules: StepRules<'r, 'g>,
+    /// The λ values at which a run-stopping event (a λ event with its
+    /// stop, or a λ bound) lies: a sweep ends at its first sample beyond
+    /// one, since the run ends there.
+    pub stop_lambdas: &'s [f64],
 }
 
 /// A step's new point, with what the events of its segment need.

@@ -20,6 +20,7 @@ use crate::progress::Progress;
 use crate::rules::{path_solver, StepRules};
 use crate::step::{StepContext, StepOutcome, StepPoint, StopReason};
 use crate::step_control::WorkBudget;
+use crate::sweep::Sample;
 use crate::sweep_predictor_corrector::{self, SweepOptions, SweepState};
 
 /// The algorithm with its state between steps, as checkpoints keep it.
@@ -488,18 +489,7 @@ impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
             budget: &self.settings.budget,
         };
         let dims = self.config.problem.dims();
-        let lambdas: Vec<f64> = step
-            .samples
-            .iter()
-            .map(|s| {
-                s.solution
-                    .function
-                    .params
-                    .last()
-                    .copied()
-                    .unwrap_or(f64::NAN)
-            })
-            .collect();
+        let lambdas: Vec<f64> = step.samples.iter().map(Sample::lambda).collect();
         let mut found = Vec::new();
         for w in self.watched.clone() {
             let monitor;
@@ -580,9 +570,19 @@ impl<P: BvpProblem + ?Sized> Iterator for Stepper<'_, '_, P> {
             MethodState::PredictorCorrector { state, .. } => state.tangent.clone(),
             MethodState::Sweep { state, .. } => state.tangent.clone(),
         };
+        let stop_lambdas: Vec<f64> = self
+            .watched
+            .iter()
+            .filter(|w| w.event.stop || w.bound)
+            .filter_map(|w| match w.event.kind {
+                EventKind::Lambda(l) => Some(l),
+                _ => None,
+            })
+            .collect();
         let mut ctx = StepContext {
             problem: self.config.problem,
             solver: &mut self.solver,
+            stop_lambdas: &stop_lambdas,
             rules: StepRules {
                 continuity: &self.settings.continuity,
                 guards: &self.config.guards,

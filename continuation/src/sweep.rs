@@ -41,6 +41,17 @@ pub struct SubstepOptions {
     /// Largest number of sub-steps (accepted or not) in one sweep; reaching
     /// it ends the sweep at its last accepted point. Default 400.
     pub max_substeps: usize,
+    /// Most Newton iterations on one mesh of a sub-step. A sub-step whose
+    /// Newton iteration has not converged by then is retried with a shorter
+    /// Δσ, from a closer prediction: damped Newton far from the path costs
+    /// more than the shorter sub-steps. Event location and the end point's
+    /// verification keep the solver's own limit. Default 15.
+    #[serde(default = "default_substep_newton_iterations")]
+    pub max_newton_iterations: usize,
+}
+
+fn default_substep_newton_iterations() -> usize {
+    15
 }
 
 impl SubstepOptions {
@@ -63,6 +74,9 @@ impl SubstepOptions {
         if self.max_substeps == 0 {
             return bad("substeps.max_substeps", 0.0, "must be at least 1");
         }
+        if self.max_newton_iterations == 0 {
+            return bad("substeps.max_newton_iterations", 0.0, "must be at least 1");
+        }
         Ok(())
     }
 }
@@ -76,6 +90,7 @@ impl Default for SubstepOptions {
             shrink: 0.5,
             fast_jacobians: 1,
             max_substeps: 400,
+            max_newton_iterations: default_substep_newton_iterations(),
         }
     }
 }
@@ -95,6 +110,9 @@ pub enum SweepStop {
     Singular,
     /// The sub-step budget ran out.
     Budget,
+    /// The last sub-step crossed the λ of an event that stops the run:
+    /// nothing beyond it is needed.
+    StopEvent,
 }
 
 /// A converged sub-step of a sweep.
@@ -104,6 +122,18 @@ pub struct Sample {
     pub sigma: f64,
     /// The augmented solution ([y, w], [p, λ]).
     pub solution: Solution,
+}
+
+impl Sample {
+    /// λ, the last of the augmented parameters.
+    pub(crate) fn lambda(&self) -> f64 {
+        self.solution
+            .function
+            .params
+            .last()
+            .copied()
+            .unwrap_or(f64::NAN)
+    }
 }
 
 /// The diagnostics of one sweep.
@@ -528,6 +558,7 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
     sigma_max: f64,
     first_step: f64,
     options: &SubstepOptions,
+    stop_lambdas: &[f64],
     rules: &StepRules<'_, '_>,
     solver: &mut Solver,
 ) -> SweepResult {
@@ -544,10 +575,13 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
     // Sub-steps only carry the sweep along; their accuracy is never
     // reported, so they skip the mesh-halving verification, and the point
     // the sweep ends on is verified once at the end.
-    let substep_options = SolverOptions {
+    let mut substep_options = SolverOptions {
         error_control: ErrorControl::Residual,
         ..sweep_solve_options(solver.options(), rules, base.n_intervals())
     };
+    substep_options.newton.max_iterations = options
+        .max_newton_iterations
+        .min(substep_options.newton.max_iterations);
     let stop = loop {
         let sigma = samples[samples.len() - 1].sigma;
         if sigma >= sigma_max {
@@ -601,6 +635,13 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
                 {
                     break SweepStop::SigmaFold;
                 }
+                let (la, lb) = (a.lambda(), b.lambda());
+                if stop_lambdas
+                    .iter()
+                    .any(|&l| (la - l) * (lb - l) <= 0.0 && la != l)
+                {
+                    break SweepStop::StopEvent;
+                }
                 if fast {
                     step = (step * options.grow).min(sigma_max);
                 }
@@ -646,5 +687,37 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
         newton_iterations,
         last_step,
         diagnostics,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::SubstepOptions;
+    use crate::error::ContinuationError;
+
+    #[test]
+    fn a_sub_step_without_newton_iterations_is_refused() {
+        let options = SubstepOptions {
+            max_newton_iterations: 0,
+            ..SubstepOptions::default()
+        };
+        assert!(matches!(
+            options.validate(),
+            Err(ContinuationError::InvalidOption {
+                name: "substeps.max_newton_iterations",
+                ..
+            })
+        ));
+        assert!(SubstepOptions::default().validate().is_ok());
+    }
+
+    #[test]
+    fn options_saved_before_the_newton_limit_read_back_with_its_default() {
+        let mut saved = serde_json::to_value(SubstepOptions::default()).unwrap_or_default();
+        if let Some(fields) = saved.as_object_mut() {
+            fields.remove("max_newton_iterations");
+        }
+        let read: SubstepOptions = serde_json::from_value(saved).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(read, SubstepOptions::default());
     }
 }

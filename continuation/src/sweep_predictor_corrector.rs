@@ -112,6 +112,7 @@ pub(crate) fn step<P: BvpProblem + ?Sized>(
         sigma_max,
         state.substep,
         &options.substeps,
+        ctx.stop_lambdas,
         &ctx.rules,
         ctx.solver,
     );

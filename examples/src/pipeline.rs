@@ -199,12 +199,14 @@ pub fn continue_to_one<P: OptimalControlProblem>(
 ) -> Result<Start, RunError> {
     let begin = Instant::now();
     // The arclength to μ = 1 is about 1/τ₁ in the (C.4) norm (costates and
-    // multipliers can grow by orders of magnitude): each sweep may go twice
-    // that far, and a path that winds (the ball's torque removal runs 38
-    // of them) may take up to 200.
+    // multipliers can grow by orders of magnitude). A sweep ends at its
+    // first sample beyond μ = 1, so each may go eight times that far at no
+    // cost past it, and the sweeps' fixed costs (the tangent, the end
+    // point's verification) come fewer times; a path that winds (the
+    // ball's torque removal runs 10 of them) may take up to 200.
     let mut solver = Solver::new(settings.solver.clone());
     let tangent = continuation::unit_tangent(problem, from, None, &mut solver)?;
-    let reach = 2.0 / tangent.tau.abs().max(1e-12);
+    let reach = 8.0 / tangent.tau.abs().max(1e-12);
     let cont = settings
         .continuation(problem)
         .event(Event::lambda(1.0).and_stop())

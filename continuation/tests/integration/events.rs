@@ -78,3 +78,28 @@ fn a_run_ends_on_its_lambda_bound() {
     let exact = Bratu::slope_at_zero(2.0, true);
     assert!((last.solution.eval(0.0)[1] - exact).abs() < 1e-7 * exact);
 }
+
+#[test]
+fn a_sweep_ends_at_its_first_sample_past_a_stopping_lambda() {
+    // One sweep could reach past the fold at λ ≈ 3.51; the run stops at
+    // λ = 1, so the sweep ends at its first sample beyond it and the point
+    // located there is Bratu's lower branch at λ = 1.
+    let p = bratu();
+    let start = bratu_start(Scheme::Order6);
+    let result = Continuation::new(&p, options(Scheme::Order6))
+        .quiet(true)
+        .event(Event::lambda(1.0).and_stop())
+        .run(&start, sweep(vec![20.0; 2], Direction::IncreasingLambda))
+        .expect("the run starts");
+    assert!(
+        matches!(result.stop, StopReason::Event { .. }),
+        "stopped by {}",
+        result.stop
+    );
+    let last = result.branch.points.last().expect("a branch");
+    assert_eq!(last.lambda, 1.0);
+    assert_eq!(last.diagnostics.sweep_stop, Some(SweepStop::StopEvent));
+    assert_eq!(result.branch.folds().count(), 0);
+    let exact = Bratu::slope_at_zero(1.0, true);
+    assert!((last.solution.eval(0.0)[1] - exact).abs() < 1e-7 * exact);
+}

@@ -69,21 +69,32 @@ fn the_start_from_rest_is_the_papers_and_the_homotopys() {
         .unwrap_or_else(|e| panic!("{e}"));
     let homotopy = continue_to_one(&problem, &at_rest, &settings).unwrap_or_else(|e| panic!("{e}"));
     let (a, b) = (&start.solution, &homotopy.solution);
+    // In the norm of the solver's error estimate: at the quarter points of
+    // each interval of a's mesh, each component scaled by its largest
+    // magnitude there (a pointwise scale would demand an error below atol
+    // at every zero crossing, which no estimate promises).
+    let n = a.dims().n;
+    let mut ya = vec![0.0; 5 * n];
+    let mut yb = vec![0.0; 5 * n];
     let mut worst = 0.0f64;
-    let mut ya = vec![0.0; a.dims().n];
-    let mut yb = vec![0.0; a.dims().n];
-    for k in 0..=400 {
-        let t = k as f64 / 400.0;
-        a.eval_into(t, &mut ya);
-        b.eval_into(t, &mut yb);
-        for (u, v) in ya.iter().zip(&yb) {
-            worst = worst.max((u - v).abs() / (options.atol + options.rtol * v.abs()));
+    for m in a.function.mesh.windows(2) {
+        for j in 0..5 {
+            let t = m[0] + 0.25 * j as f64 * (m[1] - m[0]);
+            a.eval_into(t, &mut ya[j * n..(j + 1) * n]);
+            b.eval_into(t, &mut yb[j * n..(j + 1) * n]);
+        }
+        for i in 0..n {
+            let size = (0..5).fold(0.0f64, |m, j| m.max(yb[j * n + i].abs()));
+            let scale = options.atol + options.rtol * size;
+            for j in 0..5 {
+                worst = worst.max((ya[j * n + i] - yb[j * n + i]).abs() / scale);
+            }
         }
     }
     // Each is within its verified error (≤ 1 in these units) of the
     // extremal.
     assert!(
         worst <= 2.0,
-        "direct and homotopy starts differ by {worst:.2} tolerances"
+        "direct and homotopy starts differ by {worst:.3} tolerances"
     );
 }
