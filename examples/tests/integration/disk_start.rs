@@ -91,8 +91,8 @@ fn the_start_from_rest_is_the_papers_and_the_homotopys() {
             }
         }
     }
-    // Each is within its verified error (≤ 1 in these units) of the
-    // extremal.
+    // Each claims an error ≤ 1 in these units, so two solutions of the
+    // same extremal differ by at most 2 if the claims hold.
     assert!(
         worst <= 2.0,
         "direct and homotopy starts differ by {worst:.3} tolerances"
