@@ -3,9 +3,9 @@
 //! optimal-control layer's gradients and Hessians of H.
 //!
 //! Directions are seeded `CHUNK` at a time into fixed-size dual numbers
-//! (`DualSVec64<CHUNK>` for first derivatives, ForwardDiff.jl's chunking),
-//! and `BLOCK` × `BLOCK` at a time into hyper-dual numbers
-//! (`HyperDualSVec64<BLOCK, BLOCK>` for blocks of second derivatives), so
+//! (`Dual<CHUNK>` for first derivatives, ForwardDiff.jl's chunking), and
+//! `BLOCK` × `BLOCK` at a time into hyper-dual numbers
+//! (`HyperDual<BLOCK, BLOCK>` for blocks of second derivatives), so
 //! the types are `Copy` and the sizes of the user's problem stay runtime
 //! values: a Jacobian along k directions costs ⌈k / CHUNK⌉ evaluations. The
 //! dual-valued argument and work vectors live in thread-local buffers that
@@ -15,8 +15,7 @@ use std::cell::RefCell;
 use std::ops::Range;
 use std::thread::LocalKey;
 
-use num_dual::{DualSVec64, HyperDualSVec64};
-
+use crate::hyperdual::{Dual, HyperDual};
 use crate::Scalar;
 
 /// Number of directions seeded per evaluation.
@@ -28,8 +27,8 @@ const CHUNK: usize = 8;
 /// size changes the rounding of some second derivatives.
 const BLOCK: usize = 4;
 
-type First = DualSVec64<CHUNK>;
-type Second = HyperDualSVec64<BLOCK, BLOCK>;
+type First = Dual<CHUNK>;
+type Second = HyperDual<BLOCK, BLOCK>;
 
 /// A scalar function of a vector, generic over the scalar type.
 pub trait ScalarFunction {
@@ -104,21 +103,21 @@ pub fn value<F: ScalarFunction>(f: &F, z: &[f64]) -> f64 {
 /// Value of `f` at `z` and its gradient along the coordinates `dirs`.
 pub fn gradient<F: ScalarFunction>(f: &F, z: &[f64], dirs: &[usize], grad: &mut [f64]) -> f64 {
     let nz = z.len();
-    with_buffer(&FIRST, nz + f.work_len(), First::from_re(0.0), |buf| {
+    with_buffer(&FIRST, nz + f.work_len(), First::constant(0.0), |buf| {
         let (zd, work) = buf.split_at_mut(nz);
         let mut val = f64::NAN;
         for chunk in 0..dirs.len().div_ceil(CHUNK).max(1) {
             let range = seed_range(chunk, CHUNK, dirs.len());
             for (zi, &v) in zd.iter_mut().zip(z) {
-                *zi = First::from_re(v);
+                *zi = First::constant(v);
             }
             for (j, &d) in dirs[range.clone()].iter().enumerate() {
-                zd[d] = zd[d].derivative(j);
+                zd[d] = zd[d].seeded1(j);
             }
             let r = f.eval(zd, work);
             val = r.re;
             for (j, g) in grad[range].iter_mut().enumerate() {
-                *g = r.eps.0.as_ref().map_or(0.0, |e| e[j]);
+                *g = r.eps1[j];
             }
         }
         val
@@ -137,7 +136,7 @@ pub fn hessian<F: ScalarFunction>(
 ) -> f64 {
     let nz = z.len();
     let k = dirs.len();
-    with_buffer(&SECOND, nz + f.work_len(), Second::from_re(0.0), |buf| {
+    with_buffer(&SECOND, nz + f.work_len(), Second::constant(0.0), |buf| {
         let (zd, work) = buf.split_at_mut(nz);
         let mut val = f64::NAN;
         let chunks = k.div_ceil(BLOCK).max(1);
@@ -146,24 +145,24 @@ pub fn hessian<F: ScalarFunction>(
             for cj in ci..chunks {
                 let rj = seed_range(cj, BLOCK, k);
                 for (zi, &v) in zd.iter_mut().zip(z) {
-                    *zi = Second::from_re(v);
+                    *zi = Second::constant(v);
                 }
                 for (a, &d) in dirs[ri.clone()].iter().enumerate() {
-                    zd[d] = zd[d].derivative1(a);
+                    zd[d] = zd[d].seeded1(a);
                 }
                 for (b, &d) in dirs[rj.clone()].iter().enumerate() {
-                    zd[d] = zd[d].derivative2(b);
+                    zd[d] = zd[d].seeded2(b);
                 }
                 let r = f.eval(zd, work);
                 val = r.re;
                 if ci == cj {
                     for (a, g) in grad[ri.clone()].iter_mut().enumerate() {
-                        *g = r.eps1.0.as_ref().map_or(0.0, |e| e[a]);
+                        *g = r.eps1[a];
                     }
                 }
                 for (a, i) in ri.clone().enumerate() {
                     for (b, j) in rj.clone().enumerate() {
-                        let h = r.eps1eps2.0.as_ref().map_or(0.0, |e| e[(a, b)]);
+                        let h = r.eps12[a][b];
                         hess[i * k + j] = h;
                         hess[j * k + i] = h;
                     }
@@ -181,19 +180,19 @@ pub fn affine_gradient<F: AffineFunction>(f: &F, z: &[f64], dirs: &[usize], grad
     let nz = z.len();
     let coef = f.coefficients();
     let lambda = &z[coef.clone()];
-    with_buffer(&FIRST, nz + coef.len(), First::from_re(0.0), |buf| {
+    with_buffer(&FIRST, nz + coef.len(), First::constant(0.0), |buf| {
         let (zd, gd) = buf.split_at_mut(nz);
         for chunk in 0..dirs.len().div_ceil(CHUNK).max(1) {
             let range = seed_range(chunk, CHUNK, dirs.len());
             for (zi, &v) in zd.iter_mut().zip(z) {
-                *zi = First::from_re(v);
+                *zi = First::constant(v);
             }
             for (j, &d) in dirs[range.clone()].iter().enumerate() {
-                zd[d] = zd[d].derivative(j);
+                zd[d] = zd[d].seeded1(j);
             }
             let r = f.eval(zd, lambda, gd);
             for (j, &d) in dirs[range].iter().enumerate() {
-                grad[d] = r.eps.0.as_ref().map_or(0.0, |e| e[j]);
+                grad[d] = r.eps1[j];
             }
         }
         for (g, d) in gd.iter().zip(coef) {
@@ -229,7 +228,7 @@ pub fn affine_hessian<F: AffineFunction>(
             hess[i * nz + j] = 0.0;
         }
     }
-    with_buffer(&SECOND, nz + coef.len(), Second::from_re(0.0), |buf| {
+    with_buffer(&SECOND, nz + coef.len(), Second::constant(0.0), |buf| {
         let (zd, gd) = buf.split_at_mut(nz);
         let chunks = k.div_ceil(BLOCK).max(1);
         // Chunk 0 holds a wanted row, so the passes (0, cj) reach every
@@ -239,20 +238,20 @@ pub fn affine_hessian<F: AffineFunction>(
             for cj in ci..chunks {
                 let rj = seed_range(cj, BLOCK, k);
                 for (zi, &v) in zd.iter_mut().zip(z) {
-                    *zi = Second::from_re(v);
+                    *zi = Second::constant(v);
                 }
                 for (a, &d) in dirs[ri.clone()].iter().enumerate() {
-                    zd[d] = zd[d].derivative1(a);
+                    zd[d] = zd[d].seeded1(a);
                 }
                 for (b, &d) in dirs[rj.clone()].iter().enumerate() {
-                    zd[d] = zd[d].derivative2(b);
+                    zd[d] = zd[d].seeded2(b);
                 }
                 let r = f.eval(zd, lambda, gd);
                 if ci == 0 {
                     for (b, &d) in dirs[rj.clone()].iter().enumerate() {
-                        grad[d] = r.eps2.0.as_ref().map_or(0.0, |e| e[b]);
+                        grad[d] = r.eps2[b];
                         for (g, c) in gd.iter().zip(coef.clone()) {
-                            let v = g.eps2.0.as_ref().map_or(0.0, |e| e[b]);
+                            let v = g.eps2[b];
                             hess[c * nz + d] = v;
                             hess[d * nz + c] = v;
                         }
@@ -260,7 +259,7 @@ pub fn affine_hessian<F: AffineFunction>(
                 }
                 for (a, &di) in dirs[ri.clone()].iter().enumerate() {
                     for (b, &dj) in dirs[rj.clone()].iter().enumerate() {
-                        let h = r.eps1eps2.0.as_ref().map_or(0.0, |e| e[(a, b)]);
+                        let h = r.eps12[a][b];
                         hess[di * nz + dj] = h;
                         hess[dj * nz + di] = h;
                     }
@@ -297,21 +296,21 @@ pub fn jacobian_entries<F: VectorFunction>(
 ) -> Result<(), F::Error> {
     let nz = z.len();
     let k = dirs.len();
-    with_buffer(&FIRST, nz + f.n_out(), First::from_re(0.0), |buf| {
+    with_buffer(&FIRST, nz + f.n_out(), First::constant(0.0), |buf| {
         let (zd, od) = buf.split_at_mut(nz);
         for chunk in 0..k.div_ceil(CHUNK).max(1) {
             let range = seed_range(chunk, CHUNK, k);
             for (zi, &v) in zd.iter_mut().zip(z) {
-                *zi = First::from_re(v);
+                *zi = First::constant(v);
             }
             for (j, &d) in dirs[range.clone()].iter().enumerate() {
-                zd[d] = zd[d].derivative(j);
+                zd[d] = zd[d].seeded1(j);
             }
             f.eval(zd, od)?;
             for (i, o) in od.iter().enumerate() {
                 out[i] = o.re;
                 for (j, c) in range.clone().enumerate() {
-                    entry(i, c, o.eps.0.as_ref().map_or(0.0, |e| e[j]));
+                    entry(i, c, o.eps1[j]);
                 }
             }
         }

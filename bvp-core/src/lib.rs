@@ -18,6 +18,7 @@ mod error;
 mod error_estimate;
 mod finite_diff;
 mod guess;
+mod hyperdual;
 mod interpolant;
 mod linear_solve;
 mod mesh_selection;
