@@ -269,6 +269,7 @@ impl<'a> Block<'a> {
 
 impl Index<(usize, usize)> for Block<'_> {
     type Output = f64;
+    #[inline]
     fn index(&self, (i, j): (usize, usize)) -> &f64 {
         assert!(
             i < self.rows && j < self.cols,
@@ -281,6 +282,7 @@ impl Index<(usize, usize)> for Block<'_> {
 }
 
 impl IndexMut<(usize, usize)> for Block<'_> {
+    #[inline]
     fn index_mut(&mut self, (i, j): (usize, usize)) -> &mut f64 {
         assert!(
             i < self.rows && j < self.cols,

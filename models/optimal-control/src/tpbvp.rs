@@ -2,6 +2,7 @@
 //! s ∈ [0, 1], as a [`bvp_core::BvpProblem`] with exact Jacobians.
 
 use std::cell::RefCell;
+use std::ops::Range;
 
 use bvp_core::{BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian};
 
@@ -364,29 +365,48 @@ impl<P: OptimalControlProblem> IndirectProblem<P> {
             .jacobian(w.z, w.hess, w.pi_w, &mut w.control)?;
         let hess = &*w.hess;
         let pi_w = &*w.pi_w;
-        // Row of Φ: f̂ᵢ is ∂H/∂λᵢ, Ĥ_{xᵢ} is ∂H/∂xᵢ, both at fixed u; the
-        // chain rule through π adds H_{·u} π_w.
-        let total = |zi: usize, j: usize| {
-            let mut v = hess[zi * nz + self.dirs.w[j]];
+        // Row zi of Φ's source over the w columns `cols`, into `out`: f̂ᵢ is
+        // ∂H/∂λᵢ, Ĥ_{xᵢ} is ∂H/∂xᵢ, both at fixed u; the chain rule through
+        // π adds H_{·u} π_w, term by term in k for every column.
+        let total = |zi: usize, cols: Range<usize>, out: &mut [f64]| {
+            let h = &hess[zi * nz..(zi + 1) * nz];
+            for (o, &c) in out.iter_mut().zip(&self.dirs.w[cols.clone()]) {
+                *o = h[c];
+            }
             for k in 0..m {
-                v += hess[zi * nz + l.z_u() + k] * pi_w[k * nw + j];
+                let h_u = h[l.z_u() + k];
+                let row = &pi_w[k * nw..(k + 1) * nw];
+                for (o, p) in out.iter_mut().zip(&row[cols.clone()]) {
+                    *o += h_u * p;
+                }
             }
-            v
         };
-        for i in 0..n {
-            for j in 0..nw {
-                w.dphi[i * nw + j] = total(l.z_lambda() + i, j);
-            }
+        let (f_rows, h_rows) = w.dphi[..2 * n * nw].split_at_mut(n * nw);
+        for (i, out) in f_rows.chunks_exact_mut(nw).enumerate() {
+            total(l.z_lambda() + i, 0..nw, out);
         }
+        // Columns t, x and μ of −Ĥ_x; its λ columns are Ĥ_{xλ} = f̂_xᵀ
+        // (Clairaut, as in (B.5)).
         let lambda_cols = 1 + n..1 + 2 * n;
-        for i in 0..n {
-            for j in 0..nw {
-                w.dphi[(n + i) * nw + j] = if lambda_cols.contains(&j) {
-                    // Ĥ_{xλ} = f̂_xᵀ (Clairaut, as in (B.5)).
-                    -w.dphi[(j - 1 - n) * nw + 1 + i]
-                } else {
-                    -total(l.z_x() + i, j)
-                };
+        for (i, out) in h_rows.chunks_exact_mut(nw).enumerate() {
+            total(
+                l.z_x() + i,
+                0..lambda_cols.start,
+                &mut out[..lambda_cols.start],
+            );
+            total(
+                l.z_x() + i,
+                lambda_cols.end..nw,
+                &mut out[lambda_cols.end..],
+            );
+            for v in &mut out[..lambda_cols.start] {
+                *v = -*v;
+            }
+            for v in &mut out[lambda_cols.end..] {
+                *v = -*v;
+            }
+            for (j, v) in lambda_cols.clone().zip(&mut out[lambda_cols.clone()]) {
+                *v = -f_rows[(j - 1 - n) * nw + 1 + i];
             }
         }
         Ok(())
