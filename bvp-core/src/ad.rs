@@ -23,8 +23,9 @@ const CHUNK: usize = 8;
 
 /// Number of directions per side of a hyper-dual block. Small blocks mean
 /// more passes of the user's functions, large ones bigger values to copy;
-/// 4 is the fastest on the paper's problems (docs/performance.md). The
-/// size changes the rounding of some second derivatives.
+/// 4 (one AVX2 register per row) is the fastest on the paper's problems
+/// (docs/performance.md). Each entry of a block is formed by the same
+/// operations whatever its size, so the size changes no value.
 const BLOCK: usize = 4;
 
 type First = Dual<CHUNK>;
