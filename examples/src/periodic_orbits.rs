@@ -1,36 +1,31 @@
 //! Periodic orbits of Rössler's system x' = −y − z, y' = x + a y,
-//! z' = b + z (x − c), a = b = 0.2, followed in λ = c: the equilibria and
-//! where their cycles are born, the branch of period-1 cycles through its
-//! first period doubling, the switch there onto the period-2 cycles and
-//! their own period doubling, with the figures, the branch files and a
-//! summary. The logic of the `periodic-orbits` binary.
+//! z' = b + z (x − c), b = 2, c = 4, followed in λ = a: the inner
+//! equilibrium and its Hopf point, the branch of cycles born there
+//! (started from the Hopf normal form) through its first period doubling,
+//! the switch there onto the period-2 cycles and their own period
+//! doubling, with the figures, the branch files and a summary. The logic
+//! of the `periodic-orbits` binary.
 //!
-//! With a = b the system has no regular Hopf point in c: its two
-//! equilibria x± = (c ± √(c² − 4ab))/2 (y = −x/a, z = x/a) exist for
-//! c ≥ 2√(ab) = 0.4 and meet at a fold there whose eigenvalues are 0 and
-//! ±1.4 i: the fold is a zero-Hopf point, the only
-//! place where a complex pair of either equilibrium is on the imaginary
-//! axis (on x−, the one inside the Rössler band, the pair has Re μ > 0 for
-//! every c > 0.4). The run follows x− from c = 0.5 and reports that it has
-//! no Hopf point, locates the fold as the system's Hopf (zero-Hopf) point
-//! and checks it by the eigenvalues there. The Hopf normal form is not
-//! defined at a zero-Hopf point (`hopf_normal_form` refuses it: A is
-//! singular), so the cycles are started from an integrated orbit at
-//! c = 1 instead of `HopfNormalForm::orbit_guess`, and followed down
-//! towards the zero-Hopf point and up to the bound.
+//! The equilibria are x± = (c ± √(c² − 4ab))/2, y = −x/a, z = x/a. On the
+//! inner one, x−, the characteristic polynomial of f_x is
+//! μ³ + p1 μ² + p2 μ + p3 with p1 = c − a − x, p2 = 1 + x/a + a (x − c),
+//! p3 = c − 2x, so its Hopf points are the roots of p1 p2 = p3 (p2 > 0)
+//! with ω² = p2 ([`Rossler::hopf_condition`]): an independent check of
+//! the located point. This is the family in which Rössler's period-doubling
+//! cascade is usually drawn (a from the Hopf point near 0.125 to the
+//! accumulation near 0.386).
 
 use std::path::Path;
 use std::time::Instant;
 
 use bvp_core::{solve, AutoDiff, Evaluated, Scalar, Scheme, Solution, SolverOptions};
 use continuation::{
-    Algorithm, Branch, BranchPoint, Continuation, ContinuationError, Direction,
-    PredictorCorrectorOptions, StopReason,
+    Branch, BranchPoint, ContinuationError, Direction, PredictorCorrectorOptions, StopReason,
 };
 use periodic::{
-    eigenvalues, hopf_normal_form, orbit_from_integration, period_doubled, CycleBifurcationKind,
-    Equilibria, EquilibriumContinuation, Floquet, OrbitBranch, OrbitContinuation, OrbitGuess,
-    PeriodicError, PeriodicOrbit, ShootingError, TransientOptions, VectorField,
+    eigenvalues, period_doubled, CycleBifurcationKind, Equilibria, EquilibriumBranch,
+    EquilibriumContinuation, Floquet, OrbitBranch, OrbitContinuation, PeriodicError, PeriodicOrbit,
+    VectorField,
 };
 use serde::Serialize;
 
@@ -43,13 +38,13 @@ use crate::say;
 /// The binary's name.
 pub const BINARY: &str = "periodic-orbits";
 
-/// Rössler's system with λ = c.
+/// Rössler's system with λ = a.
 #[derive(Clone, Copy, Debug)]
 pub struct Rossler {
-    /// a.
-    pub a: f64,
     /// b.
     pub b: f64,
+    /// c.
+    pub c: f64,
 }
 
 impl VectorField for Rossler {
@@ -57,28 +52,34 @@ impl VectorField for Rossler {
         3
     }
 
-    fn eval<D: Scalar>(&self, x: &[D], c: D, f: &mut [D]) -> Evaluated {
+    fn eval<D: Scalar>(&self, x: &[D], a: D, f: &mut [D]) -> Evaluated {
         f[0] = -x[1] - x[2];
-        f[1] = x[0] + x[1] * self.a;
-        f[2] = x[2] * (x[0] - c) + self.b;
+        f[1] = x[0] + x[1] * a;
+        f[2] = x[2] * (x[0] - self.c) + self.b;
         Ok(())
     }
 }
 
 impl Rossler {
-    /// The equilibrium x = (c + sign √(c² − 4ab))/2, y = −x/a, z = x/a
-    /// (sign −1: the inner one), if c² ≥ 4ab.
-    pub fn equilibrium(&self, c: f64, sign: f64) -> Option<[f64; 3]> {
-        let d = c * c - 4.0 * self.a * self.b;
-        (d >= 0.0 && self.a != 0.0).then(|| {
-            let x = 0.5 * (c + sign * d.sqrt());
-            [x, -x / self.a, x / self.a]
+    /// The inner equilibrium x = (c − √(c² − 4ab))/2, y = −x/a, z = x/a,
+    /// if a ≠ 0 and c² ≥ 4ab.
+    pub fn inner_equilibrium(&self, a: f64) -> Option<[f64; 3]> {
+        let d = self.c * self.c - 4.0 * a * self.b;
+        (d >= 0.0 && a != 0.0).then(|| {
+            let x = 0.5 * (self.c - d.sqrt());
+            [x, -x / a, x / a]
         })
     }
 
-    /// c = 2√(ab), where the two equilibria meet.
-    pub fn fold_c(&self) -> f64 {
-        2.0 * (self.a * self.b).sqrt()
+    /// The Routh–Hurwitz Hopf condition on the inner equilibrium,
+    /// p1 p2 − p3, and p2 (= ω² at a root), or None where x− does not
+    /// exist.
+    pub fn hopf_condition(&self, a: f64) -> Option<(f64, f64)> {
+        let [x, _, _] = self.inner_equilibrium(a)?;
+        let p1 = self.c - a - x;
+        let p2 = 1.0 + x / a + a * (x - self.c);
+        let p3 = self.c - 2.0 * x;
+        Some((p1 * p2 - p3, p2))
     }
 }
 
@@ -89,13 +90,12 @@ pub struct Settings {
     pub rtol: f64,
     /// Collocation scheme.
     pub scheme: Scheme,
-    /// The upper bound of c.
-    pub c_max: f64,
-    /// Where the cycles are started by integration.
-    pub c_start: f64,
-    /// Where the run down towards the zero-Hopf point stops (None: no run
-    /// down).
-    pub c_min_cycles: Option<f64>,
+    /// Where the equilibrium is started.
+    pub a_min: f64,
+    /// The upper bound of a.
+    pub a_max: f64,
+    /// The amplitude ε = |z| of the normal form's first cycle.
+    pub hopf_amplitude: f64,
     /// Most steps of each branch of cycles.
     pub max_steps: usize,
     /// No progress lines.
@@ -107,9 +107,9 @@ impl Default for Settings {
         Self {
             rtol: 1e-8,
             scheme: Scheme::Order6,
-            c_max: 4.5,
-            c_start: 1.0,
-            c_min_cycles: Some(0.45),
+            a_min: 0.05,
+            a_max: 0.385,
+            hopf_amplitude: 0.05,
             max_steps: 200,
             quiet: false,
         }
@@ -128,9 +128,6 @@ pub enum Error {
     /// The periodic-orbit layer failed.
     #[error(transparent)]
     Periodic(#[from] PeriodicError),
-    /// The integration towards the first cycle failed.
-    #[error("the start cycle by integration: {0}")]
-    Shooting(#[from] ShootingError),
     /// An output could not be written.
     #[error(transparent)]
     Output(#[from] OutputError),
@@ -154,33 +151,40 @@ pub struct Eigenvalue {
     pub im: f64,
 }
 
-/// The system's Hopf point: the fold of the equilibria, a zero-Hopf point.
+/// The Hopf point of the inner equilibrium and its normal form.
 #[derive(Clone, Debug, Serialize)]
 pub struct HopfReport {
-    /// c of the located fold.
-    pub c: f64,
-    /// Its closed form 2√(ab).
-    pub c_exact: f64,
+    /// a of the located point.
+    pub a: f64,
     /// The equilibrium there.
     pub x: Vec<f64>,
-    /// The eigenvalues of f_x there, by decreasing real part.
+    /// The eigenvalues of f_x there.
     pub eigenvalues: Vec<Eigenvalue>,
-    /// ω: the imaginary part of the complex pair.
+    /// ω, from the normal form.
     pub omega: f64,
-    /// |Re μ| of the complex pair.
-    pub pair_real_part: f64,
-    /// The real eigenvalue (zero at a zero-Hopf point).
-    pub real_eigenvalue: f64,
-    /// The first Lyapunov coefficient, if the normal form could be
-    /// computed.
-    pub first_lyapunov: Option<f64>,
-    /// Why it could not, otherwise.
-    pub normal_form_error: Option<String>,
-    /// Hopf points located on the inner equilibrium x− from c = 0.5 to the
-    /// bound (none expected).
-    pub hopf_on_inner_branch: Vec<f64>,
-    /// The largest and smallest Re μ of x−'s complex pair on that run.
-    pub inner_pair_real_part: (f64, f64),
+    /// The first Lyapunov coefficient l1 (with ⟨q, q⟩ = 1).
+    pub first_lyapunov: f64,
+    /// d Re μ / da along the equilibria.
+    pub eigenvalue_derivative: f64,
+    /// Hopf points located on the inner equilibrium from a_min to a_max.
+    pub located: usize,
+}
+
+/// The first cycle, from the normal form.
+#[derive(Clone, Debug, Serialize)]
+pub struct StartReport {
+    /// ε = |z|.
+    pub amplitude: f64,
+    /// a the normal form puts that cycle at.
+    pub a: f64,
+    /// Its period 2π/ω.
+    pub period_guess: f64,
+    /// The solved orbit's period.
+    pub period: f64,
+    /// The solved orbit's largest distance from the equilibrium, in x.
+    pub x_amplitude: f64,
+    /// The normal form's 2ε|q_x|.
+    pub x_amplitude_guess: f64,
 }
 
 /// A located period doubling.
@@ -188,25 +192,29 @@ pub struct HopfReport {
 pub struct PeriodDoubling {
     /// The branch it is on.
     pub branch: String,
-    /// c.
-    pub c: f64,
+    /// a.
+    pub a: f64,
     /// The real multiplier nearest −1.
     pub flip: f64,
     /// The orbit's period.
     pub period: f64,
+    /// The orbit's point at s = 0.
+    pub x0: Vec<f64>,
 }
 
-/// A followed branch of cycles.
+/// A followed branch (of cycles or of equilibria).
 #[derive(Clone, Debug, Serialize)]
 pub struct BranchReport {
     /// Its name (and file name stem).
     pub name: String,
     /// Regular points.
     pub points: usize,
-    /// Points whose orbit is stable.
+    /// Points that are stable.
     pub stable_points: usize,
-    /// The range of c covered.
-    pub c_range: (f64, f64),
+    /// Each (a, a') between neighbouring points whose stability differs.
+    pub stability_changes: Vec<(f64, f64)>,
+    /// The range of a covered.
+    pub a_range: (f64, f64),
     /// Why the run ended.
     pub stop: String,
     /// Whether it ended as configured.
@@ -216,19 +224,19 @@ pub struct BranchReport {
 /// What a run found.
 #[derive(Clone, Debug, Serialize)]
 pub struct Report {
-    /// a.
-    pub a: f64,
     /// b.
     pub b: f64,
+    /// c.
+    pub c: f64,
     /// The relative tolerance.
     pub rtol: f64,
     /// The collocation order.
     pub order: u32,
     /// The Hopf point.
     pub hopf: HopfReport,
-    /// Points on the equilibrium branches (inner run, fold run).
-    pub equilibrium_points: usize,
-    /// The branches of cycles.
+    /// The first cycle.
+    pub start: StartReport,
+    /// The branches: the equilibrium and the cycles.
     pub branches: Vec<BranchReport>,
     /// The period doublings, in the order found.
     pub period_doublings: Vec<PeriodDoubling>,
@@ -265,7 +273,7 @@ fn eig_json(values: &[periodic::Complex]) -> Vec<Eigenvalue> {
 /// One point's Floquet data in the JSON files.
 #[derive(Serialize)]
 struct FloquetRecord<'a> {
-    c: f64,
+    a: f64,
     period: f64,
     max_x: f64,
     stable: bool,
@@ -276,7 +284,7 @@ struct FloquetRecord<'a> {
 #[derive(Serialize)]
 struct BifurcationRecord {
     kind: CycleBifurcationKind,
-    c: f64,
+    a: f64,
     period: f64,
     flip: Option<f64>,
     multipliers: Vec<Eigenvalue>,
@@ -296,7 +304,7 @@ fn floquet_json(name: &str, b: &OrbitBranch) -> Result<Vec<u8>, serde_json::Erro
         .iter()
         .zip(&b.floquet)
         .map(|(p, f)| FloquetRecord {
-            c: p.lambda,
+            a: p.lambda,
             period: p.solution.params()[0],
             max_x: max_x(&p.solution),
             stable: f.is_stable(),
@@ -309,7 +317,7 @@ fn floquet_json(name: &str, b: &OrbitBranch) -> Result<Vec<u8>, serde_json::Erro
         .iter()
         .map(|x| BifurcationRecord {
             kind: x.kind,
-            c: x.point.lambda,
+            a: x.point.lambda,
             period: x.point.solution.params()[0],
             flip: x.floquet.flip_multiplier(),
             multipliers: eig_json(&x.floquet.multipliers),
@@ -322,18 +330,33 @@ fn floquet_json(name: &str, b: &OrbitBranch) -> Result<Vec<u8>, serde_json::Erro
     })
 }
 
-fn branch_report(name: &str, b: &OrbitBranch, bound: f64) -> BranchReport {
-    let cs = b.branch.points.iter().map(|p| p.lambda);
-    let lo = cs.clone().fold(f64::INFINITY, f64::min);
-    let hi = cs.fold(f64::NEG_INFINITY, f64::max);
+fn branch_report(
+    name: &str,
+    branch: &Branch,
+    stable: impl Iterator<Item = bool>,
+    stop: &StopReason,
+    bound: f64,
+) -> BranchReport {
+    let a = branch.points.iter().map(|p| p.lambda);
+    let lo = a.clone().fold(f64::INFINITY, f64::min);
+    let hi = a.fold(f64::NEG_INFINITY, f64::max);
+    let stable: Vec<bool> = stable.collect();
+    let stability_changes = branch
+        .points
+        .windows(2)
+        .zip(stable.windows(2))
+        .filter(|(_, s)| s[0] != s[1])
+        .map(|(p, _)| (p[0].lambda, p[1].lambda))
+        .collect();
     BranchReport {
         name: name.to_string(),
-        points: b.branch.points.len(),
-        stable_points: b.stability().filter(|s| *s).count(),
-        c_range: (lo, hi),
-        stop: b.stop.to_string(),
-        finished: matches!(b.stop, StopReason::Bound { lambda } if lambda == bound)
-            || b.stop.is_success(),
+        points: branch.points.len(),
+        stable_points: stable.iter().filter(|s| **s).count(),
+        stability_changes,
+        a_range: (lo, hi),
+        stop: stop.to_string(),
+        finished: matches!(stop, StopReason::Bound { lambda } if *lambda == bound)
+            || stop.is_success(),
     }
 }
 
@@ -343,31 +366,21 @@ fn period_doublings(name: &str, b: &OrbitBranch) -> Vec<PeriodDoubling> {
         .filter(|x| x.kind == CycleBifurcationKind::PeriodDoubling)
         .map(|x| PeriodDoubling {
             branch: name.to_string(),
-            c: x.point.lambda,
+            a: x.point.lambda,
             flip: x.floquet.flip_multiplier().unwrap_or(f64::NAN),
             period: x.point.solution.params()[0],
+            x0: x.point.solution.node(0)[..3].to_vec(),
         })
         .collect()
 }
 
-/// Keeps every `every`-th sample of an integrated orbit (both ends kept
-/// when `every` divides the intervals).
-fn thin(guess: &OrbitGuess, n: usize, every: usize) -> OrbitGuess {
-    let keep: Vec<usize> = (0..guess.mesh.len()).step_by(every.max(1)).collect();
-    OrbitGuess {
-        mesh: keep.iter().map(|&k| guess.mesh[k]).collect(),
-        x: keep
-            .iter()
-            .flat_map(|&k| guess.x[k * n..(k + 1) * n].iter().copied())
-            .collect(),
-        period: guess.period,
-    }
-}
-
 /// Pieces of a branch where stability is constant, as (stable, points).
-fn stability_pieces(branch: &Branch, stable: &[bool]) -> Vec<(bool, Vec<(f64, f64)>)> {
+fn stability_pieces(
+    points: &[BranchPoint],
+    stable: impl Iterator<Item = bool>,
+) -> Vec<(bool, Vec<(f64, f64)>)> {
     let mut pieces: Vec<(bool, Vec<(f64, f64)>)> = Vec::new();
-    for (p, &s) in branch.points.iter().zip(stable) {
+    for (p, s) in points.iter().zip(stable) {
         let at = (p.lambda, max_x(&p.solution));
         match pieces.last_mut() {
             Some((last, pts)) if *last == s => pts.push(at),
@@ -382,13 +395,13 @@ fn stability_pieces(branch: &Branch, stable: &[bool]) -> Vec<(bool, Vec<(f64, f6
     pieces
 }
 
-/// The orbit of `b` nearest `c`, sampled in (x, y).
-fn orbit_xy(b: &OrbitBranch, c: f64) -> Option<(f64, Vec<(f64, f64)>)> {
+/// The orbit of `b` nearest `a`, sampled in (x, y).
+fn orbit_xy(b: &OrbitBranch, a: f64) -> Option<(f64, Vec<(f64, f64)>)> {
     let p: &BranchPoint = b
         .branch
         .points
         .iter()
-        .min_by(|p, q| (p.lambda - c).abs().total_cmp(&(q.lambda - c).abs()))?;
+        .min_by(|p, q| (p.lambda - a).abs().total_cmp(&(q.lambda - a).abs()))?;
     let pts = (0..=400)
         .map(|k| {
             let x = p.solution.eval(k as f64 / 400.0);
@@ -403,158 +416,120 @@ pub fn run(out: &Path, settings: &Settings) -> Result<Report, Error> {
     let started = Instant::now();
     let dir = OutDir::prepare(out, BINARY)?;
     let quiet = settings.quiet;
-    let field = Rossler { a: 0.2, b: 0.2 };
+    let field = Rossler { b: 2.0, c: 4.0 };
     let options = SolverOptions::with_tolerance(settings.scheme, settings.rtol);
-    let c_max = settings.c_max;
+    let (a_min, a_max) = (settings.a_min, settings.a_max);
 
-    // 1. The inner equilibrium x− from c = 0.5 up to the bound.
+    // 1. The inner equilibrium from a_min up to the bound, with its Hopf
+    // points.
     let equilibria = AutoDiff::new(Equilibria::new(field));
-    let c0 = 0.5;
     let x0 = field
-        .equilibrium(c0, -1.0)
-        .ok_or_else(|| Error::Missing(format!("no equilibrium at c = {c0}")))?;
+        .inner_equilibrium(a_min)
+        .ok_or_else(|| Error::Missing(format!("no inner equilibrium at a = {a_min}")))?;
     let start = solve(
         &equilibria,
-        c0,
+        a_min,
         equilibria.inner().initial_guess(&x0)?,
         &options,
     )?;
     let inner = EquilibriumContinuation::new(&equilibria, options.clone())
         .quiet(quiet)
-        .lambda_bounds(0.0, c_max)
-        .steps(steps(Direction::IncreasingLambda, 400, 0.1))
+        .lambda_bounds(0.0, a_max)
+        .steps(steps(Direction::IncreasingLambda, 400, 0.02))
         .run(&start)?;
-    let hopf_on_inner: Vec<f64> = inner.hopf.iter().map(|h| h.point.lambda).collect();
-    let pair_re = inner
-        .eigenvalues
-        .iter()
-        .filter_map(|v| v.iter().find(|m| m.im > 0.0).map(|m| m.re))
-        .fold((f64::NEG_INFINITY, f64::INFINITY), |(hi, lo), r| {
-            (hi.max(r), lo.min(r))
-        });
-
-    // 2. Down from c = 0.5 through the fold where x− meets x+, and along
-    // x+ to the bound: turning points located, no Hopf test (it vanishes
-    // at the fold, where the normal form is not defined).
-    let around = Continuation::new(&equilibria, options.clone())
-        .quiet(quiet)
-        .lambda_bounds(0.0, c_max)
-        .run(
-            &start,
-            Algorithm::PredictorCorrector(steps(Direction::DecreasingLambda, 400, 0.05)),
-        )?;
-    let fold = around.branch.folds().next().ok_or_else(|| {
+    dir.write_with("equilibria.json", |p| inner.branch.write_json(p))?;
+    let first_hopf = inner.hopf.first().ok_or_else(|| {
         Error::Missing(format!(
-            "no fold of the equilibria located from c = {c0} down ({})",
-            around.stop
+            "no Hopf point on the inner equilibrium for {a_min} ≤ a ≤ {a_max} ({})",
+            inner.stop
         ))
     })?;
-    let xf = fold.solution.node(0).to_vec();
-    let values = eigenvalues(&field, &xf, fold.lambda)?;
-    let pair = values
-        .iter()
-        .find(|m| m.im > 0.0)
-        .copied()
-        .ok_or_else(|| Error::Missing(format!("no complex pair at the fold: {values:?}")))?;
-    let real = values
-        .iter()
-        .filter(|m| m.im == 0.0)
-        .map(|m| m.re)
-        .min_by(|a, b| a.abs().total_cmp(&b.abs()))
-        .unwrap_or(f64::NAN);
-    let (first_lyapunov, normal_form_error) = match hopf_normal_form(&field, &xf, fold.lambda) {
-        Ok(nf) => (Some(nf.first_lyapunov), None),
-        Err(e) => (None, Some(e.to_string())),
-    };
+    let nf = &first_hopf.normal_form;
     let hopf = HopfReport {
-        c: fold.lambda,
-        c_exact: field.fold_c(),
-        x: xf.clone(),
-        eigenvalues: eig_json(&values),
-        omega: pair.im,
-        pair_real_part: pair.re.abs(),
-        real_eigenvalue: real,
-        first_lyapunov,
-        normal_form_error,
-        hopf_on_inner_branch: hopf_on_inner,
-        inner_pair_real_part: pair_re,
+        a: nf.lambda,
+        x: nf.x0.clone(),
+        eigenvalues: eig_json(&eigenvalues(&field, &nf.x0, nf.lambda)?),
+        omega: nf.omega,
+        first_lyapunov: nf.first_lyapunov,
+        eigenvalue_derivative: nf.eigenvalue_derivative,
+        located: inner.hopf.len(),
     };
-    dir.write_with("equilibria-inner.json", |p| inner.branch.write_json(p))?;
-    dir.write_with("equilibria-fold.json", |p| around.branch.write_json(p))?;
 
-    // 3. The period-1 cycles from an integrated orbit at c_start.
-    let c1 = settings.c_start;
-    let near = field
-        .equilibrium(c1, -1.0)
-        .ok_or_else(|| Error::Missing(format!("no equilibrium at c = {c1}")))?;
-    let integrated = orbit_from_integration(
-        &field,
-        c1,
-        &[near[0] + 0.1, near[1], near[2]],
-        &TransientOptions {
-            transient: 500.0,
-            ..TransientOptions::default()
-        },
-    )?;
-    let guess = thin(&OrbitGuess::from(integrated), 3, 4);
+    // 2. The cycles born there, from the normal form's first-order cycle,
+    // followed away from the Hopf point up to the bound.
+    let epsilon = settings.hopf_amplitude;
+    let (a1, guess) = nf.orbit_guess(epsilon, 20);
     let problem = AutoDiff::new(PeriodicOrbit::new(&field, &guess)?);
     let first = solve(
         &problem,
-        c1,
+        a1,
         problem.inner().initial_guess(&guess)?,
         &options,
     )?;
-    let follow = |direction, lo: f64| {
-        OrbitContinuation::new(&problem, options.clone())
-            .quiet(quiet)
-            .lambda_bounds(lo, c_max)
-            .steps(steps(direction, settings.max_steps, 0.1))
+    let x_amplitude = (0..=first.n_intervals())
+        .map(|k| (first.node(k)[0] - nf.x0[0]).abs())
+        .fold(0.0, f64::max);
+    let start_report = StartReport {
+        amplitude: epsilon,
+        a: a1,
+        period_guess: guess.period,
+        period: first.params()[0],
+        x_amplitude,
+        x_amplitude_guess: 2.0 * epsilon * nf.q[0].norm(),
     };
-    let p1 = follow(Direction::IncreasingLambda, 0.0).run(&first)?;
-    let p1_down = match settings.c_min_cycles {
-        Some(lo) => Some(follow(Direction::DecreasingLambda, lo).run(&first)?),
-        None => None,
+    let away = if a1 >= nf.lambda {
+        Direction::IncreasingLambda
+    } else {
+        Direction::DecreasingLambda
     };
+    let p1 = OrbitContinuation::new(&problem, options.clone())
+        .quiet(quiet)
+        .lambda_bounds(0.0, a_max)
+        .steps(steps(away, settings.max_steps, 0.05))
+        .run(&first)?;
     let pd1 = p1
         .bifurcations
         .iter()
         .find(|b| b.kind == CycleBifurcationKind::PeriodDoubling)
         .ok_or_else(|| {
             Error::Missing(format!(
-                "no period doubling on the period-1 branch up to c = {c_max} ({})",
+                "no period doubling on the period-1 branch up to a = {a_max} ({})",
                 p1.stop
             ))
         })?;
 
-    // 4. The switch onto the period-2 cycles at the first doubling.
-    let doubled_guess = period_doubled(&p1.branch.points[0].solution)?;
+    // 3. The switch onto the period-2 cycles at the first doubling.
+    let doubled_guess = period_doubled(&pd1.point.solution)?;
     let doubled = AutoDiff::new(PeriodicOrbit::new(&field, &doubled_guess)?);
     let p2 = OrbitContinuation::new(&doubled, options.clone())
         .quiet(quiet)
-        .lambda_bounds(0.0, c_max)
-        .steps(steps(Direction::Forward, settings.max_steps, 0.1))
+        .lambda_bounds(0.0, a_max)
+        .steps(steps(Direction::Forward, settings.max_steps, 0.05))
         .switch_at_period_doubling(pd1)?;
 
-    // 5. Outputs.
-    let mut named: Vec<(&str, &OrbitBranch, f64)> = vec![("period-1", &p1, c_max)];
-    if let (Some(b), Some(lo)) = (&p1_down, settings.c_min_cycles) {
-        named.push(("period-1-down", b, lo));
-    }
-    named.push(("period-2", &p2, c_max));
-    let mut branches = Vec::new();
+    // 4. Outputs.
+    let named: [(&str, &OrbitBranch); 2] = [("period-1", &p1), ("period-2", &p2)];
+    let mut branches = vec![branch_report(
+        "equilibrium",
+        &inner.branch,
+        inner.stability(),
+        &inner.stop,
+        a_max,
+    )];
     let mut pds = Vec::new();
-    for (name, b, bound) in &named {
+    for (name, b) in named {
         dir.write_with(&format!("{name}.json"), |p| b.branch.write_json(p))?;
         dir.write(&format!("{name}-floquet.json"), &floquet_json(name, b)?)?;
-        branches.push(branch_report(name, b, *bound));
-        if !name.ends_with("-down") {
-            pds.extend(period_doublings(name, b));
-        }
-    }
-    for (name, b, _) in named.iter().filter(|(n, _, _)| n.ends_with("-down")) {
+        branches.push(branch_report(
+            name,
+            &b.branch,
+            b.stability(),
+            &b.stop,
+            a_max,
+        ));
         pds.extend(period_doublings(name, b));
     }
-    draw_diagram(&dir, &inner, &around.branch, &named, &hopf, &pds)?;
+    draw_diagram(&dir, &inner, &named, &hopf, settings)?;
     draw_orbits(&dir, &p1, &p2, settings)?;
 
     let stopped_early = branches
@@ -563,15 +538,15 @@ pub fn run(out: &Path, settings: &Settings) -> Result<Report, Error> {
         .map(|b| format!("{}: {}", b.name, b.stop))
         .reduce(|a, b| format!("{a}; {b}"));
     let report = Report {
-        a: field.a,
         b: field.b,
+        c: field.c,
         rtol: settings.rtol,
         order: match settings.scheme {
             Scheme::Order4 => 4,
             _ => 6,
         },
         hopf,
-        equilibrium_points: inner.branch.points.len() + around.branch.points.len(),
+        start: start_report,
         branches,
         period_doublings: pds,
         seconds: started.elapsed().as_secs_f64(),
@@ -589,48 +564,43 @@ pub fn run(out: &Path, settings: &Settings) -> Result<Report, Error> {
 /// A curve of the diagram: label, palette index, dashed, points.
 type Piece = (String, usize, bool, Vec<(f64, f64)>);
 
+/// The curves of one branch by stability (unstable dashed), labelled once.
+fn push_pieces(
+    pieces: &mut Vec<Piece>,
+    base: &str,
+    color: usize,
+    points: &[BranchPoint],
+    stable: impl Iterator<Item = bool>,
+) {
+    for (s, pts) in stability_pieces(points, stable) {
+        let label = format!("{base}, {}", if s { "stable" } else { "unstable" });
+        let label = if pieces.iter().any(|p| p.0 == label) {
+            String::new()
+        } else {
+            label
+        };
+        pieces.push((label, color, !s, pts));
+    }
+}
+
 fn draw_diagram(
     dir: &OutDir,
-    inner: &periodic::EquilibriumBranch,
-    around: &Branch,
-    named: &[(&str, &OrbitBranch, f64)],
+    inner: &EquilibriumBranch,
+    named: &[(&str, &OrbitBranch)],
     hopf: &HopfReport,
-    pds: &[PeriodDoubling],
+    settings: &Settings,
 ) -> Result<(), Error> {
-    // Every equilibrium here is unstable (x− is a saddle-focus with an
-    // unstable pair, x+ has a positive real eigenvalue): dashed.
-    let eq_inner: Vec<(f64, f64)> = inner
-        .branch
-        .points
-        .iter()
-        .map(|p| (p.lambda, p.solution.node(0)[0]))
-        .collect();
-    let eq_around: Vec<(f64, f64)> = around
-        .points
-        .iter()
-        .map(|p| (p.lambda, p.solution.node(0)[0]))
-        .collect();
-    let mut pieces: Vec<Piece> = vec![
-        ("equilibria (unstable)".into(), 7, true, eq_inner),
-        (String::new(), 7, true, eq_around),
-    ];
-    for (name, b, _) in named {
-        let color = if name.starts_with("period-2") { 1 } else { 0 };
-        let stable: Vec<bool> = b.stability().collect();
-        for (s, pts) in stability_pieces(&b.branch, &stable) {
-            let base = if name.starts_with("period-2") {
-                "period-2 cycles"
-            } else {
-                "period-1 cycles"
-            };
-            let label = format!("{base}, {}", if s { "stable" } else { "unstable" });
-            let label = if pieces.iter().any(|p| p.0 == label) {
-                String::new()
-            } else {
-                label
-            };
-            pieces.push((label, color, !s, pts));
-        }
+    let mut pieces: Vec<Piece> = Vec::new();
+    push_pieces(
+        &mut pieces,
+        "equilibrium",
+        7,
+        &inner.branch.points,
+        inner.stability(),
+    );
+    for (k, (name, b)) in named.iter().enumerate() {
+        let base = format!("{name} cycles");
+        push_pieces(&mut pieces, &base, k, &b.branch.points, b.stability());
     }
     let series: Vec<StyledSeries<'_>> = pieces
         .iter()
@@ -641,35 +611,36 @@ fn draw_diagram(
             dashed: *dashed,
         })
         .collect();
+    let labels: Vec<String> = named
+        .iter()
+        .map(|(name, _)| format!("period doubling of the {name} cycles"))
+        .collect();
     let mut markers = vec![Marker {
-        label: "zero-Hopf point (fold of equilibria)",
-        at: (hopf.c, hopf.x[0]),
+        label: "Hopf point",
+        at: (hopf.a, hopf.x[0]),
         shape: MarkerShape::Triangle,
         color: 4,
     }];
-    for (name, b, _) in named {
+    for (k, ((_, b), label)) in named.iter().zip(&labels).enumerate() {
         for x in &b.bifurcations {
             markers.push(Marker {
                 label: match x.kind {
-                    CycleBifurcationKind::PeriodDoubling => "period doubling",
+                    CycleBifurcationKind::PeriodDoubling => label,
                     CycleBifurcationKind::Fold => "fold of cycles",
-                    CycleBifurcationKind::NeimarkSacker => "Neimark-Sacker",
+                    CycleBifurcationKind::NeimarkSacker => "Neimark-Sacker point",
                 },
                 at: (x.point.lambda, max_x(&x.point.solution)),
                 shape: MarkerShape::Circle,
-                color: if name.starts_with("period-2") { 3 } else { 2 },
+                color: 2 + k,
             });
         }
     }
     let title = format!(
-        "Rössler a = b = 0.2: max x against c (PDs at c = {})",
-        pds.iter()
-            .map(|p| format!("{:.4}", p.c))
-            .collect::<Vec<_>>()
-            .join(", ")
+        "Rössler b = 2, c = 4: max x against a, up to a = {}",
+        settings.a_max
     );
     dir.draw::<Error>("bifurcation.png", |p| {
-        styled_chart(p, &title, ("c", "max x over the orbit"), &series, &markers)
+        styled_chart(p, &title, ("a", "max x over the orbit"), &series, &markers)
             .map_err(Error::from)
     })
 }
@@ -681,20 +652,13 @@ fn draw_orbits(
     settings: &Settings,
 ) -> Result<(), Error> {
     let mut curves: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
-    for c in [settings.c_start, 2.5, 3.5] {
-        if let Some((at, pts)) = orbit_xy(p1, c) {
-            curves.push((format!("period 1, c = {at:.3}"), pts));
+    for a in [0.15, 0.25, 0.33] {
+        if let Some((at, pts)) = orbit_xy(p1, a) {
+            curves.push((format!("period 1, a = {at:.3}"), pts));
         }
     }
-    for c in [3.5, settings.c_max] {
-        if let Some((at, pts)) = orbit_xy(p2, c) {
-            if !curves
-                .iter()
-                .any(|(l, _)| l.ends_with(&format!("{at:.3}")) && l.contains('2'))
-            {
-                curves.push((format!("period 2, c = {at:.3}"), pts));
-            }
-        }
+    if let Some((at, pts)) = orbit_xy(p2, settings.a_max) {
+        curves.push((format!("period 2, a = {at:.3}"), pts));
     }
     let series: Vec<Series<'_>> = curves
         .iter()
@@ -703,7 +667,7 @@ fn draw_orbits(
     dir.draw::<Error>("orbits.png", |p| {
         line_chart(
             p,
-            "Rössler a = b = 0.2: orbits in the (x, y) projection",
+            "Rössler b = 2, c = 4: orbits in the (x, y) projection",
             ("x", "y"),
             &series,
             &[],
@@ -713,37 +677,50 @@ fn draw_orbits(
     })
 }
 
+fn intervals(changes: &[(f64, f64)]) -> String {
+    if changes.is_empty() {
+        return "none".into();
+    }
+    changes
+        .iter()
+        .map(|(a, b)| format!("[{a:.6}, {b:.6}]"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn table(r: &Report) -> Vec<String> {
     let h = &r.hopf;
+    let s = &r.start;
     let mut lines = vec![
         format!(
-            "zero-Hopf point (fold of equilibria): c = {:.10} (2√(ab) = {:.10}), ω = {:.8}, |Re μ| = {:.1e}, real eigenvalue {:.1e}, l1 = {}",
-            h.c,
-            h.c_exact,
-            h.omega,
-            h.pair_real_part,
-            h.real_eigenvalue,
-            h.first_lyapunov
-                .map_or_else(|| "undefined".to_string(), |l| format!("{l:.6e}"))
+            "Hopf point: a = {:.10}, ω = {:.8}, l1 = {:.6e}, dRe μ/da = {:.6}",
+            h.a, h.omega, h.first_lyapunov, h.eigenvalue_derivative
         ),
         format!(
-            "Hopf points on the inner equilibrium for 0.5 ≤ c ≤ bound: {} (its pair has {:.3e} ≤ Re μ ≤ {:.3e})",
-            h.hopf_on_inner_branch.len(),
-            h.inner_pair_real_part.1,
-            h.inner_pair_real_part.0
+            "first cycle (ε = {}): a = {:.8}, period {:.8} (2π/ω = {:.8}), x amplitude {:.6} (normal form {:.6})",
+            s.amplitude, s.a, s.period, s.period_guess, s.x_amplitude, s.x_amplitude_guess
         ),
-        format!("{:<14} {:>7} {:>7} {:>9} {:>9}  stop", "branch", "points", "stable", "c from", "c to"),
+        format!(
+            "{:<12} {:>7} {:>7} {:>9} {:>9}  stop",
+            "branch", "points", "stable", "a from", "a to"
+        ),
     ];
     for b in &r.branches {
         lines.push(format!(
-            "{:<14} {:>7} {:>7} {:>9.4} {:>9.4}  {}",
-            b.name, b.points, b.stable_points, b.c_range.0, b.c_range.1, b.stop
+            "{:<12} {:>7} {:>7} {:>9.4} {:>9.4}  {}; stability changes in {}",
+            b.name,
+            b.points,
+            b.stable_points,
+            b.a_range.0,
+            b.a_range.1,
+            b.stop,
+            intervals(&b.stability_changes)
         ));
     }
     for p in &r.period_doublings {
         lines.push(format!(
-            "period doubling on {}: c = {:.10}, flip multiplier {:.10}, period {:.6}",
-            p.branch, p.c, p.flip, p.period
+            "period doubling on {}: a = {:.10}, flip multiplier {:.10}, period {:.8}",
+            p.branch, p.a, p.flip, p.period
         ));
     }
     lines.push(format!("wall time {:.1} s", r.seconds));
@@ -752,29 +729,27 @@ fn table(r: &Report) -> Vec<String> {
 
 fn summary_markdown(r: &Report) -> String {
     let h = &r.hopf;
+    let st = &r.start;
     let mut s = format!(
-        "# Rössler a = b = {}, λ = c: periodic orbits\n\n\
+        "# Rössler b = {}, c = {}, λ = a: periodic orbits\n\n\
          rtol {:e}, Lobatto IIIA order {}; wall time {:.1} s.\n\n\
-         ## Where the cycles are born\n\n\
-         The inner equilibrium x− followed from c = 0.5 has {} Hopf points up to the bound; \
-         its complex pair has {:.3e} ≤ Re μ ≤ {:.3e} (unstable throughout). \
-         The system's Hopf point is the fold of the equilibria, a zero-Hopf point:\n\n\
-         - c = {:.12} (closed form 2√(ab) = {:.12})\n\
+         ## The Hopf point\n\n\
+         Located on the inner equilibrium ({} Hopf point(s) up to the bound):\n\n\
+         - a = {:.12}\n\
          - x = ({:.10}, {:.10}, {:.10})\n\
          - eigenvalues: {}\n\
-         - ω = {:.10}, |Re μ| = {:.2e}\n\
-         - l1: {}\n\n\
-         ## Branches of cycles\n\n\
-         | branch | points | stable | c from | c to | stop |\n|---|---|---|---|---|---|\n",
-        r.a,
+         - ω = {:.10}, l1 = {:.8e}, dRe μ/da = {:.8}\n\n\
+         The first cycle, from the normal form at ε = {}: a = {:.10}, \
+         period {:.10} (2π/ω = {:.10}), x amplitude {:.8} (normal form {:.8}).\n\n\
+         ## Branches\n\n\
+         | branch | points | stable | a from | a to | stability changes in | stop |\n|---|---|---|---|---|---|---|\n",
+        r.b,
+        r.c,
         r.rtol,
         r.order,
         r.seconds,
-        h.hopf_on_inner_branch.len(),
-        h.inner_pair_real_part.1,
-        h.inner_pair_real_part.0,
-        h.c,
-        h.c_exact,
+        h.located,
+        h.a,
         h.x[0],
         h.x[1],
         h.x[2],
@@ -784,35 +759,38 @@ fn summary_markdown(r: &Report) -> String {
             .collect::<Vec<_>>()
             .join(", "),
         h.omega,
-        h.pair_real_part,
-        match (&h.first_lyapunov, &h.normal_form_error) {
-            (Some(l), _) => format!("{l:.8e}"),
-            (None, Some(e)) => format!("not defined (hopf_normal_form: {e})"),
-            (None, None) => "not computed".into(),
-        }
+        h.first_lyapunov,
+        h.eigenvalue_derivative,
+        st.amplitude,
+        st.a,
+        st.period,
+        st.period_guess,
+        st.x_amplitude,
+        st.x_amplitude_guess,
     );
     for b in &r.branches {
         s.push_str(&format!(
-            "| {} | {} | {} | {:.6} | {:.6} | {} |\n",
-            b.name, b.points, b.stable_points, b.c_range.0, b.c_range.1, b.stop
+            "| {} | {} | {} | {:.6} | {:.6} | {} | {} |\n",
+            b.name,
+            b.points,
+            b.stable_points,
+            b.a_range.0,
+            b.a_range.1,
+            intervals(&b.stability_changes),
+            b.stop
         ));
     }
     s.push_str(
-        "\n## Period doublings\n\n| branch | c | flip multiplier | period |\n|---|---|---|---|\n",
+        "\n## Period doublings\n\n| branch | a | flip multiplier | period |\n|---|---|---|---|\n",
     );
     for p in &r.period_doublings {
         s.push_str(&format!(
             "| {} | {:.10} | {:.10} | {:.8} |\n",
-            p.branch, p.c, p.flip, p.period
+            p.branch, p.a, p.flip, p.period
         ));
     }
-    s.push_str(&format!(
-        "\nEquilibrium points: {}.{}\n",
-        r.equilibrium_points,
-        r.stopped_early
-            .as_ref()
-            .map(|e| format!(" Stopped early: {e}."))
-            .unwrap_or_default()
-    ));
+    if let Some(e) = &r.stopped_early {
+        s.push_str(&format!("\nStopped early: {e}.\n"));
+    }
     s
 }

@@ -1,13 +1,13 @@
-//! Periodic orbits of Rössler's system (a = b = 0.2, λ = c): the
-//! equilibria and their zero-Hopf point, the period-1 cycles through their
-//! first period doubling, the switch onto the period-2 cycles and their
-//! period doubling; see [`contbvp_examples::periodic_orbits`].
+//! Periodic orbits of Rössler's system (b = 2, c = 4, λ = a): the inner
+//! equilibrium and its Hopf point, the period-1 cycles started there from
+//! the Hopf normal form and followed through their first period doubling,
+//! the switch onto the period-2 cycles and their period doubling; see
+//! [`contbvp_examples::periodic_orbits`].
 //!
 //! Outputs in `--out DIR` (default `out/periodic/`), each written
 //! atomically and listed in `DIR/manifest.json`: `bifurcation.png`,
 //! `orbits.png`, `summary.md`, `summary.json`, the branch files
-//! (`equilibria-*.json`, `period-1.json`, `period-1-down.json`,
-//! `period-2.json`) and their Floquet data (`*-floquet.json`). Flags
+//! (`equilibria.json`, `period-1.json`, `period-2.json`) and their Floquet data (`*-floquet.json`). Flags
 //! `--out`, `--rtol` (default 1e-8), `--order` (default 6), `--steps`
 //! (most steps of each branch of cycles, default 200) and `--quiet`; the
 //! other shared flags are refused. Exit status 0 finished, 1 error, 2
@@ -23,9 +23,9 @@ use contbvp_examples::periodic_orbits::{run, Settings, BINARY};
 
 const COMMAND: Command<'static> = Command {
     name: BINARY,
-    about: "Rössler's periodic orbits (a = b = 0.2, λ = c): equilibria, the zero-Hopf point, period-1 cycles to their period doubling, the switch onto the period-2 cycles (--start, --checkpoint, --resume, --no-continuity-checks and --branch-points are not used by this binary)",
+    about: "Rössler's periodic orbits (b = 2, c = 4, λ = a): the equilibrium and its Hopf point, the period-1 cycles from the Hopf normal form through their period doubling, the switch onto the period-2 cycles (--start, --checkpoint, --resume, --no-continuity-checks and --branch-points are not used by this binary)",
     scenarios: &["periodic"],
-    starts: &["integration"],
+    starts: &["hopf"],
 };
 
 fn main() {
