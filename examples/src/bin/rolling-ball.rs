@@ -4,8 +4,9 @@
 //!
 //! - `--scenario sigmoid` (default): sigmoid obstacles, 4 steps with
 //!   σ_max = 500, d = −2, relative tolerance 1e-6.
-//! - `--scenario relu`: ReLU⁴ obstacles; σ_max = [20000, 100000] in h, then
-//!   σ_max = [5000, 200, 1, 1] in γ with h fixed at 7.846e8.
+//! - `--scenario relu`: ReLU⁴ obstacles; σ_max = [20000, 100000] in h until
+//!   h = 7.846e8, then σ_max = [5000, 200, 1, 1] in γ with h fixed there,
+//!   until γ = 3.602e-5 (each round ends at the paper's end value).
 //! - `--start spin` (default), `light-gravity` or `hanging`: how the
 //!   paper's starting point is reached from an exact rest solution (see
 //!   [`StartPath`]); only the spin-assisted start reaches it.
@@ -402,9 +403,15 @@ fn run(args: &Args) -> Result<Option<String>, RunError> {
             &weights,
             begin,
             checkpoint.as_deref(),
+            // Ends at the paper's end γ = 3.602e-5 (located exactly), as
+            // round 1 ends at the paper's h: the sweeps pass it within the
+            // paper's first step, and beyond it the ReLU⁴ contact turns
+            // into a corner as γ → 0, where every step ends at its sweep's
+            // step floor, wherever rounding lets a sub-step fail (γ from
+            // 4e-9 to 3e-8 between builds, meshes up to 10⁴ intervals).
             Schedule {
                 sigma_max: cli::schedule(&[5000.0, 200.0, 1.0, 1.0], args.steps),
-                stop_at: None,
+                stop_at: Some(mu_of_gamma(GAMMA_RELU)),
             },
             vec![mu_of_gamma(GAMMA_RELU)],
             &gamma,
