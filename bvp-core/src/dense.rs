@@ -2,6 +2,9 @@
 //! into caller-owned buffers so that assembly never allocates.
 
 use faer::linalg::matmul::matmul;
+use faer::linalg::triangular_solve::{
+    solve_unit_lower_triangular_in_place, solve_upper_triangular_in_place,
+};
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// LU factorization with partial pivoting in place (a = P L U, column-major
@@ -44,10 +47,11 @@ pub(crate) fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<()
 
 /// Solves (P L U) x = b in place for `nrhs` column-major right-hand sides.
 ///
-/// Four right-hand sides at a time share each pass over a column of L and
-/// U; every entry still receives its updates in the order of a solve one
-/// column at a time (and a zero multiplier still skips its column's
-/// update), so the result is the same bit for bit.
+/// One right-hand side (the Newton corrections) goes through a plain
+/// column sweep; several (the condensation's D⁻¹K) through faer's blocked
+/// triangular kernels, which sum in another order than the sweep. Those
+/// kernels leave the AVX upper state clean (a test checks it), unlike
+/// faer's matrix products ([`clear_upper_simd_state`]).
 pub(crate) fn lu_solve(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64], nrhs: usize) {
     let b = &mut b[..n * nrhs];
     for x in b.chunks_exact_mut(n) {
@@ -55,16 +59,14 @@ pub(crate) fn lu_solve(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64], nrhs:
             x.swap(k, *p);
         }
     }
-    let mut quads = b.chunks_exact_mut(4 * n);
-    for quad in &mut quads {
-        let (x0, rest) = quad.split_at_mut(n);
-        let (x1, rest) = rest.split_at_mut(n);
-        let (x2, x3) = rest.split_at_mut(n);
-        solve_four(lu, n, [x0, x1, x2, x3]);
+    if nrhs == 1 {
+        solve_one(lu, n, b);
+        return;
     }
-    for x in quads.into_remainder().chunks_exact_mut(n) {
-        solve_one(lu, n, x);
-    }
+    let factors = MatRef::from_column_major_slice(&lu[..n * n], n, n);
+    let mut x = MatMut::from_column_major_slice_mut(b, n, nrhs);
+    solve_unit_lower_triangular_in_place(factors, x.as_mut(), Par::Seq);
+    solve_upper_triangular_in_place(factors, x, Par::Seq);
 }
 
 /// x ← U⁻¹ L⁻¹ x for one permuted right-hand side.
@@ -79,65 +81,12 @@ fn solve_one(lu: &[f64], n: usize, x: &mut [f64]) {
     }
 }
 
-/// [`solve_one`] for four right-hand sides at once.
-fn solve_four(lu: &[f64], n: usize, x: [&mut [f64]; 4]) {
-    let [x0, x1, x2, x3] = x;
-    for k in 0..n {
-        let col = &lu[k * n + k + 1..(k + 1) * n];
-        let xk = [x0[k], x1[k], x2[k], x3[k]];
-        let (t0, t1, t2, t3) = (
-            &mut x0[k + 1..],
-            &mut x1[k + 1..],
-            &mut x2[k + 1..],
-            &mut x3[k + 1..],
-        );
-        eliminate_four(col, xk, [t0, t1, t2, t3]);
-    }
-    for k in (0..n).rev() {
-        let d = lu[k * n + k];
-        x0[k] /= d;
-        x1[k] /= d;
-        x2[k] /= d;
-        x3[k] /= d;
-        let col = &lu[k * n..k * n + k];
-        let xk = [x0[k], x1[k], x2[k], x3[k]];
-        eliminate_four(
-            col,
-            xk,
-            [&mut x0[..k], &mut x1[..k], &mut x2[..k], &mut x3[..k]],
-        );
-    }
-}
-
 /// x ← x − col·xk, skipped for xk = 0 (which would only flip signs of zeros).
 fn eliminate(col: &[f64], xk: f64, x: &mut [f64]) {
     if xk != 0.0 {
         for (xi, l) in x.iter_mut().zip(col) {
             *xi -= l * xk;
         }
-    }
-}
-
-/// [`eliminate`] on four right-hand sides, fused when no multiplier is zero.
-fn eliminate_four(col: &[f64], xk: [f64; 4], x: [&mut [f64]; 4]) {
-    let [x0, x1, x2, x3] = x;
-    if xk.iter().all(|&v| v != 0.0) {
-        let rows = x0
-            .iter_mut()
-            .zip(x1.iter_mut())
-            .zip(x2.iter_mut())
-            .zip(x3.iter_mut());
-        for ((((a, b), c), d), l) in rows.zip(col) {
-            *a -= l * xk[0];
-            *b -= l * xk[1];
-            *c -= l * xk[2];
-            *d -= l * xk[3];
-        }
-    } else {
-        eliminate(col, xk[0], x0);
-        eliminate(col, xk[1], x1);
-        eliminate(col, xk[2], x2);
-        eliminate(col, xk[3], x3);
     }
 }
 
@@ -197,7 +146,7 @@ mod tests {
 
     proptest! {
         #[test]
-        fn lu_solves_random_systems(n in 1usize..40, nrhs in 1usize..7, seed in 0u64..1000) {
+        fn lu_solves_random_systems(n in 1usize..40, nrhs in 1usize..12, seed in 0u64..1000) {
             let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
             let mut next = || {
                 state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -233,34 +182,6 @@ mod tests {
         }
     }
 
-    proptest! {
-        /// Blocking four right-hand sides changes no bit: each column
-        /// solved alone gives the same values, zeros in the right-hand
-        /// sides (the skipped updates) included.
-        #[test]
-        fn blocked_solve_equals_column_solves(n in 1usize..30, nrhs in 1usize..11, seed in 0u64..1000, zeros in 0usize..4) {
-            let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(7);
-            let mut next = || {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-            };
-            let mut lu: Vec<f64> = (0..n * n).map(|_| next()).collect();
-            let mut piv = vec![0; n];
-            prop_assume!(lu_factor(&mut lu, n, &mut piv).is_ok());
-            let mut b: Vec<f64> = (0..n * nrhs).map(|_| next()).collect();
-            for z in 0..zeros.min(n * nrhs) {
-                b[(z * 7) % (n * nrhs)] = 0.0;
-            }
-            let mut one_by_one = b.clone();
-            for x in one_by_one.chunks_exact_mut(n) {
-                lu_solve(&lu, n, &piv, x, 1);
-            }
-            lu_solve(&lu, n, &piv, &mut b, nrhs);
-            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-            prop_assert_eq!(bits(&b), bits(&one_by_one));
-        }
-    }
-
     #[test]
     fn lu_reports_singular_column() {
         let mut a = vec![1.0, 2.0, 2.0, 4.0];
@@ -278,12 +199,13 @@ mod tests {
     }
 
     /// After `gemm_acc` on blocks large enough for faer's assembly kernels,
-    /// the AVX upper state is back in its initial configuration: bits 2
-    /// (upper halves of ymm0-15) and 6 (upper halves of zmm0-15) of
-    /// XINUSE, read by `xgetbv` with ecx = 1, are clear.
+    /// and after `lu_solve` (faer's triangular kernels, without a
+    /// `vzeroupper` of ours), the AVX upper state is back in its initial
+    /// configuration: bits 2 (upper halves of ymm0-15) and 6 (upper halves
+    /// of zmm0-15) of XINUSE, read by `xgetbv` with ecx = 1, are clear.
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn gemm_leaves_avx_upper_state_clean() {
+    fn faer_kernels_leave_avx_upper_state_clean() {
         use std::arch::x86_64::{__cpuid_count, _xgetbv};
         if !std::arch::is_x86_feature_detected!("avx") {
             eprintln!("skipped: no AVX, so no upper state to leave dirty");
@@ -304,6 +226,28 @@ mod tests {
         // SAFETY: XSAVE and xgetbv with ecx = 1 are supported (checked).
         let in_use = unsafe { _xgetbv(1) };
         assert!(c.iter().all(|&v| v == 1.0 - 0.125 * m as f64));
-        assert_eq!(in_use & 0b100_0100, 0, "XINUSE = {in_use:#b}");
+        assert_eq!(
+            in_use & 0b100_0100,
+            0,
+            "after gemm_acc: XINUSE = {in_use:#b}"
+        );
+
+        let m = 128;
+        // A diagonally dominant system, so that the factors are well defined.
+        let mut lu: Vec<f64> = (0..m * m)
+            .map(|k| if k % (m + 1) == 0 { m as f64 } else { 0.5 })
+            .collect();
+        let mut piv = vec![0; m];
+        assert!(lu_factor(&mut lu, m, &mut piv).is_ok());
+        let mut x = vec![1.0; m * m];
+        lu_solve(&lu, m, &piv, &mut x, m);
+        // SAFETY: as above.
+        let in_use = unsafe { _xgetbv(1) };
+        assert!(x.iter().all(|v| v.is_finite()));
+        assert_eq!(
+            in_use & 0b100_0100,
+            0,
+            "after lu_solve: XINUSE = {in_use:#b}"
+        );
     }
 }
