@@ -247,7 +247,7 @@ pub struct Report {
 }
 
 /// The largest x over an orbit's nodes (or the equilibrium's x).
-pub fn max_x(solution: &Solution) -> f64 {
+fn max_x(solution: &Solution) -> f64 {
     (0..=solution.n_intervals())
         .map(|k| solution.node(k)[0])
         .fold(f64::NEG_INFINITY, f64::max)

@@ -245,29 +245,18 @@ pub fn bifurcation_diagram(
             let Some((label, color)) = marker(p.kind) else {
                 continue;
             };
-            let at = (p.lambda, (b.measure)(p));
-            let style = color.filled();
-            let drawn = match p.kind {
-                PointKind::Fold => chart.draw_series(std::iter::once(
-                    TriangleMarker::new(at, 7, style).into_dyn(),
-                )),
-                PointKind::Cusp => chart.draw_series(std::iter::once(
-                    Cross::new(at, 7, color.stroke_width(3)).into_dyn(),
-                )),
-                PointKind::Bifurcation => {
-                    chart.draw_series(std::iter::once(Circle::new(at, 6, style).into_dyn()))
-                }
-                _ => chart.draw_series(std::iter::once(
-                    Circle::new(at, 3, color.stroke_width(1)).into_dyn(),
-                )),
-            }
-            .map_err(|e| backend_error(path, e))?;
-            if !seen.contains(&p.kind) {
+            let shape = match p.kind {
+                PointKind::Fold => MarkerShape::Triangle,
+                PointKind::Cusp => MarkerShape::Cross,
+                PointKind::Bifurcation => MarkerShape::Circle,
+                _ => MarkerShape::Dot,
+            };
+            let first = !seen.contains(&p.kind);
+            if first {
                 seen.push(p.kind);
-                drawn
-                    .label(label)
-                    .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
             }
+            let at = (p.lambda, (b.measure)(p));
+            draw_marker(&mut chart, path, at, shape, color, first.then_some(label))?;
         }
     }
     chart
@@ -302,6 +291,42 @@ pub enum MarkerShape {
     Triangle,
     /// A cross.
     Cross,
+    /// A small outlined circle.
+    Dot,
+}
+
+/// One special point's marker on `chart`, and its legend entry (a filled
+/// circle of its colour) when `label` is given.
+fn draw_marker(
+    chart: &mut Chart<'_, '_>,
+    path: &Path,
+    at: (f64, f64),
+    shape: MarkerShape,
+    color: RGBColor,
+    label: Option<&str>,
+) -> Result<(), PlotError> {
+    let style = color.filled();
+    let drawn = match shape {
+        MarkerShape::Circle => {
+            chart.draw_series(std::iter::once(Circle::new(at, 6, style).into_dyn()))
+        }
+        MarkerShape::Triangle => chart.draw_series(std::iter::once(
+            TriangleMarker::new(at, 7, style).into_dyn(),
+        )),
+        MarkerShape::Cross => chart.draw_series(std::iter::once(
+            Cross::new(at, 7, color.stroke_width(3)).into_dyn(),
+        )),
+        MarkerShape::Dot => chart.draw_series(std::iter::once(
+            Circle::new(at, 3, color.stroke_width(1)).into_dyn(),
+        )),
+    }
+    .map_err(|e| backend_error(path, e))?;
+    if let Some(label) = label {
+        drawn
+            .label(label)
+            .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
+    }
+    Ok(())
 }
 
 /// A labelled special point of a [`styled_chart`].
@@ -368,26 +393,19 @@ pub fn styled_chart(
     }
     let mut seen: Vec<&str> = Vec::new();
     for m in markers {
-        let color = COLORS[m.color % COLORS.len()];
-        let style = color.filled();
-        let drawn = match m.shape {
-            MarkerShape::Circle => {
-                chart.draw_series(std::iter::once(Circle::new(m.at, 6, style).into_dyn()))
-            }
-            MarkerShape::Triangle => chart.draw_series(std::iter::once(
-                TriangleMarker::new(m.at, 8, style).into_dyn(),
-            )),
-            MarkerShape::Cross => chart.draw_series(std::iter::once(
-                Cross::new(m.at, 7, color.stroke_width(3)).into_dyn(),
-            )),
-        }
-        .map_err(|e| backend_error(path, e))?;
-        if !seen.contains(&m.label) {
+        let first = !seen.contains(&m.label);
+        if first {
             seen.push(m.label);
-            drawn
-                .label(m.label)
-                .legend(move |(x, y)| Circle::new((x + 10, y), 5, color.filled()));
         }
+        let color = COLORS[m.color % COLORS.len()];
+        draw_marker(
+            &mut chart,
+            path,
+            m.at,
+            m.shape,
+            color,
+            first.then_some(m.label),
+        )?;
     }
     chart
         .configure_series_labels()
