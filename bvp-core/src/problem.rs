@@ -144,6 +144,19 @@ impl<'a> Points<'a> {
         }
     }
 
+    /// Other points `s` with their values `y` (point-major, `n` per
+    /// point), evaluated as these are: how a problem that wraps another
+    /// asks it for values elsewhere, such as a difference quotient's.
+    pub fn elsewhere<'b>(&self, s: &'b [f64], y: &'b [f64], n: usize) -> Points<'b> {
+        debug_assert_eq!(y.len(), s.len() * n);
+        Points {
+            s,
+            y,
+            n,
+            min_len: self.min_len,
+        }
+    }
+
     /// Number of points.
     pub fn len(&self) -> usize {
         self.s.len()

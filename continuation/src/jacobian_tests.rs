@@ -11,7 +11,7 @@ use crate::corrector::CorrectorProblem;
 use crate::predictor::Combination;
 use crate::sweep_problem::SweepProblem;
 use crate::tangent::Tangent;
-use crate::tangent_problem::{Normalization, TangentProblem};
+use crate::tangent_problem::{Linearization, Normalization, TangentProblem};
 
 /// A nonlinear problem with a parameter and λ everywhere.
 struct Test;
@@ -107,7 +107,7 @@ const XS: [Case; 2] = [
 ];
 
 /// The batched evaluations of an augmented problem equal its per-point
-/// ones exactly, F and the Jacobians, at the points of `XS`.
+/// ones exactly, F, F_s and the Jacobians, at the points of `XS`.
 fn assert_batch_matches_points<A: BvpProblem>(a: &A, q: &[f64], lambda: f64) {
     let d = a.dims();
     let s: Vec<f64> = XS.iter().map(|c| c.0).collect();
@@ -120,11 +120,18 @@ fn assert_batch_matches_points<A: BvpProblem>(a: &A, q: &[f64], lambda: f64) {
     let mut jac = vec![0.0; s.len() * len];
     a.ode_jacobian_batch(points, q, lambda, &mut jac)
         .unwrap_or_else(|e| panic!("{}", e.source));
+    let mut fs = vec![f64::NAN; s.len() * d.n];
+    a.ode_ds_batch(points, q, lambda, &mut fs)
+        .unwrap_or_else(|e| panic!("{}", e.source));
     for (i, (si, x)) in s.iter().zip(y.chunks_exact(d.n)).enumerate() {
         let mut one = vec![f64::NAN; d.n];
         a.ode(*si, x, q, lambda, &mut one)
             .unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(&f[i * d.n..(i + 1) * d.n], &one[..], "F at point {i}");
+        let mut scratch = vec![0.0; d.n];
+        a.ode_ds(*si, x, q, lambda, &mut one, &mut scratch)
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(&fs[i * d.n..(i + 1) * d.n], &one[..], "F_s at point {i}");
         let mut block = vec![0.0; len];
         let (fy, rest) = block.split_at_mut(d.n * d.n);
         let (fp, fl) = rest.split_at_mut(d.n * d.n_params);
@@ -155,7 +162,8 @@ fn tangent_problems_match_finite_differences() {
         Normalization::PseudoArclength(&prev),
         Normalization::Arclength,
     ] {
-        let tp = TangentProblem::new(&p, &point, norm).unwrap_or_else(|e| panic!("{e}"));
+        let lin = Linearization::new(&p, &point).unwrap_or_else(|e| panic!("{e}"));
+        let tp = TangentProblem::new(&lin, norm);
         for (s, x, xa, xb, q) in XS {
             let q = [q[0], q[1] + 0.5];
             let e =

@@ -25,6 +25,8 @@ use bvp_core::{
 use crate::augment::{
     augmented_dims, dot, each_point, jacobian_blocks, strip, Batch, BcJac, OdeJac,
 };
+use std::sync::{Mutex, PoisonError};
+
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
 
@@ -44,28 +46,49 @@ struct Scratch {
     jac: OdeJac,
 }
 
-/// The tangent problem (C.12) or (D.2) at a point (y_j, p_j, λ_j) as a
-/// [`BvpProblem`]; H^t of (C.14)/(D.4) with Jacobian (C.15)/(D.5) and
-/// boundary function (C.17)/(D.7) with Jacobians (C.18)-(C.19)/(D.8)-(D.9).
-/// The BVP's own λ argument is ignored (λ_j is fixed).
-pub struct TangentProblem<'a, P: ?Sized> {
+/// Most point sets a [`Linearization`] keeps; the oldest goes first.
+const KEPT_POINT_SETS: usize = 4;
+
+/// The user's Jacobians at one set of points, in increasing s.
+struct PointSet {
+    s: Vec<f64>,
+    /// Entries per point.
+    len: usize,
+    jacobians: Vec<f64>,
+}
+
+impl PointSet {
+    /// The Jacobians at `s`, if the set has that point.
+    fn jacobians_at(&self, s: f64) -> Option<&[f64]> {
+        let i = self.s.binary_search_by(|x| x.total_cmp(&s)).ok()?;
+        Some(&self.jacobians[i * self.len..(i + 1) * self.len])
+    }
+
+    /// Whether the set has every point of `s`: a pass over the mesh's
+    /// nodes asks for a subset of the collocation points.
+    fn covers(&self, s: &[f64]) -> bool {
+        s.iter().all(|&x| self.jacobians_at(x).is_some())
+    }
+}
+
+/// The user's problem linearized at a point (y_j, p_j, λ_j): the boundary
+/// Jacobians, and the ODE Jacobians at every set of points a pass asked
+/// for. They are (C.14)'s coefficients, the same in every residual and
+/// Jacobian evaluation of every tangent problem at the point, and on a
+/// fixed mesh each pass asks for the same points: so they are evaluated
+/// once, not once per evaluation of the tangent problem.
+pub(crate) struct Linearization<'a, P: ?Sized> {
     problem: &'a P,
     point: &'a Solution,
     lambda: f64,
-    normalization: Normalization<'a>,
     dims: Dims,
     g: BcJac,
-    scratch: Pool<Scratch>,
-    batch: Pool<Batch>,
+    point_sets: Mutex<Vec<PointSet>>,
 }
 
-impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
-    /// The tangent problem at `point` (a solution at λ = `point.lambda`).
-    pub fn new(
-        problem: &'a P,
-        point: &'a Solution,
-        normalization: Normalization<'a>,
-    ) -> Result<Self, SolveError> {
+impl<'a, P: BvpProblem + ?Sized> Linearization<'a, P> {
+    /// The linearization at `point` (a solution at λ = `point.lambda`).
+    pub fn new(problem: &'a P, point: &'a Solution) -> Result<Self, SolveError> {
         let dims = problem.dims();
         let lambda = point.lambda;
         let last = point.function.mesh.len() - 1;
@@ -86,41 +109,116 @@ impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
             problem,
             point,
             lambda,
-            normalization,
             dims,
             g,
-            scratch: Pool::new(Scratch {
-                y: vec![0.0; dims.n],
-                u: vec![0.0; dims.n],
-                jac: OdeJac::new(dims),
-            }),
-            batch: Pool::new(Batch::default()),
+            point_sets: Mutex::new(Vec::new()),
         })
     }
 
-    /// The user's Jacobians at the point, in one batched call, for each
-    /// point of `points` in turn in `sc.jac`.
-    fn each_linearized(
+    /// `eval(s, x, jacobians, out)` at each of `points`, with the user's
+    /// Jacobians there (laid out as [`BvpProblem::ode_jacobian_batch`]
+    /// writes one point's), evaluated in one batched call the first time
+    /// these points are asked for.
+    fn each_point(
         &self,
         points: &Points<'_>,
         out: &mut [f64],
-        mut eval: impl FnMut(f64, &[f64], &mut Scratch, &mut [f64]),
+        mut eval: impl FnMut(f64, &[f64], &[f64], &mut [f64]),
     ) -> Result<(), PointError> {
-        let (sc, batch) = (&mut *self.scratch.take(), &mut *self.batch.take());
-        batch.gather(points, self.dims.n, |_, s, out| {
-            self.point.eval_into(s, out)
-        });
+        let mut sets = self
+            .point_sets
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner);
+        let k = match sets.iter().position(|set| set.covers(points.s())) {
+            Some(k) => k,
+            None => {
+                let set = self.evaluate(points)?;
+                if sets.len() == KEPT_POINT_SETS {
+                    sets.remove(0);
+                }
+                sets.push(set);
+                sets.len() - 1
+            }
+        };
+        let set = &sets[k];
+        each_point(points, out, |_, s, x, chunk| {
+            if let Some(jacobians) = set.jacobians_at(s) {
+                eval(s, x, jacobians, chunk);
+            }
+            Ok(())
+        })
+    }
+
+    /// The user's Jacobians at `points`, in one batched call.
+    fn evaluate(&self, points: &Points<'_>) -> Result<PointSet, PointError> {
+        let d = self.dims;
+        let mut batch = Batch::default();
+        batch.gather(points, d.n, |_, s, out| self.point.eval_into(s, out));
         batch.eval_jacobians(
             self.problem,
             points,
             &self.point.function.params,
             self.lambda,
         )?;
-        each_point(points, out, |i, s, x, chunk| {
-            sc.jac.load(batch.jacobians(i, self.dims));
-            eval(s, x, sc, chunk);
-            Ok(())
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        order.sort_by(|&a, &b| points.s()[a].total_cmp(&points.s()[b]));
+        Ok(PointSet {
+            len: d.n * (d.n + d.n_params + 1),
+            s: order.iter().map(|&i| points.s()[i]).collect(),
+            jacobians: order
+                .iter()
+                .flat_map(|&i| batch.jacobians(i, d))
+                .copied()
+                .collect(),
         })
+    }
+}
+
+/// The tangent problem (C.12) or (D.2) at a point (y_j, p_j, λ_j) as a
+/// [`BvpProblem`]; H^t of (C.14)/(D.4) with Jacobian (C.15)/(D.5) and
+/// boundary function (C.17)/(D.7) with Jacobians (C.18)-(C.19)/(D.8)-(D.9).
+/// The BVP's own λ argument is ignored (λ_j is fixed).
+pub struct TangentProblem<'a, P: ?Sized> {
+    linearization: &'a Linearization<'a, P>,
+    normalization: Normalization<'a>,
+    dims: Dims,
+    scratch: Pool<Scratch>,
+}
+
+impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
+    /// The tangent problem closed by `normalization` at the point of
+    /// `linearization`.
+    pub(crate) fn new(
+        linearization: &'a Linearization<'a, P>,
+        normalization: Normalization<'a>,
+    ) -> Self {
+        let dims = linearization.dims;
+        Self {
+            linearization,
+            normalization,
+            dims,
+            scratch: Pool::new(Scratch {
+                y: vec![0.0; dims.n],
+                u: vec![0.0; dims.n],
+                jac: OdeJac::new(dims),
+            }),
+        }
+    }
+
+    /// The user's Jacobians at the point for each point of `points` in turn
+    /// in `sc.jac`.
+    fn each_linearized(
+        &self,
+        points: &Points<'_>,
+        out: &mut [f64],
+        mut eval: impl FnMut(f64, &[f64], &mut Scratch, &mut [f64]),
+    ) -> Result<(), PointError> {
+        let sc = &mut *self.scratch.take();
+        self.linearization
+            .each_point(points, out, |s, x, jacobians, chunk| {
+                sc.jac.load(jacobians);
+                eval(s, x, sc, chunk);
+            })
     }
 
     /// H^t of (C.14)/(D.4) at s, from the user's Jacobians in `sc.jac`.
@@ -193,7 +291,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
         augmented_dims(self.dims)
     }
     fn interval(&self) -> (f64, f64) {
-        self.problem.interval()
+        self.linearization.problem.interval()
     }
     fn linearity(&self) -> Linearity {
         match self.normalization {
@@ -203,13 +301,14 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
     }
     fn ode(&self, s: f64, x: &[f64], q: &[f64], _mu: f64, f: &mut [f64]) -> Evaluated {
         let sc = &mut *self.scratch.take();
-        self.point.eval_into(s, &mut sc.y);
+        let lin = self.linearization;
+        lin.point.eval_into(s, &mut sc.y);
         sc.jac.eval(
-            self.problem,
+            lin.problem,
             s,
             &sc.y,
-            &self.point.function.params,
-            self.lambda,
+            &lin.point.function.params,
+            lin.lambda,
         )?;
         self.rows(s, x, q, sc, f);
         Ok(())
@@ -227,7 +326,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
         let (vp, tau) = (&q[..np], q[np]);
-        self.g.linear_rows(xa, xb, vp, tau, None, r);
+        self.linearization.g.linear_rows(xa, xb, vp, tau, None, r);
         r[m] = xa[n];
         r[m + 1] = xb[n]
             + match self.normalization {
@@ -249,13 +348,14 @@ impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
         jac: OdeJacobian<'_>,
     ) -> Evaluated {
         let sc = &mut *self.scratch.take();
-        self.point.eval_into(s, &mut sc.y);
+        let lin = self.linearization;
+        lin.point.eval_into(s, &mut sc.y);
         sc.jac.eval(
-            self.problem,
+            lin.problem,
             s,
             &sc.y,
-            &self.point.function.params,
-            self.lambda,
+            &lin.point.function.params,
+            lin.lambda,
         )?;
         self.fill_jacobian(s, x, q, sc, jac);
         Ok(())
@@ -272,6 +372,42 @@ impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
             self.fill_jacobian(s, x, q, sc, jacobian_blocks(chunk, aug))
         })
     }
+    /// The central difference of [`BvpProblem::ode_ds`]'s default, term
+    /// for term, with the user's Jacobians at the shifted points from the
+    /// linearization: every solve at the point asks for the same ones.
+    fn ode_ds_batch(
+        &self,
+        points: Points<'_>,
+        q: &[f64],
+        _mu: f64,
+        out: &mut [f64],
+    ) -> Result<(), PointError> {
+        let n = points.n();
+        let steps: Vec<f64> = points.s().iter().map(|s| 1e-6 * s.abs().max(1.0)).collect();
+        let shifted = |sign: f64| -> Vec<f64> {
+            points
+                .s()
+                .iter()
+                .zip(&steps)
+                .map(|(s, h)| s + sign * h)
+                .collect()
+        };
+        let (above, below) = (shifted(1.0), shifted(-1.0));
+        let rows = |s: f64, x: &[f64], sc: &mut Scratch, f: &mut [f64]| self.rows(s, x, q, sc, f);
+        self.each_linearized(&points.elsewhere(&above, points.y(), n), out, rows)?;
+        let mut minus = vec![0.0; out.len()];
+        self.each_linearized(&points.elsewhere(&below, points.y(), n), &mut minus, rows)?;
+        for ((o, m), h) in out
+            .chunks_exact_mut(n)
+            .zip(minus.chunks_exact(n))
+            .zip(&steps)
+        {
+            for (o, m) in o.iter_mut().zip(m) {
+                *o = (*o - m) / (2.0 * h);
+            }
+        }
+        Ok(())
+    }
     fn bc_jacobian(
         &self,
         _xa: &[f64],
@@ -282,7 +418,7 @@ impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
     ) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
-        self.g.write_blocks(&mut jac);
+        self.linearization.g.write_blocks(&mut jac);
         jac.dya[(m, n)] = 1.0;
         jac.dyb[(m + 1, n)] = 1.0;
         jac.dp[(m + 1, np)] = match self.normalization {
@@ -334,34 +470,27 @@ fn w_guess(
 /// [`w_guess`]) on the mesh of the point and returns the tangent, not
 /// normalized, with the sign of its Newton matrix's determinant.
 fn solve_tangent<P: BvpProblem + ?Sized>(
-    problem: &P,
-    point: &Solution,
+    linearization: &Linearization<'_, P>,
     normalization: Normalization<'_>,
     start: &Tangent,
     solver: &mut Solver,
 ) -> Result<(Tangent, Option<Determinant>), SolveError> {
-    solve_tangent_on(
-        problem,
-        point,
-        &point.function.mesh,
-        normalization,
-        start,
-        solver,
-    )
+    let mesh = &linearization.point.function.mesh;
+    solve_tangent_on(linearization, mesh, normalization, start, solver)
 }
 
 /// [`solve_tangent`] on `mesh` instead of the point's own.
 fn solve_tangent_on<P: BvpProblem + ?Sized>(
-    problem: &P,
-    point: &Solution,
+    linearization: &Linearization<'_, P>,
     mesh: &[f64],
     normalization: Normalization<'_>,
     start: &Tangent,
     solver: &mut Solver,
 ) -> Result<(Tangent, Option<Determinant>), SolveError> {
+    let point = linearization.point;
     let w = w_guess(point, mesh, &normalization, start);
-    let tp = TangentProblem::new(problem, point, normalization)?;
-    let n = problem.dims().n;
+    let tp = TangentProblem::new(linearization, normalization);
+    let n = linearization.dims.n;
     let guess = |s: f64, out: &mut [f64]| {
         start.function.eval_into(s, &mut out[..n]);
         let k = mesh.partition_point(|m| *m <= s).clamp(1, mesh.len() - 1);
@@ -393,7 +522,7 @@ fn solve_tangent_on<P: BvpProblem + ?Sized>(
         },
         &options,
     )?;
-    let (v, tau) = strip(&sol, problem.dims(), Some(point.lambda));
+    let (v, tau) = strip(&sol, linearization.dims, Some(point.lambda));
     Ok((
         Tangent {
             function: v.function,
@@ -415,9 +544,9 @@ pub(crate) fn bordered_determinant<P: BvpProblem + ?Sized>(
     mesh: &[f64],
     solver: &mut Solver,
 ) -> Result<Determinant, SolveError> {
+    let linearization = Linearization::new(problem, point)?;
     let (_, det) = solve_tangent_on(
-        problem,
-        point,
+        &linearization,
         mesh,
         Normalization::PseudoArclength(normal),
         normal,
@@ -442,25 +571,28 @@ pub fn pseudo_arclength_tangent<P: BvpProblem + ?Sized>(
     prev: &Tangent,
     solver: &mut Solver,
 ) -> Result<Tangent, SolveError> {
-    let (mut t, det) = solve_tangent(
-        problem,
-        point,
-        Normalization::PseudoArclength(prev),
-        prev,
-        solver,
-    )?;
+    bordered_tangent(&Linearization::new(problem, point)?, prev, solver)
+}
+
+/// [`pseudo_arclength_tangent`] at the point of `linearization`.
+fn bordered_tangent<P: BvpProblem + ?Sized>(
+    linearization: &Linearization<'_, P>,
+    prev: &Tangent,
+    solver: &mut Solver,
+) -> Result<Tangent, SolveError> {
+    let normalization = Normalization::PseudoArclength(prev);
+    let (mut t, det) = solve_tangent(linearization, normalization, prev, solver)?;
     t.determinant_sign = det.map(|d| d.sign);
     Ok(t)
 }
 
 /// The tangent (C.12) bordered by `border`, normalized by (C.20).
 fn normalized_pseudo_arclength<P: BvpProblem + ?Sized>(
-    problem: &P,
-    point: &Solution,
+    linearization: &Linearization<'_, P>,
     border: &Tangent,
     solver: &mut Solver,
 ) -> Option<Tangent> {
-    let mut t = pseudo_arclength_tangent(problem, point, border, solver).ok()?;
+    let mut t = bordered_tangent(linearization, border, solver).ok()?;
     match t.norm() {
         Ok(kappa) if kappa.is_finite() && kappa > 0.0 => {
             t.scale(1.0 / kappa);
@@ -491,12 +623,15 @@ pub fn unit_tangent<P: BvpProblem + ?Sized>(
     previous: Option<&Tangent>,
     solver: &mut Solver,
 ) -> Result<Tangent, SolveError> {
+    // Every solve below is at the same point: one linearization serves
+    // them all.
+    let linearization = Linearization::new(problem, point)?;
     let initial = Tangent::initial(point);
     let normalized = previous
-        .and_then(|prev| normalized_pseudo_arclength(problem, point, prev, solver))
-        .or_else(|| normalized_pseudo_arclength(problem, point, &initial, solver));
+        .and_then(|prev| normalized_pseudo_arclength(&linearization, prev, solver))
+        .or_else(|| normalized_pseudo_arclength(&linearization, &initial, solver));
     let start = normalized.as_ref().unwrap_or(&initial);
-    match solve_tangent(problem, point, Normalization::Arclength, start, solver) {
+    match solve_tangent(&linearization, Normalization::Arclength, start, solver) {
         Ok((mut t, _)) => {
             t.determinant_sign = match start.determinant_sign {
                 Some(s) => start.dot(&t).ok().map(|k| if k < 0.0 { -s } else { s }),
@@ -510,7 +645,7 @@ pub fn unit_tangent<P: BvpProblem + ?Sized>(
         Err(e) => match (normalized, previous) {
             (Some(t), _) => Ok(t),
             (None, Some(prev)) => {
-                solve_tangent(problem, point, Normalization::Arclength, prev, solver).map(|r| r.0)
+                solve_tangent(&linearization, Normalization::Arclength, prev, solver).map(|r| r.0)
             }
             (None, None) => Err(e),
         },

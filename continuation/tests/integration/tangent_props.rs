@@ -1,9 +1,11 @@
 //! Properties of the tangents (C.12) and (D.2) on random linear and mildly
 //! nonlinear BVPs with random boundary conditions.
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
 use bvp_core::{
-    uniform_mesh, AdFunctions, AutoDiff, BvpProblem, Dims, Evaluated, InitialGuess, Scalar, Scheme,
-    Solution, Solver, SolverOptions,
+    uniform_mesh, AdFunctions, AutoDiff, BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated,
+    InitialGuess, OdeJacobian, PointError, Points, Scalar, Scheme, Solution, Solver, SolverOptions,
 };
 use continuation::*;
 
@@ -129,4 +131,97 @@ proptest! {
         prop_assert!(t1.dot(&t2).unwrap() > 0.0);
         prop_assert!(secant_dot(&t2) > 0.0);
     }
+}
+
+/// A problem that counts the evaluations of its Jacobians, batched and
+/// per point.
+struct Counted<P> {
+    inner: P,
+    batches: AtomicUsize,
+    points: AtomicUsize,
+}
+
+impl<P: BvpProblem> BvpFunctions for Counted<P> {
+    fn dims(&self) -> Dims {
+        self.inner.dims()
+    }
+    fn interval(&self) -> (f64, f64) {
+        self.inner.interval()
+    }
+    fn ode(&self, s: f64, y: &[f64], p: &[f64], l: f64, f: &mut [f64]) -> Evaluated {
+        self.inner.ode(s, y, p, l, f)
+    }
+    fn bc(&self, ya: &[f64], yb: &[f64], p: &[f64], l: f64, g: &mut [f64]) -> Evaluated {
+        self.inner.bc(ya, yb, p, l, g)
+    }
+}
+
+impl<P: BvpProblem> BvpProblem for Counted<P> {
+    fn ode_jacobian(
+        &self,
+        s: f64,
+        y: &[f64],
+        p: &[f64],
+        l: f64,
+        jac: OdeJacobian<'_>,
+    ) -> Evaluated {
+        self.points.fetch_add(1, Ordering::Relaxed);
+        self.inner.ode_jacobian(s, y, p, l, jac)
+    }
+    fn bc_jacobian(
+        &self,
+        ya: &[f64],
+        yb: &[f64],
+        p: &[f64],
+        l: f64,
+        jac: BcJacobian<'_>,
+    ) -> Evaluated {
+        self.inner.bc_jacobian(ya, yb, p, l, jac)
+    }
+    fn ode_jacobian_batch(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        l: f64,
+        jac: &mut [f64],
+    ) -> Result<(), PointError> {
+        self.batches.fetch_add(1, Ordering::Relaxed);
+        self.inner.ode_jacobian_batch(points, p, l, jac)
+    }
+}
+
+/// (C.14)'s coefficients are the user's Jacobians at the point, the same in
+/// every solve of a tangent there: (D.2) from (C.12), Newton's method over
+/// several passes each, evaluates them in three batched calls, at the
+/// collocation points and at the nodes shifted either way for the sixth
+/// order's F_s, and never point by point.
+#[test]
+fn a_unit_tangent_evaluates_the_jacobians_at_each_point_once() {
+    let p = AutoDiff::new(Random {
+        a: [0.3, 1.1, -0.8, 0.2],
+        b: [0.5, -0.4],
+        eps: 0.25,
+        r: [0.3, -0.2],
+        c: [0.6, 0.8],
+    });
+    let (Some(y0), Some(y1)) = (solve(&p, 0.5), solve(&p, 0.6)) else {
+        panic!("the test problem is singular");
+    };
+    let mut solver = Solver::new(opts());
+    let previous = unit_tangent(&p, &y0, None, &mut solver).unwrap_or_else(|e| panic!("{e}"));
+    let counted = Counted {
+        inner: p,
+        batches: AtomicUsize::new(0),
+        points: AtomicUsize::new(0),
+    };
+    let t =
+        unit_tangent(&counted, &y1, Some(&previous), &mut solver).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(counted.batches.load(Ordering::Relaxed), 3);
+    assert_eq!(counted.points.load(Ordering::Relaxed), 0);
+    // Newton on (D.2) ran, and its answer is a unit tangent.
+    assert!((t.norm().unwrap_or(f64::NAN) - 1.0).abs() < 1e-8);
+    let direct = unit_tangent(&counted.inner, &y1, Some(&previous), &mut solver)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(direct.function.y, t.function.y);
+    assert_eq!(direct.tau, t.tau);
 }
