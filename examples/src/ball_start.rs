@@ -6,7 +6,9 @@ use bvp_core::SolverOptions;
 use optimal_control::IndirectProblem;
 use rolling_control::{BallHomotopy, BallObstacles, Obstacle};
 
-use crate::pipeline::{displacement_start, reach_one, RunError, RunSettings, Start};
+use crate::pipeline::{
+    continue_to_one, displacement_start, reach_one, RunError, RunSettings, Start,
+};
 
 /// γ of Table 3.6, the starting control weight of both ball scenarios.
 pub const GAMMA: f64 = 10.0;
@@ -145,7 +147,14 @@ pub fn start(
     let second = model(obstacle, second)?;
     let mut from = moved.solution;
     from.lambda = handover;
-    let mut start = reach_one(&second, &from, settings)?;
+    let mut start = if path == StartPath::SpinAssisted {
+        // Not tried directly first, as `reach_one` would: the torque-free
+        // extremal lies too far from the handover for Newton, which fails
+        // only after its whole budget on the handover's fine mesh.
+        continue_to_one(&second, &from, settings)?
+    } else {
+        reach_one(&second, &from, settings)?
+    };
     crate::note(&format!(
         "start: {} in {:.1} s ({})",
         what.1, start.seconds, start.route

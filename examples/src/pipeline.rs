@@ -199,14 +199,17 @@ pub fn continue_to_one<P: OptimalControlProblem>(
 ) -> Result<Start, RunError> {
     let begin = Instant::now();
     // The arclength to μ = 1 is about 1/τ₁ in the (C.4) norm (costates and
-    // multipliers can grow by orders of magnitude). A sweep ends at its
-    // first sample beyond μ = 1, so each may go eight times that far at no
-    // cost past it, and the sweeps' fixed costs (the tangent, the end
-    // point's verification) come fewer times; a path that winds (the
-    // ball's torque removal runs 10 of them) may take up to 200.
+    // multipliers can grow by orders of magnitude), and far more where the
+    // path winds: the ball's torque removal changes its solution fast as
+    // the torque's share w goes to 0. A sweep ends at its first sample
+    // beyond μ = 1, so each may go 32 times that far at no cost past it.
+    // Longer sweeps pay their fixed costs (the tangent, the end point's
+    // verification) fewer times, but solve ever farther from their base
+    // tangent's hyperplanes, where sub-steps fail; a path may take up to
+    // 200 of them.
     let mut solver = Solver::new(settings.solver.clone());
     let tangent = continuation::unit_tangent(problem, from, None, &mut solver)?;
-    let reach = 8.0 / tangent.tau.abs().max(1e-12);
+    let reach = 32.0 / tangent.tau.abs().max(1e-12);
     let cont = settings
         .continuation(problem)
         .event(Event::lambda(1.0).and_stop())
