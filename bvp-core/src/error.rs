@@ -46,6 +46,8 @@ pub enum NewtonFailure {
     IterationLimit,
     /// The Jacobian budget ran out.
     JacobianLimit,
+    /// `NewtonOptions::max_damped_steps` damped steps in a row.
+    Damped,
 }
 
 impl std::fmt::Display for NewtonFailure {
@@ -55,6 +57,7 @@ impl std::fmt::Display for NewtonFailure {
             NewtonFailure::Stagnation => "stagnating (full steps do not contract)",
             NewtonFailure::IterationLimit => "out of iterations",
             NewtonFailure::JacobianLimit => "out of Jacobian evaluations",
+            NewtonFailure::Damped => "damped step after damped step",
         })
     }
 }

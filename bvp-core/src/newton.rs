@@ -138,6 +138,7 @@ pub(crate) fn newton<P: BvpProblem + ?Sized>(
     let mut scale = Scale::new(x);
     let mut damping = 1.0f64;
     let mut stagnant = 0usize;
+    let mut damped = 0usize;
     for iteration in 0..nopts.max_iterations {
         scale.update(x, &dx, opts);
         let norm_dx = scale.norm(&dx);
@@ -215,6 +216,14 @@ pub(crate) fn newton<P: BvpProblem + ?Sized>(
         };
         std::mem::swap(x, &mut trial);
         std::mem::swap(res, &mut trial_res);
+        damped = if damping < 1.0 { damped + 1 } else { 0 };
+        if damped >= nopts.max_damped_steps {
+            return Ok(NewtonReport {
+                iterations: iteration + 1,
+                history,
+                failure: Some(NewtonFailure::Damped),
+            });
+        }
         let norm_bar = theta * norm_dx;
         if damping >= 1.0 && norm_bar <= tol {
             trial.set_combination(x, 1.0, &dx_bar);

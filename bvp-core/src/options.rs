@@ -28,6 +28,15 @@ pub struct NewtonOptions {
     /// Consecutive full steps with contraction ≥ 0.9 that count as
     /// stagnation. Default 4.
     pub stagnation_steps: usize,
+    /// Consecutive damped steps after which the iteration counts as
+    /// divergent: a caller that can start closer (continuation's
+    /// sub-steps) stops a crawl this way. Default `usize::MAX` (no limit).
+    #[serde(default = "unlimited")]
+    pub max_damped_steps: usize,
+}
+
+fn unlimited() -> usize {
+    usize::MAX
 }
 
 impl Default for NewtonOptions {
@@ -40,6 +49,7 @@ impl Default for NewtonOptions {
             reuse_jacobian: true,
             reuse_contraction: 0.25,
             stagnation_steps: 4,
+            max_damped_steps: usize::MAX,
         }
     }
 }

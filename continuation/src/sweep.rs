@@ -48,10 +48,21 @@ pub struct SubstepOptions {
     /// verification keep the solver's own limit. Default 15.
     #[serde(default = "default_substep_newton_iterations")]
     pub max_newton_iterations: usize,
+    /// Most damped Newton steps in a row in a sub-step, after which it is
+    /// retried with a shorter Δσ. A damped step means the prediction lies
+    /// outside the region where Newton takes full steps; the shorter
+    /// sub-step starts inside it sooner than the damped iteration gets
+    /// there. Default 3.
+    #[serde(default = "default_substep_damped_steps")]
+    pub max_damped_newton_steps: usize,
 }
 
 fn default_substep_newton_iterations() -> usize {
     15
+}
+
+fn default_substep_damped_steps() -> usize {
+    3
 }
 
 impl SubstepOptions {
@@ -77,6 +88,13 @@ impl SubstepOptions {
         if self.max_newton_iterations == 0 {
             return bad("substeps.max_newton_iterations", 0.0, "must be at least 1");
         }
+        if self.max_damped_newton_steps == 0 {
+            return bad(
+                "substeps.max_damped_newton_steps",
+                0.0,
+                "must be at least 1",
+            );
+        }
         Ok(())
     }
 }
@@ -91,6 +109,7 @@ impl Default for SubstepOptions {
             fast_jacobians: 1,
             max_substeps: 400,
             max_newton_iterations: default_substep_newton_iterations(),
+            max_damped_newton_steps: default_substep_damped_steps(),
         }
     }
 }
@@ -582,6 +601,7 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
     substep_options.newton.max_iterations = options
         .max_newton_iterations
         .min(substep_options.newton.max_iterations);
+    substep_options.newton.max_damped_steps = options.max_damped_newton_steps;
     let stop = loop {
         let sigma = samples[samples.len() - 1].sigma;
         if sigma >= sigma_max {
@@ -712,10 +732,26 @@ mod tests {
     }
 
     #[test]
-    fn options_saved_before_the_newton_limit_read_back_with_its_default() {
+    fn a_sub_step_without_damped_newton_steps_is_refused() {
+        let options = SubstepOptions {
+            max_damped_newton_steps: 0,
+            ..SubstepOptions::default()
+        };
+        assert!(matches!(
+            options.validate(),
+            Err(ContinuationError::InvalidOption {
+                name: "substeps.max_damped_newton_steps",
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn options_saved_before_the_newton_limits_read_back_with_their_defaults() {
         let mut saved = serde_json::to_value(SubstepOptions::default()).unwrap_or_default();
         if let Some(fields) = saved.as_object_mut() {
             fields.remove("max_newton_iterations");
+            fields.remove("max_damped_newton_steps");
         }
         let read: SubstepOptions = serde_json::from_value(saved).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(read, SubstepOptions::default());

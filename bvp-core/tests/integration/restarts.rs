@@ -3,7 +3,10 @@
 //! mesh's discrete solution is spurious and Newton from it fails on the
 //! refined mesh.
 
-use bvp_core::{uniform_mesh, AutoDiff, InitialGuess, Scheme, SolveError, SolverOptions};
+use bvp_core::{
+    uniform_mesh, AutoDiff, ErrorControl, InitialGuess, NewtonFailure, Scheme, SolveError,
+    SolverOptions,
+};
 use bvp_testset::Troesch;
 
 /// y'(0) of Troesch's problem at μ = 10 as the Troesch-problem literature
@@ -51,5 +54,32 @@ fn troesch_mu_10_from_the_line_on_10_intervals() {
             matches!(from_line(&without), Err(SolveError::NewtonFailed { .. })),
             "{scheme:?} without restarts"
         );
+    }
+}
+
+/// `NewtonOptions::max_damped_steps` ends a crawl of damped steps: on the
+/// 10 intervals alone, Newton from the line converges to the spurious
+/// discrete solution through damped steps, and with a limit of 2 it stops
+/// at the second damped step in a row.
+#[test]
+fn a_crawl_of_damped_newton_steps_stops_at_its_limit() {
+    let options = SolverOptions {
+        restarts: 0,
+        adapt_mesh: false,
+        error_control: ErrorControl::Unmeasured,
+        ..SolverOptions::with_tolerance(Scheme::Order6, 1e-8)
+    };
+    let unlimited = from_line(&options).unwrap_or_else(|e| panic!("{e}"));
+    assert!(unlimited.stats.newton_iterations > 2);
+    let mut limited = options.clone();
+    limited.newton.max_damped_steps = 2;
+    match from_line(&limited) {
+        Err(SolveError::NewtonFailed {
+            reason: NewtonFailure::Damped,
+            intervals: 10,
+            iterations: 2,
+            ..
+        }) => {}
+        other => panic!("expected a damped-step failure, got {other:?}"),
     }
 }
