@@ -1,22 +1,18 @@
 //! A continuation run's configuration: the problem, the solver's options,
-//! monitors, events, checks and budgets, and where it checkpoints; it
-//! starts (or resumes) a [`Stepper`].
+//! monitors, events, checks and budgets, and where it checkpoints. Runs
+//! start from it in [`crate::stepper`].
 
 use std::path::{Path, PathBuf};
 
 use bvp_core::{BvpProblem, InitialGuess, Solution, SolverOptions};
 
-use crate::branch::BranchPoint;
 use crate::continuity::{ContinuityOptions, Guard};
-use crate::direction::Direction;
 use crate::error::ContinuationError;
 use crate::events::{Event, EventKind, LocationOptions};
 use crate::predictor_corrector::PredictorCorrectorOptions;
-use crate::rules::{path_solver, StepRules};
 use crate::step_control::WorkBudget;
-use crate::stepper::{ContinuationResult, Stepper};
 use crate::sweep_predictor_corrector::SweepOptions;
-use crate::switch::{self, SwitchOptions};
+use crate::switch::SwitchOptions;
 
 /// Which of the paper's algorithms traces the branch.
 #[derive(Clone, Debug, PartialEq)]
@@ -30,7 +26,7 @@ pub enum Algorithm {
 pub(crate) type Monitor<'a> = Box<dyn Fn(&Solution) -> f64 + 'a>;
 
 /// A continuation run on one problem: configure it with the builder
-/// methods, then [`start`](Self::start) it and step the [`Stepper`], or
+/// methods, then [`start`](Self::start) it and step the [`crate::Stepper`], or
 /// [`run`](Self::run) it to its end.
 pub struct Continuation<'a, P: ?Sized> {
     pub(crate) problem: &'a P,
@@ -152,70 +148,6 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
     pub fn checkpoint(mut self, path: impl AsRef<Path>) -> Self {
         self.checkpoint = Some(path.as_ref().to_path_buf());
         self
-    }
-
-    /// Starts the run from `start` (at λ₁ = `start.lambda`): checks the
-    /// options, checks the start (re-solving it if it is not a solution to
-    /// the tolerances), computes its tangent and makes it the branch's
-    /// first point.
-    pub fn start(
-        &self,
-        start: &Solution,
-        algorithm: Algorithm,
-    ) -> Result<Stepper<'_, 'a, P>, ContinuationError> {
-        Stepper::start(self, start, algorithm, None)
-    }
-
-    /// Switches to the other branch at the located branch point `at` (a
-    /// [`crate::PointKind::Bifurcation`] point of a branch of this
-    /// problem) and starts a run along it, leaving the branch point on the
-    /// side `direction` picks: [`Direction::Forward`] along its
-    /// [`BranchPoint::null_direction`], [`Direction::Backward`] against it,
-    /// or the side where λ increases or decreases. The first point solves
-    /// (D.14) along that direction and passes the continuity checks; the
-    /// run's first tangent is oriented away from the branch point, and the
-    /// algorithm's own direction option is not used.
-    pub fn switch_branch(
-        &self,
-        at: &BranchPoint,
-        direction: Direction,
-        algorithm: Algorithm,
-    ) -> Result<Stepper<'_, 'a, P>, ContinuationError> {
-        let mut solver = path_solver(self.solver.clone());
-        let rules = StepRules {
-            continuity: &self.continuity,
-            guards: &self.guards,
-            budget: &self.budget,
-        };
-        let (first, along) = switch::first_point(
-            self.problem,
-            at,
-            direction,
-            &self.switching,
-            &rules,
-            &mut solver,
-        )?;
-        Stepper::start(self, &first, algorithm, Some(&along))
-    }
-
-    /// Starts the run and steps it to its end.
-    pub fn run(
-        &self,
-        start: &Solution,
-        algorithm: Algorithm,
-    ) -> Result<ContinuationResult, ContinuationError> {
-        let mut stepper = self.start(start, algorithm)?;
-        for _ in stepper.by_ref() {}
-        Ok(stepper.finish())
-    }
-
-    /// Continues the run saved in the checkpoint at `path` with the same
-    /// algorithm and options: the monitors (matched by name), guards,
-    /// quiet mode and checkpoint path are this configuration's; the solver
-    /// options, events, bounds, checks, budget and location tolerances
-    /// come from the file.
-    pub fn resume(&self, path: impl AsRef<Path>) -> Result<Stepper<'_, 'a, P>, ContinuationError> {
-        Stepper::resume(self, path.as_ref())
     }
 
     /// The monitor registered under `name`.

@@ -17,8 +17,6 @@ use bvp_core::{PiecewisePolynomial, SolveError};
 
 use bvp_core::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
 
-use crate::tangent::Tangent;
-
 /// A point (y, p, λ) or a tangent (v, v_p, τ) as a view into a solution-like
 /// function: its first `n` components and first `n_params` parameters,
 /// and the λ component given separately (the augmented problems carry λ
@@ -52,11 +50,6 @@ impl<'a> PointView<'a> {
             n_params,
             lambda: aug.params.get(n_params).copied().unwrap_or(f64::NAN),
         }
-    }
-
-    /// The tangent `t`.
-    pub fn tangent(t: &'a Tangent) -> Self {
-        Self::new(&t.function, t.tau)
     }
 }
 

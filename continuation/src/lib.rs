@@ -10,7 +10,7 @@
 //!
 //! A run is configured by a [`Continuation`] and stepped as an iterator
 //! ([`Stepper`]): every step's point is checked for continuity with the
-//! path it was predicted from ([`ContinuityOptions`], [`Guard`]), events
+//! path it was predicted from ([`ContinuityOptions`], [`Continuation::guard`]), events
 //! on the step's segment are located ([`Event`]: turning points, λ or a
 //! monitor reaching a value, optionally stopping the run there), and the
 //! run ends with the branch and a [`StopReason`]; it never loses the

@@ -345,7 +345,7 @@ fn attempt<P: BvpProblem + ?Sized>(
     };
     let predictor = [
         (1.0, PointView::new(&base.function, base.lambda)),
-        (sigma, PointView::tangent(t)),
+        (sigma, t.view()),
     ];
     let noise = match ctx.rules.noise(ctx.solver, &sample.solution) {
         Ok(v) => v,
@@ -357,7 +357,7 @@ fn attempt<P: BvpProblem + ?Sized>(
         PointView::new(&point.function, point.lambda),
         After::Tangent {
             scale: 1.0,
-            direction: PointView::tangent(&next),
+            direction: next.view(),
         },
         noise,
     ) {

@@ -13,6 +13,7 @@ use crate::branch::{Branch, BranchPoint, PointKind, StepDiagnostics};
 use crate::builder::{Algorithm, Continuation};
 use crate::checkpoint::{Checkpoint, VERSION};
 use crate::continuity::ContinuityOptions;
+use crate::direction::Direction;
 use crate::error::{positive, ContinuationError};
 use crate::events::{locate, Event, EventKind, Located, LocationOptions, Target};
 use crate::predictor_corrector::{self, PredictorCorrectorOptions, PredictorCorrectorState};
@@ -22,6 +23,7 @@ use crate::step::{StepContext, StepOutcome, StepPoint, StopReason};
 use crate::step_control::WorkBudget;
 use crate::sweep::Sample;
 use crate::sweep_predictor_corrector::{self, SweepOptions, SweepState};
+use crate::switch;
 
 /// The algorithm with its state between steps, as checkpoints keep it.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -222,6 +224,73 @@ fn watched_events(
         }
     }
     w
+}
+
+/// The ways a configured run begins.
+impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
+    /// Starts the run from `start` (at λ₁ = `start.lambda`): checks the
+    /// options, checks the start (re-solving it if it is not a solution to
+    /// the tolerances), computes its tangent and makes it the branch's
+    /// first point.
+    pub fn start(
+        &self,
+        start: &Solution,
+        algorithm: Algorithm,
+    ) -> Result<Stepper<'_, 'a, P>, ContinuationError> {
+        Stepper::start(self, start, algorithm, None)
+    }
+
+    /// Switches to the other branch at the located branch point `at` (a
+    /// [`crate::PointKind::Bifurcation`] point of a branch of this
+    /// problem) and starts a run along it, leaving the branch point on the
+    /// side `direction` picks: [`Direction::Forward`] along its
+    /// [`BranchPoint::null_direction`], [`Direction::Backward`] against it,
+    /// or the side where λ increases or decreases. The first point solves
+    /// (D.14) along that direction and passes the continuity checks; the
+    /// run's first tangent is oriented away from the branch point, and the
+    /// algorithm's own direction option is not used.
+    pub fn switch_branch(
+        &self,
+        at: &BranchPoint,
+        direction: Direction,
+        algorithm: Algorithm,
+    ) -> Result<Stepper<'_, 'a, P>, ContinuationError> {
+        let mut solver = path_solver(self.solver.clone());
+        let rules = StepRules {
+            continuity: &self.continuity,
+            guards: &self.guards,
+            budget: &self.budget,
+        };
+        let (first, along) = switch::first_point(
+            self.problem,
+            at,
+            direction,
+            &self.switching,
+            &rules,
+            &mut solver,
+        )?;
+        Stepper::start(self, &first, algorithm, Some(&along))
+    }
+
+    /// Starts the run and steps it to its end.
+    pub fn run(
+        &self,
+        start: &Solution,
+        algorithm: Algorithm,
+    ) -> Result<ContinuationResult, ContinuationError> {
+        let mut stepper = self.start(start, algorithm)?;
+        for _ in stepper.by_ref() {}
+        Ok(stepper.finish())
+    }
+
+    /// Continues the run saved in the checkpoint at `path` with the same
+    /// algorithm and options: the monitors (matched by name), guards,
+    /// quiet mode and checkpoint path are this configuration's; the solver
+    /// options, events, bounds, checks, budget and location tolerances
+    /// come from the file.
+    pub fn resume(&self, path: impl AsRef<Path>) -> Result<Stepper<'_, 'a, P>, ContinuationError> {
+        Stepper::resume(self, path.as_ref())
+    }
 }
 
 impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {

@@ -121,7 +121,7 @@ pub enum SweepStop {
     SigmaMax,
     /// A turning point in σ of (D.14): the path turned back in σ (its
     /// cosine with the tangent fell below
-    /// [`ContinuityOptions::fold_cosine`]), where ACDCC halts.
+    /// [`crate::ContinuityOptions::fold_cosine`]), where ACDCC halts.
     SigmaFold,
     /// Δσ fell below its floor: no accepted solution just beyond.
     StepFloor,
@@ -300,7 +300,7 @@ impl<'s> Prediction<'s> {
             ],
             Prediction::Tangent { near, tangent, d } => vec![
                 (1.0, PointView::augmented(&near.solution.function)),
-                (*d, PointView::tangent(tangent)),
+                (*d, tangent.view()),
             ],
         }
     }

@@ -152,7 +152,7 @@ pub(crate) fn step<P: BvpProblem + ?Sized>(
             PointView::augmented(&res.samples[k - 2].solution.function),
         ),
     ];
-    let along = match combination_dot(&chord, &[(1.0, PointView::tangent(&next))]) {
+    let along = match combination_dot(&chord, &[(1.0, next.view())]) {
         Ok(a) => a,
         Err(e) => return failed("the tangent's direction (D.11)", e),
     };

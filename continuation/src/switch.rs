@@ -162,7 +162,7 @@ fn check<P: BvpProblem + ?Sized>(
     }
     let tangent = pseudo_arclength_tangent(problem, point, along, solver)
         .map_err(|e| format!("no tangent at the first point: {e}"))?;
-    let turn = angle(&chord, &[(1.0, PointView::tangent(&tangent))]).map_err(|e| e.to_string())?;
+    let turn = angle(&chord, &[(1.0, tangent.view())]).map_err(|e| e.to_string())?;
     if turn > limits.max_angle_degrees {
         return Err(format!(
             "the chord from the branch point and the tangent at the first point differ by {turn:.2}° (limit {}°)",

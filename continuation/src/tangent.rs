@@ -4,7 +4,7 @@
 use bvp_core::{PiecewisePolynomial, Solution, SolveError};
 use serde::{Deserialize, Serialize};
 
-use crate::inner_product::{point_dot, point_norm};
+use crate::inner_product::{point_dot, point_norm, PointView};
 
 /// A tangent (v, v_p, τ) to the solution manifold: the function part v(s)
 /// with the parameter part v_p, and the λ component τ.
@@ -41,6 +41,11 @@ impl Tangent {
     /// The norm (C.4), κ of (C.21).
     pub fn norm(&self) -> Result<f64, SolveError> {
         point_norm(&self.function, self.tau)
+    }
+
+    /// The tangent as a point (v, v_p, τ) of the inner product (C.3).
+    pub(crate) fn view(&self) -> PointView<'_> {
+        PointView::new(&self.function, self.tau)
     }
 
     /// Multiplies the tangent by `c` (normalization (C.20), direction (D.10)).

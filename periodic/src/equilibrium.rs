@@ -11,8 +11,9 @@ use continuation::{
 };
 
 use crate::complex::Complex;
+use crate::error::NormalFormError;
 use crate::error::PeriodicError;
-use crate::normal_form::{hopf_normal_form, HopfNormalForm, NormalFormError};
+use crate::normal_form::{hopf_normal_form, HopfNormalForm};
 use crate::vector_field::{eigenvalues, VectorField};
 
 /// The monitor of an equilibrium branch: [`hopf_test`] at each point.

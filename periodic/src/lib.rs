@@ -73,13 +73,13 @@ pub use complex::Complex;
 pub use equilibrium::{
     hopf_test, Equilibria, EquilibriumBranch, EquilibriumContinuation, HopfPoint, HOPF_TEST,
 };
-pub use error::PeriodicError;
+pub use error::{NormalFormError, PeriodicError};
 pub use floquet::{floquet, Floquet};
 pub use integrate::{
     flow_with_monodromy, integrate, Integrated, IntegrationError, IntegrationStats,
     IntegratorOptions, StepInterpolant,
 };
-pub use normal_form::{hopf_normal_form, HopfNormalForm, NormalFormError};
+pub use normal_form::{hopf_normal_form, HopfNormalForm};
 pub use orbit_branch::{
     period_doubled, CycleBifurcation, CycleBifurcationKind, OrbitBranch, OrbitContinuation,
     AMPLITUDE, NEIMARK_SACKER_TEST, PERIOD, PERIOD_DOUBLING_TEST,
