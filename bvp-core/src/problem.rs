@@ -373,7 +373,7 @@ pub trait BvpProblem: BvpFunctions {
         out: &mut [f64],
         scratch: &mut [f64],
     ) -> Evaluated {
-        let step = 1e-6 * s.abs().max(1.0);
+        let step = s_step(s);
         self.ode(s + step, y, p, lambda, out)?;
         self.ode(s - step, y, p, lambda, scratch)?;
         for (o, m) in out.iter_mut().zip(scratch.iter()) {
@@ -440,6 +440,46 @@ pub trait BvpProblem: BvpFunctions {
         }
         Ok(())
     }
+}
+
+/// The step of [`BvpProblem::ode_ds`]'s default central difference at s.
+fn s_step(s: f64) -> f64 {
+    1e-6 * s.abs().max(1.0)
+}
+
+/// ∂F/∂s at every point of `points` into `out`: the central difference of
+/// [`BvpProblem::ode_ds`]'s default, term for term, from two batched
+/// evaluations. `eval(s, out)` writes F at the points shifted to `s`, with
+/// their own values, into `out`; how a problem whose batched F is cheaper
+/// than its points one by one overrides [`BvpProblem::ode_ds_batch`].
+pub fn ode_ds_central_difference(
+    points: &Points<'_>,
+    out: &mut [f64],
+    mut eval: impl FnMut(&[f64], &mut [f64]) -> Result<(), PointError>,
+) -> Result<(), PointError> {
+    let n = points.n();
+    let steps: Vec<f64> = points.s().iter().map(|&s| s_step(s)).collect();
+    let shifted = |sign: f64| -> Vec<f64> {
+        points
+            .s()
+            .iter()
+            .zip(&steps)
+            .map(|(s, h)| s + sign * h)
+            .collect()
+    };
+    eval(&shifted(1.0), out)?;
+    let mut minus = vec![0.0; out.len()];
+    eval(&shifted(-1.0), &mut minus)?;
+    for ((o, m), h) in out
+        .chunks_exact_mut(n)
+        .zip(minus.chunks_exact(n))
+        .zip(&steps)
+    {
+        for (o, m) in o.iter_mut().zip(m) {
+            *o = (*o - m) / (2.0 * h);
+        }
+    }
+    Ok(())
 }
 
 impl<T: BvpFunctions + ?Sized> BvpFunctions for &T {

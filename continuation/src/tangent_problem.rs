@@ -17,9 +17,9 @@
 //! (one copy of τ only) holds by construction.
 
 use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Determinant, Dims, ErrorControl, Evaluated, Evaluation,
-    InitialGuess, Linearity, OdeJacobian, PointError, Points, Solution, SolveError, Solver,
-    SolverOptions,
+    ode_ds_central_difference, BcJacobian, BvpFunctions, BvpProblem, Determinant, Dims,
+    ErrorControl, Evaluated, Evaluation, InitialGuess, Linearity, OdeJacobian, PointError, Points,
+    Solution, SolveError, Solver, SolverOptions,
 };
 
 use crate::augment::{
@@ -383,30 +383,11 @@ impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
         out: &mut [f64],
     ) -> Result<(), PointError> {
         let n = points.n();
-        let steps: Vec<f64> = points.s().iter().map(|s| 1e-6 * s.abs().max(1.0)).collect();
-        let shifted = |sign: f64| -> Vec<f64> {
-            points
-                .s()
-                .iter()
-                .zip(&steps)
-                .map(|(s, h)| s + sign * h)
-                .collect()
-        };
-        let (above, below) = (shifted(1.0), shifted(-1.0));
-        let rows = |s: f64, x: &[f64], sc: &mut Scratch, f: &mut [f64]| self.rows(s, x, q, sc, f);
-        self.each_linearized(&points.elsewhere(&above, points.y(), n), out, rows)?;
-        let mut minus = vec![0.0; out.len()];
-        self.each_linearized(&points.elsewhere(&below, points.y(), n), &mut minus, rows)?;
-        for ((o, m), h) in out
-            .chunks_exact_mut(n)
-            .zip(minus.chunks_exact(n))
-            .zip(&steps)
-        {
-            for (o, m) in o.iter_mut().zip(m) {
-                *o = (*o - m) / (2.0 * h);
-            }
-        }
-        Ok(())
+        ode_ds_central_difference(&points, out, |s, f| {
+            self.each_linearized(&points.elsewhere(s, points.y(), n), f, |s, x, sc, f| {
+                self.rows(s, x, q, sc, f)
+            })
+        })
     }
     fn bc_jacobian(
         &self,

@@ -13,7 +13,8 @@
 use std::sync::Mutex;
 
 use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian, PointError, Points,
+    ode_ds_central_difference, BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian,
+    PointError, Points,
 };
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
@@ -539,29 +540,9 @@ impl BvpProblem for PyProblem {
         lambda: f64,
         out: &mut [f64],
     ) -> Result<(), PointError> {
-        let n = self.dims.n;
-        let m = points.len();
-        let steps: Vec<f64> = points.s().iter().map(|s| 1e-6 * s.abs().max(1.0)).collect();
-        let shifted = |sign: f64| -> Vec<f64> {
-            points
-                .s()
-                .iter()
-                .zip(&steps)
-                .map(|(s, h)| s + sign * h)
-                .collect()
-        };
-        let (up, down) = (shifted(1.0), shifted(-1.0));
-        let mut minus = vec![0.0; m * n];
-        self.with_gil(|py| {
-            self.eval_ode(py, &up, points.y(), p, lambda, out)?;
-            self.eval_ode(py, &down, points.y(), p, lambda, &mut minus)
+        ode_ds_central_difference(&points, out, |s, f| {
+            self.with_gil(|py| self.eval_ode(py, s, points.y(), p, lambda, f))
+                .map_err(PointError::batch)
         })
-        .map_err(PointError::batch)?;
-        for (j, h) in steps.iter().enumerate() {
-            for i in 0..n {
-                out[j * n + i] = (out[j * n + i] - minus[j * n + i]) / (2.0 * h);
-            }
-        }
-        Ok(())
     }
 }
