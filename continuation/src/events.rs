@@ -15,7 +15,7 @@
 //! Illinois variant of regula falsi on a bracket from the step's samples,
 //! every evaluation a solve of (D.14) checked for continuity.
 
-use bvp_core::{BvpProblem, InitialGuess, Solution, SolveError, Solver};
+use bvp_core::{BvpProblem, ErrorControl, InitialGuess, Solution, SolveError, Solver};
 use serde::{Deserialize, Serialize};
 
 use crate::augment::strip;
@@ -184,6 +184,10 @@ struct Ctx<'a, 'r, 'g, P: ?Sized> {
     solver: &'a mut Solver,
     samples: Vec<Sample>,
     iterations: usize,
+    /// Whether each solve along σ is verified with the solver's own error
+    /// control. A λ event's bracket is not: its point is the start of a
+    /// verified solve at λ_u, and its samples only predict.
+    verified: bool,
     /// For a branch point: the mesh every determinant is computed on, and
     /// ln|det| at the step's start, which scales them.
     determinant_mesh: Option<(Vec<f64>, f64)>,
@@ -255,8 +259,11 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
     }
 
     fn solve_once(&mut self, sigma: f64) -> Result<Solution, StepFailure> {
-        let options =
+        let mut options =
             sweep_solve_options(self.solver.options(), self.rules, self.base.n_intervals());
+        if !self.verified && options.error_control == ErrorControl::GlobalError {
+            options.error_control = ErrorControl::Residual;
+        }
         let (sol, _) = solve_at(
             self.problem,
             self.base,
@@ -315,6 +322,7 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         solver,
         samples: samples.to_vec(),
         iterations: 0,
+        verified: !matches!(target, Target::Lambda(_)),
         determinant_mesh: None,
     };
     let solve_error = StepFailure::Solve;
@@ -386,7 +394,7 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         )?);
         break;
     }
-    let evaluations = ctx.samples.len() - samples.len();
+    let mut evaluations = ctx.samples.len() - samples.len();
     let mut iterations = ctx.iterations;
     let Some((sigma, sol, lambda)) = found else {
         return Ok(None);
@@ -394,6 +402,7 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
     let (mut point, _) = strip(&sol, problem.dims(), None);
     let mut lambda = lambda;
     if let Target::Lambda(l) = target {
+        let mut exact_found = false;
         // The bracketed point lies on the branch to the accuracy of the
         // solves along σ, whose meshes differ from one evaluation to the
         // next; the user asked for λ = λ_u exactly, so finish with a solve
@@ -423,7 +432,19 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
             if geometry.verdict(ctx.rules.continuity).is_ok() {
                 point = exact;
                 lambda = l;
+                exact_found = true;
             }
+        }
+        if !exact_found {
+            // The bracket's point is reported instead, so it is solved
+            // again, verified as every other event's point is.
+            ctx.samples.retain(|s| s.sigma != sigma);
+            ctx.verified = true;
+            let before = ctx.iterations;
+            let verified = ctx.solve(sigma)?;
+            iterations += ctx.iterations - before;
+            evaluations += 1;
+            (point, lambda) = strip(&verified, problem.dims(), None);
         }
     }
     point.lambda = lambda;
