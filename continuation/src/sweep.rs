@@ -55,6 +55,22 @@ pub struct SubstepOptions {
     /// there. Default 3.
     #[serde(default = "default_substep_damped_steps")]
     pub max_damped_newton_steps: usize,
+    /// When the solver verifies the global error, sub-steps hold their
+    /// residual indicators to this multiple of its tolerances instead
+    /// (rtol and atol scaled alike). Their points only carry the sweep
+    /// along: the end point is solved again with the solver's own error
+    /// control and tolerances, and event location makes its own solves.
+    /// The indicators overstate the global error by O(1/h), so
+    /// residual-controlled sub-steps at the tolerances themselves need
+    /// about twice the intervals the end point's verification accepts.
+    /// Under a residual control the sub-steps' points are the reported
+    /// ones, and the factor is not applied. Default 64.
+    #[serde(default = "default_substep_tolerance_factor")]
+    pub tolerance_factor: f64,
+}
+
+fn default_substep_tolerance_factor() -> f64 {
+    64.0
 }
 
 fn default_substep_newton_iterations() -> usize {
@@ -88,6 +104,13 @@ impl SubstepOptions {
         if self.max_newton_iterations == 0 {
             return bad("substeps.max_newton_iterations", 0.0, "must be at least 1");
         }
+        if !(self.tolerance_factor >= 1.0 && self.tolerance_factor.is_finite()) {
+            return bad(
+                "substeps.tolerance_factor",
+                self.tolerance_factor,
+                "must be at least 1",
+            );
+        }
         if self.max_damped_newton_steps == 0 {
             return bad(
                 "substeps.max_damped_newton_steps",
@@ -110,6 +133,7 @@ impl Default for SubstepOptions {
             max_substeps: 400,
             max_newton_iterations: default_substep_newton_iterations(),
             max_damped_newton_steps: default_substep_damped_steps(),
+            tolerance_factor: default_substep_tolerance_factor(),
         }
     }
 }
@@ -602,6 +626,11 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
         .max_newton_iterations
         .min(substep_options.newton.max_iterations);
     substep_options.newton.max_damped_steps = options.max_damped_newton_steps;
+    let verified_end = solver.options().error_control == ErrorControl::GlobalError;
+    if verified_end {
+        substep_options.rtol *= options.tolerance_factor;
+        substep_options.atol *= options.tolerance_factor;
+    }
     let stop = loop {
         let sigma = samples[samples.len() - 1].sigma;
         if sigma >= sigma_max {
@@ -685,7 +714,7 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
             }
         }
     };
-    if solver.options().error_control == ErrorControl::GlobalError && samples.len() > 1 {
+    if verified_end && samples.len() > 1 {
         let k = samples.len();
         let ok = match verify_end(problem, base, tangent, &samples[k - 2..], rules, solver) {
             Ok(sol) => {
@@ -695,6 +724,23 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
             }
             Err(e) => {
                 diagnostics.last_failure = Some(format!("verification of the end point: {e}"));
+                // Unverified, the end point still meets the residual
+                // indicators at the solver's own tolerances where it can.
+                let at_tolerances = SolverOptions {
+                    rtol: solver.options().rtol,
+                    atol: solver.options().atol,
+                    ..substep_options
+                };
+                let end = &samples[k - 1];
+                if let Ok(sol) = solver.solve_with(
+                    &SweepProblem::new(problem, base, tangent),
+                    end.sigma,
+                    InitialGuess::Solution(&end.solution),
+                    &at_tolerances,
+                ) {
+                    newton_iterations += sol.stats.newton_iterations;
+                    samples[k - 1].solution = sol;
+                }
                 false
             }
         };
@@ -747,11 +793,29 @@ mod tests {
     }
 
     #[test]
+    fn a_sub_step_tolerance_factor_below_one_is_refused() {
+        for factor in [0.5, f64::NAN, f64::INFINITY] {
+            let options = SubstepOptions {
+                tolerance_factor: factor,
+                ..SubstepOptions::default()
+            };
+            assert!(matches!(
+                options.validate(),
+                Err(ContinuationError::InvalidOption {
+                    name: "substeps.tolerance_factor",
+                    ..
+                })
+            ));
+        }
+    }
+
+    #[test]
     fn options_saved_before_the_newton_limits_read_back_with_their_defaults() {
         let mut saved = serde_json::to_value(SubstepOptions::default()).unwrap_or_default();
         if let Some(fields) = saved.as_object_mut() {
             fields.remove("max_newton_iterations");
             fields.remove("max_damped_newton_steps");
+            fields.remove("tolerance_factor");
         }
         let read: SubstepOptions = serde_json::from_value(saved).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(read, SubstepOptions::default());

@@ -109,3 +109,38 @@ fn bratu_both_algorithms_both_schemes_agree() {
         assert!((r.1 - results[0].1).abs() < 1e-6 * results[0].1);
     }
 }
+
+/// Sub-steps held to 64 times the tolerances only carry a sweep along: its
+/// points are solved again and verified at the tolerances themselves, so
+/// both sweeps' points lie on the exact branch, the fold and the λ events
+/// are located as before, and the regular points agree to the tolerance.
+#[test]
+fn sub_steps_at_coarser_tolerances_leave_the_reported_points_unchanged() {
+    let branches: Vec<Branch> = [1.0, 64.0]
+        .into_iter()
+        .map(|factor| {
+            let mut algorithm =
+                SweepOptions::new(vec![1.5; 8]).with_direction(Direction::IncreasingLambda);
+            algorithm.substeps.tolerance_factor = factor;
+            let b = run(Scheme::Order6, Algorithm::Sweep(algorithm));
+            check_branch(&b, &format!("tolerance factor {factor}"));
+            b
+        })
+        .collect();
+    let regular = |b: &Branch| -> Vec<(f64, f64)> {
+        b.points
+            .iter()
+            .filter(|p| p.kind == PointKind::Regular)
+            .map(|p| (p.sigma, p.monitors[0]))
+            .collect()
+    };
+    let (tight, coarse) = (regular(&branches[0]), regular(&branches[1]));
+    assert_eq!(tight.len(), coarse.len());
+    for ((sa, ua), (sb, ub)) in tight.iter().zip(&coarse) {
+        assert_eq!(sa, sb);
+        assert!(
+            (ua - ub).abs() < 1e-7 * ua.abs().max(1.0),
+            "σ = {sa}: u'(0) = {ua} and {ub}"
+        );
+    }
+}
