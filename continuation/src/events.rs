@@ -134,6 +134,18 @@ pub struct LocationOptions {
     /// be reached from the samples in one solve and is approached in
     /// halving steps. Default 16.
     pub approach_attempts: usize,
+    /// When the solver verifies the global error, the solves that narrow a
+    /// λ event's bracket hold their residual indicators to this multiple
+    /// of its tolerances instead (rtol and atol scaled alike), as a
+    /// sweep's sub-steps do ([`crate::SubstepOptions::tolerance_factor`],
+    /// whose samples the bracket starts from): its point only starts the
+    /// verified solve at λ_u. Default 64.
+    #[serde(default = "default_bracket_tolerance_factor")]
+    pub bracket_tolerance_factor: f64,
+}
+
+fn default_bracket_tolerance_factor() -> f64 {
+    64.0
 }
 
 impl Default for LocationOptions {
@@ -144,6 +156,7 @@ impl Default for LocationOptions {
             value_tolerance: 1e-13,
             max_iterations: 80,
             approach_attempts: 16,
+            bracket_tolerance_factor: default_bracket_tolerance_factor(),
         }
     }
 }
@@ -263,6 +276,8 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
             sweep_solve_options(self.solver.options(), self.rules, self.base.n_intervals());
         if !self.verified && options.error_control == ErrorControl::GlobalError {
             options.error_control = ErrorControl::Residual;
+            options.rtol *= self.options.bracket_tolerance_factor;
+            options.atol *= self.options.bracket_tolerance_factor;
         }
         let (sol, _) = solve_at(
             self.problem,
@@ -624,7 +639,17 @@ fn illinois<P: BvpProblem + ?Sized>(
 
 #[cfg(test)]
 mod tests {
-    use super::approach;
+    use super::{approach, LocationOptions};
+
+    #[test]
+    fn options_saved_before_the_bracket_factor_read_back_with_its_default() {
+        let mut saved = serde_json::to_value(LocationOptions::default()).unwrap_or_default();
+        if let Some(fields) = saved.as_object_mut() {
+            assert!(fields.remove("bracket_tolerance_factor").is_some());
+        }
+        let read: LocationOptions = serde_json::from_value(saved).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(read, LocationOptions::default());
+    }
 
     /// An attempt converges only within 0.15 of the last converged point,
     /// like Newton within its basin: the approach halves down to that and

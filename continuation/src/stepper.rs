@@ -174,6 +174,13 @@ impl Settings {
         if l.max_iterations == 0 {
             return invalid("location.max_iterations", 0.0, "must be at least 1");
         }
+        if !(l.bracket_tolerance_factor >= 1.0 && l.bracket_tolerance_factor.is_finite()) {
+            return invalid(
+                "location.bracket_tolerance_factor",
+                l.bracket_tolerance_factor,
+                "must be at least 1",
+            );
+        }
         Ok(())
     }
 }

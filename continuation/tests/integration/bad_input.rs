@@ -192,6 +192,25 @@ fn bad_bounds_are_refused_at_the_start() {
         })
         .run(&start, predictor_corrector(3));
     assert!(matches!(r, Err(ContinuationError::InvalidOption { .. })));
+    for factor in [0.5, f64::NAN, f64::INFINITY] {
+        let r = Continuation::new(&p, options(Scheme::Order6))
+            .quiet(true)
+            .location(LocationOptions {
+                bracket_tolerance_factor: factor,
+                ..LocationOptions::default()
+            })
+            .run(&start, predictor_corrector(3));
+        assert!(
+            matches!(
+                r,
+                Err(ContinuationError::InvalidOption {
+                    name: "location.bracket_tolerance_factor",
+                    ..
+                })
+            ),
+            "{factor}: {r:?}"
+        );
+    }
 }
 
 #[test]
