@@ -452,8 +452,11 @@ pub(crate) fn locate<P: BvpProblem + ?Sized>(
         }
         if !exact_found {
             // The bracket's point is reported instead, so it is solved
-            // again, verified as every other event's point is.
-            ctx.samples.retain(|s| s.sigma != sigma);
+            // again, verified as every other event's point is, predicted
+            // and checked for continuity from the step's own samples: the
+            // bracket's unverified ones lie too close together to measure
+            // a move against.
+            ctx.samples = samples.to_vec();
             ctx.verified = true;
             let before = ctx.iterations;
             let verified = ctx.solve(sigma)?;
