@@ -75,6 +75,18 @@ impl InvalidBranch {
 }
 
 /// Validates a positive finite option.
+pub(crate) fn at_least_one(name: &'static str, value: f64) -> Result<(), ContinuationError> {
+    if value.is_finite() && value >= 1.0 {
+        Ok(())
+    } else {
+        Err(ContinuationError::InvalidOption {
+            name,
+            value,
+            reason: "must be at least 1",
+        })
+    }
+}
+
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), ContinuationError> {
     if value.is_finite() && value > 0.0 {
         Ok(())

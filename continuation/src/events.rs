@@ -22,7 +22,7 @@ use crate::augment::strip;
 use crate::branch_point::test_function;
 use crate::continuity::StepGeometry;
 use crate::inner_product::{combination_norm, PointView};
-use crate::rules::{StepFailure, StepRules};
+use crate::rules::{predicting, StepFailure, StepRules};
 use crate::sweep::{solve_at, sweep_solve_options, Sample};
 use crate::tangent::Tangent;
 use crate::tangent_problem::{bordered_determinant, pseudo_arclength_tangent};
@@ -275,9 +275,7 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
         let mut options =
             sweep_solve_options(self.solver.options(), self.rules, self.base.n_intervals());
         if !self.verified && options.error_control == ErrorControl::GlobalError {
-            options.error_control = ErrorControl::Residual;
-            options.rtol *= self.options.bracket_tolerance_factor;
-            options.atol *= self.options.bracket_tolerance_factor;
+            options = predicting(&options, self.options.bracket_tolerance_factor);
         }
         let (sol, _) = solve_at(
             self.problem,

@@ -12,7 +12,7 @@ use crate::branch::StepDiagnostics;
 use crate::continuity::{After, StepGeometry};
 use crate::corrector::newton_correction;
 use crate::direction::Direction;
-use crate::error::{positive, ContinuationError};
+use crate::error::{at_least_one, positive, ContinuationError};
 use crate::inner_product::{point_norm, PointView};
 use crate::predictor::Combination;
 use crate::step::{StepContext, StepOutcome, StepPoint, StopReason};
@@ -101,9 +101,7 @@ impl PredictorCorrectorOptions {
         if !(self.step_reduction > 0.0 && self.step_reduction < 1.0) {
             return bad("step_reduction", self.step_reduction, "must lie in (0, 1)");
         }
-        if !(self.step_increase >= 1.0 && self.step_increase.is_finite()) {
-            return bad("step_increase", self.step_increase, "must be at least 1");
-        }
+        at_least_one("step_increase", self.step_increase)?;
         if self.max_corrections == 0
             || self.fast_corrections == 0
             || self.fast_corrections > self.max_corrections

@@ -1,7 +1,7 @@
 //! What every solve of a continuation step is held to: the continuity
 //! checks, the user's guards and the work budget.
 
-use bvp_core::{Solution, SolveError, Solver, SolverOptions};
+use bvp_core::{ErrorControl, Solution, SolveError, Solver, SolverOptions};
 
 use crate::continuity::{ContinuityOptions, Guard, Rejection};
 use crate::inner_product::{combination_norm, PointView};
@@ -61,6 +61,18 @@ pub(crate) fn path_solver(options: SolverOptions) -> Solver {
         restarts: 0,
         ..options
     })
+}
+
+/// `options` for solves whose points only predict or start a verified
+/// solve (a sweep's sub-steps, a λ event's bracket): residual control,
+/// with the tolerances scaled by `factor`.
+pub(crate) fn predicting(options: &SolverOptions, factor: f64) -> SolverOptions {
+    SolverOptions {
+        error_control: ErrorControl::Residual,
+        rtol: options.rtol * factor,
+        atol: options.atol * factor,
+        ..options.clone()
+    }
 }
 
 /// Why a solve of a step did not give the next point.

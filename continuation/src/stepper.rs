@@ -14,7 +14,7 @@ use crate::builder::{Algorithm, Continuation};
 use crate::checkpoint::{Checkpoint, VERSION};
 use crate::continuity::ContinuityOptions;
 use crate::direction::Direction;
-use crate::error::{positive, ContinuationError};
+use crate::error::{at_least_one, positive, ContinuationError};
 use crate::events::{locate, Event, EventKind, Located, LocationOptions, Target};
 use crate::predictor_corrector::{self, PredictorCorrectorOptions, PredictorCorrectorState};
 use crate::progress::Progress;
@@ -158,9 +158,7 @@ impl Settings {
             );
         }
         let b = &self.budget;
-        if !(b.mesh_growth >= 1.0 && b.mesh_growth.is_finite()) {
-            return invalid("budget.mesh_growth", b.mesh_growth, "must be at least 1");
-        }
+        at_least_one("budget.mesh_growth", b.mesh_growth)?;
         if b.max_solves == 0 {
             return invalid("budget.max_solves", 0.0, "must be at least 1");
         }
@@ -174,13 +172,10 @@ impl Settings {
         if l.max_iterations == 0 {
             return invalid("location.max_iterations", 0.0, "must be at least 1");
         }
-        if !(l.bracket_tolerance_factor >= 1.0 && l.bracket_tolerance_factor.is_finite()) {
-            return invalid(
-                "location.bracket_tolerance_factor",
-                l.bracket_tolerance_factor,
-                "must be at least 1",
-            );
-        }
+        at_least_one(
+            "location.bracket_tolerance_factor",
+            l.bracket_tolerance_factor,
+        )?;
         Ok(())
     }
 }

@@ -12,10 +12,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::augment::{lift, strip};
 use crate::continuity::{After, StepGeometry};
-use crate::error::{positive, ContinuationError};
+use crate::error::{at_least_one, positive, ContinuationError};
 use crate::inner_product::{combination_norm, PointView};
 use crate::predictor::start_mesh;
-use crate::rules::{StepFailure, StepRules};
+use crate::rules::{predicting, StepFailure, StepRules};
 use crate::sweep_problem::SweepProblem;
 use crate::tangent::Tangent;
 
@@ -92,9 +92,7 @@ impl SubstepOptions {
                 reason,
             })
         };
-        if !(self.grow >= 1.0 && self.grow.is_finite()) {
-            return bad("substeps.grow", self.grow, "must be at least 1");
-        }
+        at_least_one("substeps.grow", self.grow)?;
         if !(self.shrink > 0.0 && self.shrink < 1.0) {
             return bad("substeps.shrink", self.shrink, "must lie in (0, 1)");
         }
@@ -104,13 +102,7 @@ impl SubstepOptions {
         if self.max_newton_iterations == 0 {
             return bad("substeps.max_newton_iterations", 0.0, "must be at least 1");
         }
-        if !(self.tolerance_factor >= 1.0 && self.tolerance_factor.is_finite()) {
-            return bad(
-                "substeps.tolerance_factor",
-                self.tolerance_factor,
-                "must be at least 1",
-            );
-        }
+        at_least_one("substeps.tolerance_factor", self.tolerance_factor)?;
         if self.max_damped_newton_steps == 0 {
             return bad(
                 "substeps.max_damped_newton_steps",
@@ -618,19 +610,20 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
     // Sub-steps only carry the sweep along; their accuracy is never
     // reported, so they skip the mesh-halving verification, and the point
     // the sweep ends on is verified once at the end.
-    let mut substep_options = SolverOptions {
+    let mut at_tolerances = SolverOptions {
         error_control: ErrorControl::Residual,
         ..sweep_solve_options(solver.options(), rules, base.n_intervals())
     };
-    substep_options.newton.max_iterations = options
+    at_tolerances.newton.max_iterations = options
         .max_newton_iterations
-        .min(substep_options.newton.max_iterations);
-    substep_options.newton.max_damped_steps = options.max_damped_newton_steps;
+        .min(at_tolerances.newton.max_iterations);
+    at_tolerances.newton.max_damped_steps = options.max_damped_newton_steps;
     let verified_end = solver.options().error_control == ErrorControl::GlobalError;
-    if verified_end {
-        substep_options.rtol *= options.tolerance_factor;
-        substep_options.atol *= options.tolerance_factor;
-    }
+    let substep_options = if verified_end {
+        predicting(&at_tolerances, options.tolerance_factor)
+    } else {
+        at_tolerances.clone()
+    };
     let stop = loop {
         let sigma = samples[samples.len() - 1].sigma;
         if sigma >= sigma_max {
@@ -726,11 +719,6 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
                 diagnostics.last_failure = Some(format!("verification of the end point: {e}"));
                 // Unverified, the end point still meets the residual
                 // indicators at the solver's own tolerances where it can.
-                let at_tolerances = SolverOptions {
-                    rtol: solver.options().rtol,
-                    atol: solver.options().atol,
-                    ..substep_options
-                };
                 let end = &samples[k - 1];
                 if let Ok(sol) = solver.solve_with(
                     &SweepProblem::new(problem, base, tangent),
