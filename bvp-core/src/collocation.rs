@@ -157,6 +157,7 @@ pub(crate) struct Collocation {
     w: Vec<f64>,
     /// Per interval D⁻¹ R_int of the last condensed right-hand side.
     dinv_rint: Vec<f64>,
+    /// Per interval the node and parameter corrections it couples to.
     z: Vec<f64>,
     bc_block: Vec<f64>,
     /// G_λ, which the solver does not use (λ is fixed).
@@ -197,7 +198,7 @@ impl Collocation {
             e: Vec::new(),
             w: Vec::new(),
             dinv_rint: Vec::new(),
-            z: vec![0.0; width],
+            z: Vec::new(),
             bc_block: vec![0.0; dims.n_bc() * width],
             dlambda: vec![0.0; dims.n_bc()],
             rhs: Vec::new(),
@@ -245,6 +246,7 @@ impl Collocation {
             (&mut self.e, big_n * n * mn),
             (&mut self.w, big_n * mn * width),
             (&mut self.dinv_rint, big_n * mn),
+            (&mut self.z, big_n * width),
         ] {
             resize_zeroed(v, Some(len), "collocation buffers")
                 .map_err(|e| linear_error(e, big_n))?;
@@ -408,16 +410,22 @@ impl Collocation {
         )
     }
 
-    /// The nodes as a batch of points with the iterate's values (valid
-    /// after `point_jacobians` or `residual`), evaluated on the calling
-    /// thread.
-    pub fn node_points(&self) -> Points<'_> {
-        let nodes = self.mesh.len();
-        Points::new(
-            &self.point_s[..nodes],
-            &self.point_y[..nodes * self.dims.n],
-            self.dims.n,
-        )
+    /// F_s at the nodes with the iterate's values (valid after
+    /// `point_jacobians` or `residual`) into `out`, one batch on the pool
+    /// when the Jacobians pass is threaded (a difference quotient of F is
+    /// as costly as they are).
+    pub fn node_ds<P: BvpProblem + ?Sized>(
+        &mut self,
+        problem: &P,
+        params: &[f64],
+        lambda: f64,
+        out: &mut [f64],
+    ) -> Result<(), PointError> {
+        let (nodes, n) = (self.mesh.len(), self.dims.n);
+        let (s, y) = (&self.point_s[..nodes], &self.point_y[..nodes * n]);
+        self.gates.run(Pass::Jacobians, |min_len| {
+            problem.ode_ds_batch(Points::with_min_len(s, y, n, min_len), params, lambda, out)
+        })
     }
 
     /// F_y at node k (valid after `point_jacobians`).
@@ -612,53 +620,61 @@ impl Collocation {
         for (r, g) in self.rhs[..nbc].iter_mut().zip(&res.bc) {
             *r = -g;
         }
-        for k in 0..big_n {
-            let dr = &mut self.dinv_rint[k * mn..(k + 1) * mn];
-            dr.copy_from_slice(&res.interior[k * mn..(k + 1) * mn]);
-            lu_solve(
-                &self.d_lu[k * mn * mn..(k + 1) * mn * mn],
-                mn,
-                &self.d_piv[k * mn..(k + 1) * mn],
-                dr,
-                1,
-            );
-            let out = &mut self.rhs[nbc + k * n..nbc + (k + 1) * n];
-            for (o, r) in out.iter_mut().zip(&res.node[k * n..(k + 1) * n]) {
-                *o = -r;
-            }
-            gemm_acc(
-                out,
-                n,
-                1,
-                &self.e[k * n * mn..(k + 1) * n * mn],
-                mn,
-                dr,
-                1.0,
-            );
-        }
+        let (d_lu, d_piv, e, w) = (&self.d_lu, &self.d_piv, &self.e, &self.w);
+        let (dinv_rint, z) = (&mut self.dinv_rint, &mut self.z);
+        let node_rhs = &mut self.rhs[nbc..nbc + big_n * n];
+        self.gates.run(Pass::StageCorrection, |min_len| {
+            dinv_rint
+                .par_chunks_mut(mn)
+                .zip(node_rhs.par_chunks_mut(n))
+                .with_min_len(min_len)
+                .enumerate()
+                .for_each(|(k, (dr, out))| {
+                    dr.copy_from_slice(&res.interior[k * mn..(k + 1) * mn]);
+                    lu_solve(
+                        &d_lu[k * mn * mn..(k + 1) * mn * mn],
+                        mn,
+                        &d_piv[k * mn..(k + 1) * mn],
+                        dr,
+                        1,
+                    );
+                    for (o, r) in out.iter_mut().zip(&res.node[k * n..(k + 1) * n]) {
+                        *o = -r;
+                    }
+                    gemm_acc(out, n, 1, &e[k * n * mn..(k + 1) * n * mn], mn, dr, 1.0);
+                });
+        });
         self.system
             .solve_in_place(&mut self.rhs)
             .map_err(|e| linear_error(e, big_n))?;
         delta.y.copy_from_slice(&self.rhs[..n * (big_n + 1)]);
         delta.params.copy_from_slice(&self.rhs[n * (big_n + 1)..]);
-        let z = &mut self.z;
-        for k in 0..big_n {
-            z[..2 * n].copy_from_slice(&delta.y[k * n..(k + 2) * n]);
-            z[2 * n..].copy_from_slice(&delta.params);
-            let out = &mut delta.stages[k * mn..(k + 1) * mn];
-            for (o, d) in out.iter_mut().zip(&self.dinv_rint[k * mn..(k + 1) * mn]) {
-                *o = -d;
-            }
-            gemm_acc(
-                out,
-                mn,
-                1,
-                &self.w[k * mn * width..(k + 1) * mn * width],
-                width,
-                z,
-                -1.0,
-            );
-        }
+        let (dy, dp) = (&delta.y, &delta.params);
+        let dinv_rint = &self.dinv_rint;
+        self.gates.run(Pass::StageCorrection, |min_len| {
+            delta
+                .stages
+                .par_chunks_mut(mn)
+                .zip(z.par_chunks_mut(width))
+                .with_min_len(min_len)
+                .enumerate()
+                .for_each(|(k, (out, zk))| {
+                    zk[..2 * n].copy_from_slice(&dy[k * n..(k + 2) * n]);
+                    zk[2 * n..].copy_from_slice(dp);
+                    for (o, d) in out.iter_mut().zip(&dinv_rint[k * mn..(k + 1) * mn]) {
+                        *o = -d;
+                    }
+                    gemm_acc(
+                        out,
+                        mn,
+                        1,
+                        &w[k * mn * width..(k + 1) * mn * width],
+                        width,
+                        zk,
+                        -1.0,
+                    );
+                });
+        });
         Ok(())
     }
 }

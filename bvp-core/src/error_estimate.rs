@@ -37,8 +37,8 @@ pub(crate) fn second_derivatives<P: BvpProblem + ?Sized>(
     let n = colloc.dims.n;
     colloc.point_jacobians(problem, x, lambda, true)?;
     let mut ypp = vec![0.0; colloc.mesh.len() * n];
-    problem
-        .ode_ds_batch(colloc.node_points(), &x.params, lambda, &mut ypp)
+    colloc
+        .node_ds(problem, &x.params, lambda, &mut ypp)
         .map_err(|e| point_error(Evaluation::OdeDs, &colloc.mesh, e))?;
     check_chunks(&ypp, n, n, Evaluation::OdeDs, |k| colloc.mesh[k])?;
     let node_f = colloc.node_f();

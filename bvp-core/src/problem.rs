@@ -191,6 +191,17 @@ impl<'a> Points<'a> {
         out_all: &mut [f64],
         eval: impl Fn(f64, &[f64], &mut [f64]) -> Evaluated + Sync,
     ) -> Result<(), PointError> {
+        self.for_each_indexed(out_all, |_, s, y, out| eval(s, y, out))
+    }
+
+    /// [`Points::for_each`] with the point's index first, `eval(i, s, y,
+    /// out)`: how a problem that wraps another reads what it computed for
+    /// point i in one batch before.
+    pub fn for_each_indexed(
+        &self,
+        out_all: &mut [f64],
+        eval: impl Fn(usize, f64, &[f64], &mut [f64]) -> Evaluated + Sync,
+    ) -> Result<(), PointError> {
         if self.is_empty() {
             return Ok(());
         }
@@ -201,7 +212,7 @@ impl<'a> Points<'a> {
             .with_min_len(self.min_len)
             .enumerate()
             .filter_map(|(i, out)| {
-                eval(self.s[i], &self.y[i * n..(i + 1) * n], out)
+                eval(i, self.s[i], &self.y[i * n..(i + 1) * n], out)
                     .err()
                     .map(|e| (i, e))
             })

@@ -1,7 +1,8 @@
 //! Spreading the solver's per-point and per-interval passes over threads.
 //!
 //! A pass (F at every collocation point, the Jacobians at every point, the
-//! condensation of every interval, the error indicator of every interval)
+//! condensation of every interval, the stage corrections of every interval,
+//! the error indicator of every interval)
 //! computes each item by the same arithmetic on whichever thread runs it and
 //! reduces nothing across items, so its result is bit for bit the same in
 //! every mode; errors are reported for the first failing item in mesh
@@ -42,6 +43,9 @@ pub(crate) enum Pass {
     Jacobians,
     /// The per-interval elimination of the interior stages.
     Condensation,
+    /// The per-interval stage parts of a Newton correction: D⁻¹ r before
+    /// the global solve, the stages from the node corrections after it.
+    StageCorrection,
     /// The defect quadrature of the error indicators.
     Estimate,
 }
@@ -50,14 +54,14 @@ pub(crate) enum Pass {
 #[derive(Clone, Debug)]
 pub(crate) struct Gates {
     threading: Threading,
-    parallel: [bool; 4],
+    parallel: [bool; 5],
 }
 
 impl Gates {
     pub fn new(threading: Threading) -> Self {
         Self {
             threading,
-            parallel: [false; 4],
+            parallel: [false; 5],
         }
     }
 

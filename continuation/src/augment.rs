@@ -141,27 +141,6 @@ impl Batch {
     }
 }
 
-/// `eval` at every point of a batch (s, its augmented value, its output
-/// chunk, its augmented Jacobian blocks when `jac` is given), the first
-/// error reported with its point.
-pub(crate) fn each_point(
-    points: &Points<'_>,
-    out: &mut [f64],
-    mut eval: impl FnMut(usize, f64, &[f64], &mut [f64]) -> Evaluated,
-) -> Result<(), PointError> {
-    if points.is_empty() {
-        return Ok(());
-    }
-    let (n, len) = (points.n(), out.len() / points.len());
-    for (i, (&s, chunk)) in points.s().iter().zip(out.chunks_exact_mut(len)).enumerate() {
-        eval(i, s, &points.y()[i * n..(i + 1) * n], chunk).map_err(|source| PointError {
-            point: Some(i),
-            source,
-        })?;
-    }
-    Ok(())
-}
-
 /// The augmented Jacobian blocks of one point of a batch's chunk (laid out
 /// as [`BvpProblem::ode_jacobian_batch`] writes them) for dimensions `d`.
 pub(crate) fn jacobian_blocks(chunk: &mut [f64], d: Dims) -> OdeJacobian<'_> {

@@ -34,7 +34,7 @@ use bvp_core::{
     OdeJacobian, PiecewisePolynomial, PointError, Points, Solution, SolveError, Solver,
 };
 
-use crate::augment::{dot, each_point, jacobian_blocks, Batch, BcJac, OdeJac};
+use crate::augment::{dot, jacobian_blocks, Batch, BcJac, OdeJac};
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
 
@@ -122,9 +122,9 @@ impl<'a, P: BvpProblem + ?Sized> BorderedProblem<'a, P> {
         &self,
         points: &Points<'_>,
         out: &mut [f64],
-        mut eval: impl FnMut(f64, &[f64], &mut Scratch, &mut [f64]),
+        eval: impl Fn(f64, &[f64], &mut Scratch, &mut [f64]) + Sync,
     ) -> Result<(), PointError> {
-        let (sc, batch) = (&mut *self.scratch.take(), &mut *self.batch.take());
+        let batch = &mut *self.batch.take();
         batch.gather(points, self.dims.n, |_, s, out| {
             self.point.eval_into(s, out)
         });
@@ -134,7 +134,9 @@ impl<'a, P: BvpProblem + ?Sized> BorderedProblem<'a, P> {
             &self.point.function.params,
             self.point.lambda,
         )?;
-        each_point(points, out, |i, s, x, chunk| {
+        let batch = &*batch;
+        points.for_each_indexed(out, |i, s, x, chunk| {
+            let sc = &mut *self.scratch.take();
             sc.jac.load(batch.jacobians(i, self.dims));
             self.normal.function.eval_into(s, &mut sc.t);
             eval(s, x, sc, chunk);

@@ -19,7 +19,7 @@ use bvp_core::{
 };
 
 use crate::augment::dot;
-use crate::augment::{augmented_dims, each_point, jacobian_blocks, strip, Batch, BcJac, OdeJac};
+use crate::augment::{augmented_dims, jacobian_blocks, strip, Batch, BcJac, OdeJac};
 use crate::predictor::Combination;
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
@@ -179,9 +179,11 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for CorrectorProblem<'_, P> {
         out: &mut [f64],
     ) -> Result<(), PointError> {
         let n = self.dims.n;
-        let (sc, batch) = (&mut *self.scratch.take(), &mut *self.batch.take());
+        let batch = &mut *self.batch.take();
         self.linearize_batch(&points, batch, true)?;
-        each_point(&points, out, |i, s, x, chunk| {
+        let batch = &*batch;
+        points.for_each_indexed(out, |i, s, x, chunk| {
+            let sc = &mut *self.scratch.take();
             sc.f.copy_from_slice(&batch.f[i * n..(i + 1) * n]);
             sc.jac.load(batch.jacobians(i, self.dims));
             self.rows(s, x, q, sc, chunk);
@@ -222,10 +224,12 @@ impl<P: BvpProblem + ?Sized> BvpProblem for CorrectorProblem<'_, P> {
         _mu: f64,
         jac: &mut [f64],
     ) -> Result<(), PointError> {
-        let (sc, batch) = (&mut *self.scratch.take(), &mut *self.batch.take());
+        let batch = &mut *self.batch.take();
         self.linearize_batch(&points, batch, false)?;
+        let batch = &*batch;
         let aug = augmented_dims(self.dims);
-        each_point(&points, jac, |i, s, _, chunk| {
+        points.for_each_indexed(jac, |i, s, _, chunk| {
+            let sc = &mut *self.scratch.take();
             sc.jac.load(batch.jacobians(i, self.dims));
             self.fill_jacobian(s, sc, jacobian_blocks(chunk, aug));
             Ok(())

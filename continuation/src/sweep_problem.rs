@@ -19,7 +19,7 @@ use bvp_core::{
 };
 
 use crate::augment::dot;
-use crate::augment::{augmented_dims, each_point, jacobian_blocks, Batch, BcJac, OdeJac};
+use crate::augment::{augmented_dims, jacobian_blocks, Batch, BcJac, OdeJac};
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
 
@@ -125,13 +125,15 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for SweepProblem<'_, P> {
         f: &mut [f64],
     ) -> Result<(), PointError> {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let (sc, batch) = (&mut *self.scratch.take(), &mut *self.batch.take());
+        let batch = &mut *self.batch.take();
         let na = n + 1;
         batch.gather(&points, n, |i, _, out| {
             out.copy_from_slice(&points.y()[i * na..i * na + n]);
         });
         batch.eval_f(self.problem, &points, &q[..np], q[np])?;
-        each_point(&points, f, |i, s, x, out| {
+        let batch = &*batch;
+        points.for_each_indexed(f, |i, s, x, out| {
+            let sc = &mut *self.scratch.take();
             out[..n].copy_from_slice(&batch.f[i * n..(i + 1) * n]);
             out[n] = self.w_row(s, x, q, sigma, sc);
             Ok(())
@@ -172,14 +174,16 @@ impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
         jac: &mut [f64],
     ) -> Result<(), PointError> {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let (sc, batch) = (&mut *self.scratch.take(), &mut *self.batch.take());
+        let batch = &mut *self.batch.take();
         let na = n + 1;
         batch.gather(&points, n, |i, _, out| {
             out.copy_from_slice(&points.y()[i * na..i * na + n]);
         });
         batch.eval_jacobians(self.problem, &points, &q[..np], q[np])?;
+        let batch = &*batch;
         let aug = augmented_dims(self.dims);
-        each_point(&points, jac, |i, s, _, chunk| {
+        points.for_each_indexed(jac, |i, s, _, chunk| {
+            let sc = &mut *self.scratch.take();
             sc.jac.load(batch.jacobians(i, self.dims));
             self.fill_jacobian(s, sc, jacobian_blocks(chunk, aug));
             Ok(())

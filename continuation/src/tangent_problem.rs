@@ -22,9 +22,7 @@ use bvp_core::{
     Solution, SolveError, Solver, SolverOptions,
 };
 
-use crate::augment::{
-    augmented_dims, dot, each_point, jacobian_blocks, strip, Batch, BcJac, OdeJac,
-};
+use crate::augment::{augmented_dims, dot, jacobian_blocks, strip, Batch, BcJac, OdeJac};
 use std::sync::{Mutex, PoisonError};
 
 use crate::scratch::Pool;
@@ -123,7 +121,7 @@ impl<'a, P: BvpProblem + ?Sized> Linearization<'a, P> {
         &self,
         points: &Points<'_>,
         out: &mut [f64],
-        mut eval: impl FnMut(f64, &[f64], &[f64], &mut [f64]),
+        eval: impl Fn(f64, &[f64], &[f64], &mut [f64]) + Sync,
     ) -> Result<(), PointError> {
         let mut sets = self
             .point_sets
@@ -141,7 +139,7 @@ impl<'a, P: BvpProblem + ?Sized> Linearization<'a, P> {
             }
         };
         let set = &sets[k];
-        each_point(points, out, |_, s, x, chunk| {
+        points.for_each_indexed(out, |_, s, x, chunk| {
             if let Some(jacobians) = set.jacobians_at(s) {
                 eval(s, x, jacobians, chunk);
             }
@@ -211,11 +209,11 @@ impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
         &self,
         points: &Points<'_>,
         out: &mut [f64],
-        mut eval: impl FnMut(f64, &[f64], &mut Scratch, &mut [f64]),
+        eval: impl Fn(f64, &[f64], &mut Scratch, &mut [f64]) + Sync,
     ) -> Result<(), PointError> {
-        let sc = &mut *self.scratch.take();
         self.linearization
             .each_point(points, out, |s, x, jacobians, chunk| {
+                let sc = &mut *self.scratch.take();
                 sc.jac.load(jacobians);
                 eval(s, x, sc, chunk);
             })

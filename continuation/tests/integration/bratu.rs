@@ -1,7 +1,7 @@
 //! Bratu's problem around its fold with both algorithms and both schemes.
 
 use crate::common::*;
-use bvp_core::Scheme;
+use bvp_core::{Scheme, SolverOptions, Threading};
 use bvp_testset::Bratu;
 use continuation::*;
 
@@ -142,5 +142,69 @@ fn sub_steps_at_coarser_tolerances_leave_the_reported_points_unchanged() {
             (ua - ub).abs() < 1e-7 * ua.abs().max(1.0),
             "σ = {sa}: u'(0) = {ua} and {ub}"
         );
+    }
+}
+
+/// Both algorithms, their tangents and their events evaluate the augmented
+/// problems point by point with the same arithmetic on whichever thread:
+/// every pass on the calling thread and every pass on the pool give the
+/// same branch bit for bit.
+#[test]
+fn branches_are_identical_on_one_thread_and_on_the_pool() {
+    let solve = |threading: Threading, algorithm: Algorithm| -> Branch {
+        let options = SolverOptions {
+            threading,
+            ..options(Scheme::Order6)
+        };
+        let start = bratu_start(Scheme::Order6);
+        let p = bratu();
+        let cont = Continuation::new(&p, options)
+            .quiet(true)
+            .event(Event::lambda(2.0))
+            .monitor("u'(0)", |s| s.eval(0.0)[1]);
+        completed(cont.run(&start, algorithm))
+    };
+    let algorithms = || {
+        [
+            sweep(vec![1.5; 8], Direction::IncreasingLambda),
+            predictor_corrector(30),
+        ]
+    };
+    for (one, pool) in algorithms().into_iter().zip(algorithms()) {
+        let label = format!("{one:?}");
+        let (a, b) = (
+            solve(Threading::Sequential, one),
+            solve(Threading::Parallel, pool),
+        );
+        assert!(!a.points.is_empty(), "{label}: no points");
+        assert_eq!(a.points.len(), b.points.len(), "{label}: points");
+        assert_eq!(a.special.len(), b.special.len(), "{label}: special points");
+        for (p, q) in a
+            .points
+            .iter()
+            .chain(&a.special)
+            .zip(b.points.iter().chain(&b.special))
+        {
+            assert_eq!(p.kind, q.kind, "{label}: point {}", p.index);
+            assert_eq!(
+                (p.lambda.to_bits(), p.sigma.to_bits(), p.tau.to_bits()),
+                (q.lambda.to_bits(), q.sigma.to_bits(), q.tau.to_bits()),
+                "{label}: point {} at λ = {} and {}",
+                p.index,
+                p.lambda,
+                q.lambda
+            );
+            assert_eq!(
+                p.solution.function.mesh, q.solution.function.mesh,
+                "{label}"
+            );
+            let bits = |y: &[f64]| y.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            assert_eq!(
+                bits(&p.solution.function.y),
+                bits(&q.solution.function.y),
+                "{label}: point {}",
+                p.index
+            );
+        }
     }
 }
