@@ -11,7 +11,7 @@ use bvp_core::{
 use serde::{Deserialize, Serialize};
 
 use crate::augment::{lift, strip};
-use crate::continuity::{After, StepGeometry};
+use crate::continuity::{After, ContinuityOptions, StepGeometry};
 use crate::error::{at_least_one, positive, ContinuationError};
 use crate::inner_product::{combination_norm, PointView};
 use crate::predictor::start_mesh;
@@ -28,7 +28,11 @@ pub struct SubstepOptions {
     /// Δσ floor as a fraction of σ_max(j): below it the sweep stops with its
     /// last accepted point. Default 1e-6.
     pub min_fraction: f64,
-    /// Δσ growth after an easy sub-step (see `fast_jacobians`). Default 2.
+    /// Δσ growth after an easy sub-step (see `fast_jacobians`). With the
+    /// continuity checks on, an accepted sub-step's Δσ also changes by at
+    /// most what would bring its measured turn and distance ratio to 0.8 of
+    /// their limits (but never below `shrink`), so that the next sub-step
+    /// is not rejected for growing past them. Default 2.
     pub grow: f64,
     /// Δσ reduction after a failed or rejected sub-step. Default 0.5.
     pub shrink: f64,
@@ -440,6 +444,30 @@ pub(crate) fn sweep_solve_options(
     }
 }
 
+/// Share of the continuity limits the next sub-step is sized to reach.
+const GEOMETRIC_SAFETY: f64 = 0.8;
+
+/// The factor by which Δσ may change after an accepted sub-step whose
+/// `geometry` was measured: both the path's turn and the distance ratio of
+/// a secant prediction grow about linearly with Δσ, so the next sub-step
+/// is sized to reach [`GEOMETRIC_SAFETY`] of the nearer limit, where a
+/// doubled Δσ would cross it and be rejected. Unbounded when the checks
+/// are off or the step too short to measure.
+fn geometric_room(geometry: &StepGeometry, continuity: &ContinuityOptions) -> f64 {
+    if !continuity.enabled {
+        return f64::INFINITY;
+    }
+    let room = |measured: f64, limit: f64| {
+        if measured > 0.0 {
+            GEOMETRIC_SAFETY * limit / measured
+        } else {
+            f64::INFINITY
+        }
+    };
+    room(geometry.angle_degrees, continuity.max_angle_degrees)
+        .min(room(geometry.distance_ratio, continuity.max_distance_ratio))
+}
+
 /// Solves (D.14) at one σ from the samples' prediction and checks that the
 /// solution continues the sampled path: its distance from the predictor,
 /// the turn of the secant, and the guards.
@@ -684,9 +712,9 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
                 {
                     break SweepStop::StopEvent;
                 }
-                if fast {
-                    step = (step * options.grow).min(sigma_max);
-                }
+                let grow = if fast { options.grow } else { 1.0 };
+                let room = geometric_room(&geometry, rules.continuity).max(options.shrink);
+                step = (step * grow.min(room)).min(sigma_max).max(floor);
             }
             Err(failure) => {
                 if let StepFailure::Rejected(_) = failure {
@@ -746,8 +774,42 @@ pub(crate) fn sweep<P: BvpProblem + ?Sized>(
 
 #[cfg(test)]
 mod tests {
-    use super::SubstepOptions;
+    use super::{geometric_room, SubstepOptions, GEOMETRIC_SAFETY};
+    use crate::continuity::{ContinuityOptions, StepGeometry};
     use crate::error::ContinuationError;
+
+    #[test]
+    fn the_next_sub_step_is_sized_to_the_nearer_continuity_limit() {
+        let limits = ContinuityOptions::default();
+        let room = |angle_degrees, distance_ratio| {
+            geometric_room(
+                &StepGeometry {
+                    distance_ratio,
+                    angle_degrees,
+                },
+                &limits,
+            )
+        };
+        // Half the angle limit and a tenth of the distance limit: the turn
+        // binds, and Δσ may grow to 0.8 of what would reach it.
+        let half = 0.5 * limits.max_angle_degrees;
+        assert_eq!(
+            room(half, 0.1 * limits.max_distance_ratio),
+            2.0 * GEOMETRIC_SAFETY
+        );
+        // Past 0.8 of the distance limit the next sub-step is shorter.
+        let near = room(1.0, 0.9 * limits.max_distance_ratio);
+        assert!((near - GEOMETRIC_SAFETY / 0.9).abs() < 1e-15 && near < 1.0);
+        // Unmeasured (a step too short for its direction to stand out) or
+        // unchecked: no bound.
+        assert_eq!(room(0.0, 0.0), f64::INFINITY);
+        let off = ContinuityOptions::off();
+        let geometry = StepGeometry {
+            distance_ratio: 0.49,
+            angle_degrees: 19.0,
+        };
+        assert_eq!(geometric_room(&geometry, &off), f64::INFINITY);
+    }
 
     #[test]
     fn a_sub_step_without_newton_iterations_is_refused() {
