@@ -91,29 +91,34 @@ fn point_jacobian_len(dims: Dims) -> usize {
 
 /// The first non-finite value among the first `checked` entries of each
 /// `len`-long chunk of `values`, in chunk order, as the error of the point
-/// `s(k)` of chunk k.
+/// `s(k)` of chunk k; the chunks are scanned in pool tasks of at least
+/// `min_len` (`usize::MAX`: on the calling thread).
 pub(crate) fn check_chunks(
     values: &[f64],
     len: usize,
     checked: usize,
     evaluation: Evaluation,
     s: impl Fn(usize) -> f64,
+    min_len: usize,
 ) -> Result<(), SolveError> {
-    for (k, chunk) in values.chunks(len).enumerate() {
-        if let Some(component) = chunk[..checked].iter().position(|v| !v.is_finite()) {
-            return Err(SolveError::NonFinite {
-                evaluation,
-                s: s(k),
-                component,
-            });
-        }
+    let bad = |chunk: &[f64]| chunk[..checked].iter().position(|v| !v.is_finite());
+    let first = values
+        .par_chunks(len.max(1))
+        .with_min_len(min_len)
+        .position_first(|chunk| bad(chunk).is_some());
+    match first {
+        Some(k) => Err(SolveError::NonFinite {
+            evaluation,
+            s: s(k),
+            component: bad(&values[k * len..]).unwrap_or_default(),
+        }),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 fn check_finite(values: &[f64], evaluation: Evaluation, s: f64) -> Result<(), SolveError> {
     let len = values.len().max(1);
-    check_chunks(values, len, values.len(), evaluation, |_| s)
+    check_chunks(values, len, values.len(), evaluation, |_| s, usize::MAX)
 }
 
 /// A batched evaluation's error as the solver's, at its point of `s` (the
@@ -333,7 +338,14 @@ impl Collocation {
         if let Some(e) = failed {
             return Err(point_error(Evaluation::Ode, &self.point_s, e));
         }
-        check_chunks(&self.point_f, n, n, Evaluation::Ode, |k| self.point_s[k])?;
+        check_chunks(
+            &self.point_f,
+            n,
+            n,
+            Evaluation::Ode,
+            |k| self.point_s[k],
+            usize::MAX,
+        )?;
         for k in 0..big_n {
             let h = self.mesh[k + 1] - self.mesh[k];
             let yk = &it.y[k * n..(k + 1) * n];
@@ -390,24 +402,24 @@ impl Collocation {
         let len = point_jacobian_len(self.dims);
         let count = self.gather(it, nodes_only);
         let jac = &mut self.point_jac[..count * len];
-        jac.fill(0.0);
         let (point_s, point_y) = (&self.point_s[..count], &self.point_y[..count * n]);
-        let failed = self.gates.run(Pass::Jacobians, |min_len| {
+        self.gates.run(Pass::Jacobians, |min_len| {
+            jac.par_chunks_mut(len)
+                .with_min_len(min_len)
+                .for_each(|chunk| chunk.fill(0.0));
             let points = Points::with_min_len(point_s, point_y, n, min_len);
             problem
                 .ode_jacobian_batch(points, &it.params, lambda, jac)
-                .err()
-        });
-        if let Some(e) = failed {
-            return Err(point_error(Evaluation::OdeJacobian, point_s, e));
-        }
-        check_chunks(
-            &self.point_jac[..count * len],
-            len,
-            n * (n + np),
-            Evaluation::OdeJacobian,
-            |k| self.point_s[k],
-        )
+                .map_err(|e| point_error(Evaluation::OdeJacobian, point_s, e))?;
+            check_chunks(
+                jac,
+                len,
+                n * (n + np),
+                Evaluation::OdeJacobian,
+                |k| point_s[k],
+                min_len,
+            )
+        })
     }
 
     /// F_s at the nodes with the iterate's values (valid after

@@ -40,7 +40,14 @@ pub(crate) fn second_derivatives<P: BvpProblem + ?Sized>(
     colloc
         .node_ds(problem, &x.params, lambda, &mut ypp)
         .map_err(|e| point_error(Evaluation::OdeDs, &colloc.mesh, e))?;
-    check_chunks(&ypp, n, n, Evaluation::OdeDs, |k| colloc.mesh[k])?;
+    check_chunks(
+        &ypp,
+        n,
+        n,
+        Evaluation::OdeDs,
+        |k| colloc.mesh[k],
+        usize::MAX,
+    )?;
     let node_f = colloc.node_f();
     for (k, out) in ypp.chunks_exact_mut(n).enumerate() {
         let fy = colloc.node_jacobian(k);
@@ -115,7 +122,7 @@ pub(crate) fn estimate<P: BvpProblem + ?Sized>(
         problem
             .ode_batch(points, &x.params, lambda, quad_f)
             .map_err(|e| point_error(Evaluation::Ode, quad_s, e))?;
-        check_chunks(quad_f, n, n, Evaluation::Ode, |i| quad_s[i])?;
+        check_chunks(quad_f, n, n, Evaluation::Ode, |i| quad_s[i], min_len)?;
         let (quad_slope, quad_f) = (&*quad_slope, &*quad_f);
         local
             .par_iter_mut()

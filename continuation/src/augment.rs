@@ -87,22 +87,20 @@ pub(crate) struct Batch {
 }
 
 impl Batch {
-    /// Sets y at every point to `value(i, s, out)` (n entries).
+    /// Sets y at every point to `value(i, s, out)` (n entries), on the
+    /// pool when the batch's pass is threaded (an interpolant's value costs
+    /// about as much as a cheap problem's F).
     pub fn gather(
         &mut self,
         points: &Points<'_>,
         n: usize,
-        mut value: impl FnMut(usize, f64, &mut [f64]),
-    ) {
+        value: impl Fn(usize, f64, &mut [f64]) + Sync,
+    ) -> Result<(), PointError> {
         self.y.resize(points.len() * n, 0.0);
-        for (i, (&s, out)) in points
-            .s()
-            .iter()
-            .zip(self.y.chunks_exact_mut(n))
-            .enumerate()
-        {
+        points.for_each_indexed(&mut self.y, |i, s, _, out| {
             value(i, s, out);
-        }
+            Ok(())
+        })
     }
 
     /// F of `problem` at the gathered values, in one batched call.

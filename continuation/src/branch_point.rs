@@ -127,7 +127,7 @@ impl<'a, P: BvpProblem + ?Sized> BorderedProblem<'a, P> {
         let batch = &mut *self.batch.take();
         batch.gather(points, self.dims.n, |_, s, out| {
             self.point.eval_into(s, out)
-        });
+        })?;
         batch.eval_jacobians(
             self.problem,
             points,

@@ -143,7 +143,7 @@ impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
     ) -> Result<(), PointError> {
         batch.gather(points, self.dims.n, |_, s, out| {
             self.iterate.eval_into(s, out)
-        });
+        })?;
         let lam = self.iterate.lambda;
         if with_f {
             batch.eval_f(self.problem, points, &self.params, lam)?;

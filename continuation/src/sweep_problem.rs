@@ -129,7 +129,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for SweepProblem<'_, P> {
         let na = n + 1;
         batch.gather(&points, n, |i, _, out| {
             out.copy_from_slice(&points.y()[i * na..i * na + n]);
-        });
+        })?;
         batch.eval_f(self.problem, &points, &q[..np], q[np])?;
         let batch = &*batch;
         points.for_each_indexed(f, |i, s, x, out| {
@@ -178,7 +178,7 @@ impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
         let na = n + 1;
         batch.gather(&points, n, |i, _, out| {
             out.copy_from_slice(&points.y()[i * na..i * na + n]);
-        });
+        })?;
         batch.eval_jacobians(self.problem, &points, &q[..np], q[np])?;
         let batch = &*batch;
         let aug = augmented_dims(self.dims);

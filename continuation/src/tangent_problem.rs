@@ -47,9 +47,10 @@ struct Scratch {
 /// Most point sets a [`Linearization`] keeps; the oldest goes first.
 const KEPT_POINT_SETS: usize = 4;
 
-/// The user's Jacobians at one set of points, in increasing s.
+/// The user's Jacobians at one set of points, as the batch left them.
 struct PointSet {
-    s: Vec<f64>,
+    /// The points in increasing s, each with its index in the batch.
+    s: Vec<(f64, usize)>,
     /// Entries per point.
     len: usize,
     jacobians: Vec<f64>,
@@ -58,7 +59,8 @@ struct PointSet {
 impl PointSet {
     /// The Jacobians at `s`, if the set has that point.
     fn jacobians_at(&self, s: f64) -> Option<&[f64]> {
-        let i = self.s.binary_search_by(|x| x.total_cmp(&s)).ok()?;
+        let k = self.s.binary_search_by(|x| x.0.total_cmp(&s)).ok()?;
+        let i = self.s[k].1;
         Some(&self.jacobians[i * self.len..(i + 1) * self.len])
     }
 
@@ -151,23 +153,19 @@ impl<'a, P: BvpProblem + ?Sized> Linearization<'a, P> {
     fn evaluate(&self, points: &Points<'_>) -> Result<PointSet, PointError> {
         let d = self.dims;
         let mut batch = Batch::default();
-        batch.gather(points, d.n, |_, s, out| self.point.eval_into(s, out));
+        batch.gather(points, d.n, |_, s, out| self.point.eval_into(s, out))?;
         batch.eval_jacobians(
             self.problem,
             points,
             &self.point.function.params,
             self.lambda,
         )?;
-        let mut order: Vec<usize> = (0..points.len()).collect();
-        order.sort_by(|&a, &b| points.s()[a].total_cmp(&points.s()[b]));
+        let mut s: Vec<(f64, usize)> = points.s().iter().copied().zip(0..).collect();
+        s.sort_by(|a, b| a.0.total_cmp(&b.0));
         Ok(PointSet {
             len: d.n * (d.n + d.n_params + 1),
-            s: order.iter().map(|&i| points.s()[i]).collect(),
-            jacobians: order
-                .iter()
-                .flat_map(|&i| batch.jacobians(i, d))
-                .copied()
-                .collect(),
+            s,
+            jacobians: std::mem::take(&mut batch.jac),
         })
     }
 }
