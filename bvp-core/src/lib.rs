@@ -53,7 +53,7 @@ pub use problem::{
 };
 pub use residuals::{residuals, Residuals};
 pub use scheme::Scheme;
-pub use solution::Solution;
+pub use solution::{Solution, Verification};
 pub use solver::{solve, Solver};
 pub use stats::{work_totals, MeshRecord, SolveStats, WorkTotals};
 pub use threading::{Threading, AUTO_MIN_PASS};

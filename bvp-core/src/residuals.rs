@@ -3,10 +3,11 @@
 //! solutions (a start handed to continuation need not come from the solver).
 
 use crate::error::{Evaluation, SolveError};
-use crate::options::SolverOptions;
+use crate::options::{ErrorControl, SolverOptions};
 use crate::problem::BvpProblem;
 use crate::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
 use crate::solution::Solution;
+use crate::solver::MIN_AMPLIFICATION;
 
 /// The residuals of a function S with respect to a BVP.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,6 +23,29 @@ impl Residuals {
     /// Whether both residuals are within the tolerances of `options`.
     pub fn within(&self, options: &SolverOptions) -> bool {
         self.max_defect <= 1.0 && self.bc_residual <= options.bc_tol
+    }
+
+    /// Whether the solver would accept `solution`, whose residuals these
+    /// are, at the tolerances of `options`: [`Self::within`], or, under
+    /// [`ErrorControl::GlobalError`], a verification that accepted it with
+    /// the same scheme at these or tighter tolerances
+    /// ([`Solution::verified`]) and a defect such an acceptance admits. A
+    /// verified solution's defect indicator may exceed the tolerance: the
+    /// indicator overstates the global error by O(1/h), and the solver
+    /// accepts a mesh whose indicator is up to 1/`MIN_AMPLIFICATION` (1000)
+    /// tolerances when its verification holds; beyond that the defect says
+    /// the solution is not one of this problem.
+    pub fn accepted(&self, solution: &Solution, options: &SolverOptions) -> bool {
+        if self.within(options) {
+            return true;
+        }
+        let verified = solution.verified.is_some_and(|v| {
+            v.rtol <= options.rtol && v.atol <= options.atol && solution.scheme == options.scheme
+        });
+        options.error_control == ErrorControl::GlobalError
+            && verified
+            && self.max_defect <= 1.0 / MIN_AMPLIFICATION
+            && self.bc_residual <= options.bc_tol
     }
 }
 

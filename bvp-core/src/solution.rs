@@ -30,6 +30,12 @@ pub struct Solution {
     pub max_error: f64,
     /// Max norm of the boundary residual G.
     pub bc_residual: f64,
+    /// The tolerances at which a mesh-halving verification
+    /// ([`crate::ErrorControl::GlobalError`]) accepted this solution; `None`
+    /// when none did (residual control, a guess, a solution read from an
+    /// older file).
+    #[serde(default)]
+    pub verified: Option<Verification>,
     /// Determinant of the last Newton matrix factorized on the solution's
     /// mesh (at the final iterate, or under Jacobian reuse at an iterate a
     /// few contractions before it); `None` where no factorization belongs to
@@ -44,6 +50,17 @@ pub struct Solution {
     pub parameter_derivative: Option<Box<PiecewisePolynomial>>,
     /// Work done to compute it.
     pub stats: SolveStats,
+}
+
+/// The tolerances a global-error verification accepted a solution at: its
+/// Richardson estimate against the solve on the halved mesh was within
+/// them.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Verification {
+    /// Relative tolerance.
+    pub rtol: f64,
+    /// Absolute tolerance.
+    pub atol: f64,
 }
 
 impl Solution {

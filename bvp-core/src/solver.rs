@@ -15,7 +15,7 @@ use crate::newton::{newton, NOISE_ULPS};
 use crate::options::{ErrorControl, SolverOptions};
 use crate::piecewise::PiecewisePolynomial;
 use crate::problem::{BvpProblem, Dims};
-use crate::solution::Solution;
+use crate::solution::{Solution, Verification};
 use crate::stats::{record_work, MeshRecord, SolveStats};
 use crate::threading::Gates;
 
@@ -23,7 +23,7 @@ use crate::threading::Gates;
 /// to set the mesh target; beyond them the estimates are not trusted to
 /// extrapolate.
 const MAX_AMPLIFICATION: f64 = 1e3;
-const MIN_AMPLIFICATION: f64 = 1e-3;
+pub(crate) const MIN_AMPLIFICATION: f64 = 1e-3;
 
 /// A reusable solver: keeps its workspace (buffers, sparsity pattern and
 /// symbolic factorization) between calls on meshes of the same size, as in
@@ -343,6 +343,10 @@ impl Solver {
         }
         let mut solution = fine.solution;
         solution.max_error = global;
+        solution.verified = (global <= 1.0).then_some(Verification {
+            rtol: opts.rtol,
+            atol: opts.atol,
+        });
         if let Some(last) = stats.mesh_history.last_mut() {
             last.max_error = Some(global);
             last.accepted = global <= 1.0;
@@ -461,6 +465,7 @@ impl Solver {
             interval_errors: est.local,
             max_error: est.max_local,
             bc_residual,
+            verified: None,
             newton_determinant: colloc.determinant(),
             parameter_derivative,
             stats: SolveStats::default(),

@@ -171,10 +171,12 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
         Ok(())
     }
 
-    /// The start checked: a start whose defect or boundary residual exceeds
-    /// the solver's tolerances is re-solved from itself (it may be a guess,
-    /// or a solution of a neighbouring λ); one that cannot be re-solved is
-    /// refused.
+    /// The start checked: a start the solver would not accept at its
+    /// tolerances ([`bvp_core::Residuals::accepted`]: its defect and
+    /// boundary residual within them, or under global-error control a
+    /// verification at these or tighter ones) is re-solved from itself (it
+    /// may be a guess, or a solution of a neighbouring λ); one that cannot be
+    /// re-solved is refused.
     pub(crate) fn checked_start(
         &self,
         start: &Solution,
@@ -185,7 +187,7 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
         let res = bvp_core::residuals(self.problem, start, &self.solver)
             .map_err(|e| invalid(e.to_string()))?;
         let mut start = start.clone();
-        if !res.within(&self.solver) {
+        if !res.accepted(&start, &self.solver) {
             note(&format!(
                 "the start is not a solution to the tolerances (defect {:.3e}, boundary residual {:.3e}): re-solving it",
                 res.max_defect, res.bc_residual

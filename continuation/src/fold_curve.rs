@@ -269,6 +269,7 @@ impl<'a, P: TwoParameterFunctions> FoldCurve<'a, P> {
             interval_errors: extended.interval_errors.clone(),
             max_error: extended.max_error,
             bc_residual: extended.bc_residual,
+            verified: extended.verified,
             newton_determinant: None,
             parameter_derivative: None,
             stats,

@@ -59,6 +59,7 @@ fn function(
         },
         max_error: 0.0,
         bc_residual: 0.0,
+        verified: None,
         newton_determinant: None,
         parameter_derivative: None,
         stats: SolveStats::default(),

@@ -128,6 +128,7 @@ impl Combination {
             interval_errors: vec![0.0; mesh.len().saturating_sub(1)],
             max_error: 0.0,
             bc_residual: 0.0,
+            verified: None,
             newton_determinant: None,
             parameter_derivative: None,
             stats: SolveStats::default(),

@@ -407,6 +407,7 @@ fn traversed_twice(orbit: &Solution) -> Result<Solution, PeriodicError> {
         interval_errors,
         max_error: orbit.max_error,
         bc_residual: orbit.bc_residual,
+        verified: None,
         newton_determinant: None,
         parameter_derivative: None,
         stats: Default::default(),

@@ -99,6 +99,7 @@ impl Interpolant {
                 interval_errors: vec![f64::NAN; intervals],
                 max_error: f64::NAN,
                 bc_residual: f64::NAN,
+                verified: None,
                 newton_determinant: None,
                 parameter_derivative: None,
                 stats: SolveStats::default(),

@@ -14,3 +14,4 @@ mod properties;
 mod restarts;
 mod standard_set;
 mod threading;
+mod verification;
