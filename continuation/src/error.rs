@@ -74,7 +74,7 @@ impl InvalidBranch {
     }
 }
 
-/// Validates a positive finite option.
+/// Validates a finite option of at least 1 (a growth or tolerance factor).
 pub(crate) fn at_least_one(name: &'static str, value: f64) -> Result<(), ContinuationError> {
     if value.is_finite() && value >= 1.0 {
         Ok(())
@@ -87,6 +87,7 @@ pub(crate) fn at_least_one(name: &'static str, value: f64) -> Result<(), Continu
     }
 }
 
+/// Validates a positive finite option.
 pub(crate) fn positive(name: &'static str, value: f64) -> Result<(), ContinuationError> {
     if value.is_finite() && value > 0.0 {
         Ok(())
