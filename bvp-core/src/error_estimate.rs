@@ -11,7 +11,7 @@
 
 use crate::collocation::{check_chunks, point_error, Collocation, Iterate};
 use crate::error::{Evaluation, SolveError};
-use crate::interpolant::{hermite_weights, IntervalData};
+use crate::interpolant::{slope_weights, value_weights, IntervalData};
 use crate::options::SolverOptions;
 use crate::problem::{BvpProblem, Points};
 use crate::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
@@ -112,9 +112,10 @@ pub(crate) fn estimate<P: BvpProblem + ?Sized>(
                 let interval = data(k);
                 for (j, theta) in GAUSS6_NODES.iter().enumerate() {
                     s[j] = mesh[k] + theta * h;
-                    let w = hermite_weights(scheme, *theta, h);
                     let at = j * n..(j + 1) * n;
-                    interval.eval(&w, Some(&mut value[at.clone()]), Some(&mut slope[at]));
+                    interval
+                        .combine_into(&value_weights(scheme, *theta, h), &mut value[at.clone()]);
+                    interval.combine_into(&slope_weights(scheme, *theta, h), &mut slope[at]);
                 }
             });
         quad_f.fill(f64::NAN);

@@ -7,59 +7,64 @@
 
 use crate::scheme::Scheme;
 
-/// Weights of (y₀, y₀', y₀'', y₁, y₁', y₁'') for the value and the
-/// s-derivative of the interpolant at θ = (s − s₀)/h.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct HermiteWeights {
-    pub value: [f64; 6],
-    pub slope: [f64; 6],
-}
-
-pub(crate) fn hermite_weights(scheme: Scheme, theta: f64, h: f64) -> HermiteWeights {
+/// Weights of (y₀, y₀', y₀'', y₁, y₁', y₁'') for the interpolant's value at
+/// θ = (s − s₀)/h.
+#[inline(always)]
+pub(crate) fn value_weights(scheme: Scheme, theta: f64, h: f64) -> [f64; 6] {
     let t = theta;
     let t2 = t * t;
     let t3 = t2 * t;
     match scheme {
-        Scheme::Order4 => HermiteWeights {
-            value: [
-                2.0 * t3 - 3.0 * t2 + 1.0,
-                h * (t3 - 2.0 * t2 + t),
-                0.0,
-                -2.0 * t3 + 3.0 * t2,
-                h * (t3 - t2),
-                0.0,
-            ],
-            slope: [
-                (6.0 * t2 - 6.0 * t) / h,
-                3.0 * t2 - 4.0 * t + 1.0,
-                0.0,
-                (-6.0 * t2 + 6.0 * t) / h,
-                3.0 * t2 - 2.0 * t,
-                0.0,
-            ],
-        },
+        Scheme::Order4 => [
+            2.0 * t3 - 3.0 * t2 + 1.0,
+            h * (t3 - 2.0 * t2 + t),
+            0.0,
+            -2.0 * t3 + 3.0 * t2,
+            h * (t3 - t2),
+            0.0,
+        ],
         Scheme::Order6 => {
             let t4 = t3 * t;
             let t5 = t4 * t;
             let h2 = h * h;
-            HermiteWeights {
-                value: [
-                    1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5,
-                    h * (t - 6.0 * t3 + 8.0 * t4 - 3.0 * t5),
-                    h2 * (0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5),
-                    10.0 * t3 - 15.0 * t4 + 6.0 * t5,
-                    h * (-4.0 * t3 + 7.0 * t4 - 3.0 * t5),
-                    h2 * (0.5 * t3 - t4 + 0.5 * t5),
-                ],
-                slope: [
-                    (-30.0 * t2 + 60.0 * t3 - 30.0 * t4) / h,
-                    1.0 - 18.0 * t2 + 32.0 * t3 - 15.0 * t4,
-                    h * (t - 4.5 * t2 + 6.0 * t3 - 2.5 * t4),
-                    (30.0 * t2 - 60.0 * t3 + 30.0 * t4) / h,
-                    -12.0 * t2 + 28.0 * t3 - 15.0 * t4,
-                    h * (1.5 * t2 - 4.0 * t3 + 2.5 * t4),
-                ],
-            }
+            [
+                1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5,
+                h * (t - 6.0 * t3 + 8.0 * t4 - 3.0 * t5),
+                h2 * (0.5 * t2 - 1.5 * t3 + 1.5 * t4 - 0.5 * t5),
+                10.0 * t3 - 15.0 * t4 + 6.0 * t5,
+                h * (-4.0 * t3 + 7.0 * t4 - 3.0 * t5),
+                h2 * (0.5 * t3 - t4 + 0.5 * t5),
+            ]
+        }
+    }
+}
+
+/// Weights of (y₀, y₀', y₀'', y₁, y₁', y₁'') for the interpolant's
+/// s-derivative at θ = (s − s₀)/h.
+#[inline(always)]
+pub(crate) fn slope_weights(scheme: Scheme, theta: f64, h: f64) -> [f64; 6] {
+    let t = theta;
+    let t2 = t * t;
+    let t3 = t2 * t;
+    match scheme {
+        Scheme::Order4 => [
+            (6.0 * t2 - 6.0 * t) / h,
+            3.0 * t2 - 4.0 * t + 1.0,
+            0.0,
+            (-6.0 * t2 + 6.0 * t) / h,
+            3.0 * t2 - 2.0 * t,
+            0.0,
+        ],
+        Scheme::Order6 => {
+            let t4 = t3 * t;
+            [
+                (-30.0 * t2 + 60.0 * t3 - 30.0 * t4) / h,
+                1.0 - 18.0 * t2 + 32.0 * t3 - 15.0 * t4,
+                h * (t - 4.5 * t2 + 6.0 * t3 - 2.5 * t4),
+                (30.0 * t2 - 60.0 * t3 + 30.0 * t4) / h,
+                -12.0 * t2 + 28.0 * t3 - 15.0 * t4,
+                h * (1.5 * t2 - 4.0 * t3 + 2.5 * t4),
+            ]
         }
     }
 }
@@ -76,25 +81,22 @@ pub(crate) struct IntervalData<'a> {
 }
 
 impl IntervalData<'_> {
-    /// Writes the interpolant's value and s-derivative at θ.
-    pub fn eval(&self, w: &HermiteWeights, value: Option<&mut [f64]>, slope: Option<&mut [f64]>) {
-        let second = !self.ypp0.is_empty();
-        let combine = |c: &[f64; 6], i: usize| {
-            let mut v =
-                c[0] * self.y0[i] + c[1] * self.yp0[i] + c[3] * self.y1[i] + c[4] * self.yp1[i];
-            if second {
-                v += c[2] * self.ypp0[i] + c[5] * self.ypp1[i];
+    /// Writes Σ c_j d_j into `out` (length n), d = (y₀, y₀', y₀'', y₁, y₁',
+    /// y₁''), for weights c from [`value_weights`] or [`slope_weights`].
+    #[inline(always)]
+    pub fn combine_into(&self, c: &[f64; 6], out: &mut [f64]) {
+        let n = out.len();
+        let (y0, yp0, y1, yp1) = (&self.y0[..n], &self.yp0[..n], &self.y1[..n], &self.yp1[..n]);
+        if self.ypp0.is_empty() {
+            for i in 0..n {
+                out[i] = c[0] * y0[i] + c[1] * yp0[i] + c[3] * y1[i] + c[4] * yp1[i];
             }
-            v
-        };
-        if let Some(out) = value {
-            for (i, o) in out.iter_mut().enumerate() {
-                *o = combine(&w.value, i);
-            }
-        }
-        if let Some(out) = slope {
-            for (i, o) in out.iter_mut().enumerate() {
-                *o = combine(&w.slope, i);
+        } else {
+            let (ypp0, ypp1) = (&self.ypp0[..n], &self.ypp1[..n]);
+            for i in 0..n {
+                let mut v = c[0] * y0[i] + c[1] * yp0[i] + c[3] * y1[i] + c[4] * yp1[i];
+                v += c[2] * ypp0[i] + c[5] * ypp1[i];
+                out[i] = v;
             }
         }
     }
@@ -102,6 +104,7 @@ impl IntervalData<'_> {
 
 /// Index k of the interval [mesh[k], mesh[k+1]] containing s, clamped to the
 /// first and last interval outside [a, b].
+#[inline(always)]
 pub(crate) fn locate(mesh: &[f64], s: f64) -> usize {
     let last = mesh.len() - 2;
     match mesh.binary_search_by(|m| m.total_cmp(&s)) {
@@ -146,9 +149,9 @@ mod tests {
                 ypp1: &ypp1,
             };
             for theta in [0.0, 0.13, 0.5, 0.77, 1.0] {
-                let w = hermite_weights(scheme, theta, h);
                 let (mut v, mut d) = ([0.0], [0.0]);
-                data.eval(&w, Some(&mut v), Some(&mut d));
+                data.combine_into(&value_weights(scheme, theta, h), &mut v);
+                data.combine_into(&slope_weights(scheme, theta, h), &mut d);
                 let s = s0 + theta * h;
                 assert!((v[0] - p(s)).abs() < 1e-12, "{scheme:?} value at {theta}");
                 assert!((d[0] - dp(s)).abs() < 1e-11, "{scheme:?} slope at {theta}");

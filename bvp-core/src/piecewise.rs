@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::interpolant::{hermite_weights, locate, IntervalData};
+use crate::interpolant::{locate, slope_weights, value_weights, IntervalData};
 use crate::problem::Dims;
 use crate::scheme::Scheme;
 
@@ -177,6 +177,10 @@ impl PiecewisePolynomial {
         &self.y[k * n..(k + 1) * n]
     }
 
+    // The evaluation helpers are forced inline: the augmented problems and
+    // the continuity checks evaluate interpolants at every point of every
+    // pass, and a call per helper cost as much as the arithmetic.
+    #[inline(always)]
     fn interval_data(&self, k: usize) -> IntervalData<'_> {
         let n = self.dims.n;
         let (r0, r1) = (k * n..(k + 1) * n, (k + 1) * n..(k + 2) * n);
@@ -191,15 +195,23 @@ impl PiecewisePolynomial {
         }
     }
 
-    fn weights(&self, s: f64) -> (usize, crate::interpolant::HermiteWeights) {
+    /// The interval k holding s, θ = (s − s_k)/h there, and h.
+    #[inline(always)]
+    fn position(&self, s: f64) -> (usize, f64, f64) {
         let k = locate(&self.mesh, s);
         let h = self.mesh[k + 1] - self.mesh[k];
-        let degree = if self.ypp.is_empty() {
+        (k, (s - self.mesh[k]) / h, h)
+    }
+
+    /// The degree of the interpolant, as the scheme whose nodal data it
+    /// takes.
+    #[inline(always)]
+    fn degree(&self) -> Scheme {
+        if self.ypp.is_empty() {
             Scheme::Order4
         } else {
             Scheme::Order6
-        };
-        (k, hermite_weights(degree, (s - self.mesh[k]) / h, h))
+        }
     }
 
     /// Whether the arrays are long enough for the interpolant to read: at
@@ -221,8 +233,9 @@ impl PiecewisePolynomial {
             out.fill(f64::NAN);
             return;
         }
-        let (k, w) = self.weights(s);
-        self.interval_data(k).eval(&w, Some(out), None);
+        let (k, theta, h) = self.position(s);
+        self.interval_data(k)
+            .combine_into(&value_weights(self.degree(), theta, h), out);
     }
 
     /// Writes y'(s) into `out` (length n); NaN for a function that is not
@@ -232,8 +245,9 @@ impl PiecewisePolynomial {
             out.fill(f64::NAN);
             return;
         }
-        let (k, w) = self.weights(s);
-        self.interval_data(k).eval(&w, None, Some(out));
+        let (k, theta, h) = self.position(s);
+        self.interval_data(k)
+            .combine_into(&slope_weights(self.degree(), theta, h), out);
     }
 
     /// y(s) as a new vector.
