@@ -762,48 +762,35 @@ fn condense(
     let s = jacs.tab.stages();
     let mn = (s - 2) * n;
     let width = 2 * n + np;
-    dmat.fill(0.0);
-    kint.fill(0.0);
-    block.fill(0.0);
-    emat.fill(0.0);
+    kint[2 * n * mn..].fill(0.0);
+    block[2 * n * n..].fill(0.0);
     // Rows j = 1..s−1; row block r = j − 1 of the interior part, or the node block.
     for j in 1..s {
         let interior = j < s - 1;
         for l in 0..s {
             let coef = -h * jacs.tab.a(j, l);
             let (fy, fp) = jacs.of(k, l);
-            // Column destination of Y_l.
-            for c in 0..n {
-                for i in 0..n {
-                    let v = coef * fy[c * n + i];
-                    if interior {
-                        let row = (j - 1) * n + i;
-                        if l == 0 {
-                            kint[c * mn + row] += v;
-                        } else if l == s - 1 {
-                            kint[(n + c) * mn + row] += v;
-                        } else {
-                            dmat[((l - 1) * n + c) * mn + row] += v;
-                        }
-                    } else if l == 0 {
-                        block[c * n + i] += v;
-                    } else if l == s - 1 {
-                        block[(n + c) * n + i] += v;
-                    } else {
-                        emat[((l - 1) * n + c) * n + i] += v;
-                    }
-                }
-            }
-            for c in 0..np {
-                for i in 0..n {
-                    let v = coef * fp[c * n + i];
-                    if interior {
-                        kint[(2 * n + c) * mn + (j - 1) * n + i] += v;
-                    } else {
-                        block[(2 * n + c) * n + i] += v;
-                    }
-                }
-            }
+            // Where the n × n block of Y_l's column goes: the ends' columns
+            // into K (interior rows) or the node block, the interior
+            // stages' into D or E. These blocks tile D, E and the first 2n
+            // columns of K and of the node block, one term per entry, so
+            // they are written whole; F_p's columns sum a term of every
+            // stage and are zeroed first.
+            let (dest, rows, row0, col0) = match (interior, l) {
+                (true, 0) => (&mut *kint, mn, (j - 1) * n, 0),
+                (true, l) if l == s - 1 => (&mut *kint, mn, (j - 1) * n, n),
+                (true, l) => (&mut *dmat, mn, (j - 1) * n, (l - 1) * n),
+                (false, 0) => (&mut *block, n, 0, 0),
+                (false, l) if l == s - 1 => (&mut *block, n, 0, n),
+                (false, l) => (&mut *emat, n, 0, (l - 1) * n),
+            };
+            set_scaled_columns(dest, rows, row0, col0, coef, fy, n);
+            let (dest, rows, row0) = if interior {
+                (&mut *kint, mn, (j - 1) * n)
+            } else {
+                (&mut *block, n, 0)
+            };
+            add_scaled_columns(dest, rows, row0, 2 * n, coef, &fp[..np * n], n);
         }
         // The identity terms of Y_j − y_k.
         for i in 0..n {
@@ -821,6 +808,47 @@ fn condense(
     lu_solve(dmat, mn, piv, kint, width);
     gemm_acc(block, n, width, emat, mn, kint, -1.0);
     Ok(())
+}
+
+/// dest[row0 + i, col0 + c] += coef · src[i, c] for the column-major
+/// `n`-row block `src`, `dest` column-major with `rows` rows.
+#[inline]
+fn add_scaled_columns(
+    dest: &mut [f64],
+    rows: usize,
+    row0: usize,
+    col0: usize,
+    coef: f64,
+    src: &[f64],
+    n: usize,
+) {
+    for (c, column) in src.chunks_exact(n).enumerate() {
+        let start = (col0 + c) * rows + row0;
+        for (d, v) in dest[start..start + n].iter_mut().zip(column) {
+            *d += coef * v;
+        }
+    }
+}
+
+/// dest[row0 + i, col0 + c] = 0 + coef · src[i, c] for the column-major
+/// `n`-row block `src`, `dest` column-major with `rows` rows. The zero
+/// keeps the value of the sum into a zeroed matrix (0 + (−0) = +0).
+#[inline]
+fn set_scaled_columns(
+    dest: &mut [f64],
+    rows: usize,
+    row0: usize,
+    col0: usize,
+    coef: f64,
+    src: &[f64],
+    n: usize,
+) {
+    for (c, column) in src.chunks_exact(n).enumerate() {
+        let start = (col0 + c) * rows + row0;
+        for (d, v) in dest[start..start + n].iter_mut().zip(column) {
+            *d = 0.0 + coef * v;
+        }
+    }
 }
 
 /// Names the boundary conditions whose rows of ∂G/∂(y(a), y(b), p) are zero

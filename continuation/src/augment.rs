@@ -64,11 +64,13 @@ impl OdeJac {
     }
 
     /// F_y[i, k].
+    #[inline]
     pub fn y(&self, i: usize, k: usize) -> f64 {
         self.fy[i + k * self.n]
     }
 
     /// F_p[i, l].
+    #[inline]
     pub fn p(&self, i: usize, l: usize) -> f64 {
         self.fp[i + l * self.n]
     }
