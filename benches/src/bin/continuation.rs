@@ -30,9 +30,11 @@
 //! cells of one scheme. `--no-grid` runs only the default
 //! row of problems 1 and 2 and the order-4 row that was the default before
 //! commit 9dd181d; instructions of one run can be counted with
-//! `valgrind --tool=callgrind --toggle-collect='*fold_once*'` and
-//! `--reps 1 --no-grid --scheme 6 --only bratu` (AUTO's `native_O2` count is in its
-//! JSON).
+//! `RAYON_NUM_THREADS=1 valgrind --tool=callgrind --toggle-collect='*fold_once*'`
+//! and `--reps 1 --no-grid --scheme 6 --only bratu` (AUTO's `native_O2` count is
+//! in its JSON). One thread, because valgrind slows every pass enough for
+//! `Threading::Auto` to move it onto the pool, whose threads the toggle does
+//! not count.
 
 use std::error::Error;
 use std::fmt::Write as _;
