@@ -289,6 +289,18 @@ impl<'a> Block<'a> {
     pub fn as_slice(&self) -> &[f64] {
         self.data
     }
+
+    /// Column j, as a slice of `rows` entries.
+    #[inline]
+    pub fn column_mut(&mut self, j: usize) -> &mut [f64] {
+        assert!(
+            j < self.cols,
+            "column {j} of a {}×{} block",
+            self.rows,
+            self.cols
+        );
+        &mut self.data[j * self.rows..(j + 1) * self.rows]
+    }
 }
 
 impl Index<(usize, usize)> for Block<'_> {

@@ -63,16 +63,38 @@ impl OdeJac {
         self.fl.copy_from_slice(fl);
     }
 
-    /// F_y[i, k].
-    #[inline]
-    pub fn y(&self, i: usize, k: usize) -> f64 {
-        self.fy[i + k * self.n]
+    /// out += F_y v + F_p v_p over the first n entries of `out`, column
+    /// by column: each row gets its terms in the order of a row-by-row sum
+    /// (F_y's columns, then F_p's), so the values are that sum's.
+    pub fn add_product(&self, v: &[f64], vp: &[f64], out: &mut [f64]) {
+        let n = self.n;
+        let out = &mut out[..n];
+        for (k, &x) in v[..n].iter().enumerate() {
+            let column = &self.fy[k * n..(k + 1) * n];
+            for i in 0..n {
+                out[i] += column[i] * x;
+            }
+        }
+        for (l, &x) in vp[..self.np].iter().enumerate() {
+            let column = &self.fp[l * n..(l + 1) * n];
+            for i in 0..n {
+                out[i] += column[i] * x;
+            }
+        }
     }
 
-    /// F_p[i, l].
-    #[inline]
-    pub fn p(&self, i: usize, l: usize) -> f64 {
-        self.fp[i + l * self.n]
+    /// Writes F_y, F_p and F_λ into the first n rows of an augmented
+    /// problem's Jacobian: `jac.dy`'s first n columns and `jac.dp`'s first
+    /// n_p + 1.
+    pub fn write_into(&self, jac: &mut OdeJacobian<'_>) {
+        let n = self.n;
+        for (k, column) in self.fy.chunks_exact(n).enumerate() {
+            jac.dy.column_mut(k)[..n].copy_from_slice(column);
+        }
+        for (l, column) in self.fp.chunks_exact(n).enumerate() {
+            jac.dp.column_mut(l)[..n].copy_from_slice(column);
+        }
+        jac.dp.column_mut(self.np)[..n].copy_from_slice(&self.fl);
     }
 }
 
@@ -399,9 +421,9 @@ pub(crate) mod fd {
             for i in 0..d.n {
                 let fdv = (fplus[i] - fminus[i]) / (2.0 * h);
                 let an = if k < d.n {
-                    jac.y(i, k)
+                    jac.fy[i + k * d.n]
                 } else if k < d.n + d.n_params {
-                    jac.p(i, k - d.n)
+                    jac.fp[i + (k - d.n) * d.n]
                 } else {
                     jac.fl[i]
                 };

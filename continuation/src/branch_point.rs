@@ -153,16 +153,10 @@ impl<'a, P: BvpProblem + ?Sized> BorderedProblem<'a, P> {
         let mut wc = 0.0;
         for i in 0..n {
             let c = border(xi, i);
-            let mut acc = sc.jac.fl[i] * tau + g * c;
-            for k in 0..n {
-                acc += sc.jac.y(i, k) * v[k];
-            }
-            for l in 0..np {
-                acc += sc.jac.p(i, l) * vp[l];
-            }
-            f[i] = acc;
+            f[i] = sc.jac.fl[i] * tau + g * c;
             wc += c * v[i];
         }
+        sc.jac.add_product(v, vp, f);
         f[n] = dot(&sc.t, v) + dot(&self.normal.function.params, vp);
         f[n + 1] = wc;
     }
@@ -172,15 +166,9 @@ impl<'a, P: BvpProblem + ?Sized> BorderedProblem<'a, P> {
     fn fill_jacobian(&self, s: f64, sc: &Scratch, mut jac: OdeJacobian<'_>) {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let xi = self.xi(s);
+        sc.jac.write_into(&mut jac);
         for i in 0..n {
             let c = border(xi, i);
-            for k in 0..n {
-                jac.dy[(i, k)] = sc.jac.y(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = sc.jac.p(i, l);
-            }
-            jac.dp[(i, np)] = sc.jac.fl[i];
             jac.dp[(i, np + 1)] = c;
             jac.dy[(n, i)] = sc.t[i];
             jac.dy[(n + 1, i)] = c;

@@ -99,15 +99,9 @@ impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
         self.iterate.eval_derivative_into(s, &mut sc.yd);
         let (dy, dp, dl) = (&x[..n], &q[..np], q[np]);
         for i in 0..n {
-            let mut acc = sc.jac.fl[i] * dl - sc.yd[i] + sc.f[i];
-            for k in 0..n {
-                acc += sc.jac.y(i, k) * dy[k];
-            }
-            for l in 0..np {
-                acc += sc.jac.p(i, l) * dp[l];
-            }
-            out[i] = acc;
+            out[i] = sc.jac.fl[i] * dl - sc.yd[i] + sc.f[i];
         }
+        sc.jac.add_product(dy, dp, out);
         self.tangent.function.eval_into(s, &mut sc.v);
         out[n] = dot(&sc.v, dy) + dot(&self.tangent.function.params, dp);
     }
@@ -115,15 +109,7 @@ impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
     /// The Jacobian (C.30) at s, from the user's Jacobians in `sc.jac`.
     fn fill_jacobian(&self, s: f64, sc: &mut Scratch, mut jac: OdeJacobian<'_>) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        for i in 0..n {
-            for k in 0..n {
-                jac.dy[(i, k)] = sc.jac.y(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = sc.jac.p(i, l);
-            }
-            jac.dp[(i, np)] = sc.jac.fl[i];
-        }
+        sc.jac.write_into(&mut jac);
         self.tangent.function.eval_into(s, &mut sc.v);
         for k in 0..n {
             jac.dy[(n, k)] = sc.v[k];

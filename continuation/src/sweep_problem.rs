@@ -83,15 +83,7 @@ impl<'a, P: BvpProblem + ?Sized> SweepProblem<'a, P> {
     /// The Jacobian (D.17) at s from the user's Jacobians in `sc.jac`.
     fn fill_jacobian(&self, s: f64, sc: &mut Scratch, mut jac: OdeJacobian<'_>) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        for i in 0..n {
-            for k in 0..n {
-                jac.dy[(i, k)] = sc.jac.y(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = sc.jac.p(i, l);
-            }
-            jac.dp[(i, np)] = sc.jac.fl[i];
-        }
+        sc.jac.write_into(&mut jac);
         self.tangent.function.eval_into(s, &mut sc.v);
         for k in 0..n {
             jac.dy[(n, k)] = sc.v[k];

@@ -222,15 +222,9 @@ impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let (v, vp, tau) = (&x[..n], &q[..np], q[np]);
         for i in 0..n {
-            let mut acc = sc.jac.fl[i] * tau;
-            for k in 0..n {
-                acc += sc.jac.y(i, k) * v[k];
-            }
-            for l in 0..np {
-                acc += sc.jac.p(i, l) * vp[l];
-            }
-            f[i] = acc;
+            f[i] = sc.jac.fl[i] * tau;
         }
+        sc.jac.add_product(v, vp, f);
         f[n] = match self.normalization {
             Normalization::PseudoArclength(prev) => {
                 prev.function.eval_into(s, &mut sc.u);
@@ -251,15 +245,7 @@ impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
         mut jac: OdeJacobian<'_>,
     ) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        for i in 0..n {
-            for k in 0..n {
-                jac.dy[(i, k)] = sc.jac.y(i, k);
-            }
-            for l in 0..np {
-                jac.dp[(i, l)] = sc.jac.p(i, l);
-            }
-            jac.dp[(i, np)] = sc.jac.fl[i];
-        }
+        sc.jac.write_into(&mut jac);
         match self.normalization {
             Normalization::PseudoArclength(prev) => {
                 prev.function.eval_into(s, &mut sc.u);
