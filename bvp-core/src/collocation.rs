@@ -784,13 +784,14 @@ fn condense(
                 (false, l) if l == s - 1 => (&mut *block, n, 0, n),
                 (false, l) => (&mut *emat, n, 0, (l - 1) * n),
             };
-            set_scaled_columns(dest, rows, row0, col0, coef, fy, n);
+            scaled_columns_into(dest, rows, col0 * rows + row0, coef, fy, n, false);
             let (dest, rows, row0) = if interior {
                 (&mut *kint, mn, (j - 1) * n)
             } else {
                 (&mut *block, n, 0)
             };
-            add_scaled_columns(dest, rows, row0, 2 * n, coef, &fp[..np * n], n);
+            let fp = &fp[..np * n];
+            scaled_columns_into(dest, rows, 2 * n * rows + row0, coef, fp, n, true);
         }
         // The identity terms of Y_j − y_k.
         for i in 0..n {
@@ -810,43 +811,26 @@ fn condense(
     Ok(())
 }
 
-/// dest[row0 + i, col0 + c] += coef · src[i, c] for the column-major
-/// `n`-row block `src`, `dest` column-major with `rows` rows.
+/// dest[row0 + i, col0 + c] = base + coef · src[i, c] for the column-major
+/// `n`-row block `src`, in `dest` column-major with `rows` rows from
+/// `offset` = col0 · rows + row0 on. `base` is the entry itself when
+/// `accumulate`, else 0, which keeps the value of a sum into a zeroed
+/// matrix (0 + (−0) = +0).
 #[inline]
-fn add_scaled_columns(
+fn scaled_columns_into(
     dest: &mut [f64],
     rows: usize,
-    row0: usize,
-    col0: usize,
+    offset: usize,
     coef: f64,
     src: &[f64],
     n: usize,
+    accumulate: bool,
 ) {
     for (c, column) in src.chunks_exact(n).enumerate() {
-        let start = (col0 + c) * rows + row0;
+        let start = offset + c * rows;
         for (d, v) in dest[start..start + n].iter_mut().zip(column) {
-            *d += coef * v;
-        }
-    }
-}
-
-/// dest[row0 + i, col0 + c] = 0 + coef · src[i, c] for the column-major
-/// `n`-row block `src`, `dest` column-major with `rows` rows. The zero
-/// keeps the value of the sum into a zeroed matrix (0 + (−0) = +0).
-#[inline]
-fn set_scaled_columns(
-    dest: &mut [f64],
-    rows: usize,
-    row0: usize,
-    col0: usize,
-    coef: f64,
-    src: &[f64],
-    n: usize,
-) {
-    for (c, column) in src.chunks_exact(n).enumerate() {
-        let start = (col0 + c) * rows + row0;
-        for (d, v) in dest[start..start + n].iter_mut().zip(column) {
-            *d = 0.0 + coef * v;
+            let base = if accumulate { *d } else { 0.0 };
+            *d = base + coef * v;
         }
     }
 }
