@@ -85,7 +85,7 @@ impl Residual {
 }
 
 /// Length of one point's [F_y | F_p | F_λ].
-fn point_jacobian_len(dims: Dims) -> usize {
+pub(crate) fn point_jacobian_len(dims: Dims) -> usize {
     dims.n * (dims.n + dims.n_params + 1)
 }
 

@@ -27,40 +27,6 @@ pub(crate) struct ErrorEstimate {
     pub max_local: f64,
 }
 
-/// y'' = F_s + F_y F at every node (for the quintic interpolant).
-pub(crate) fn second_derivatives<P: BvpProblem + ?Sized>(
-    problem: &P,
-    colloc: &mut Collocation,
-    x: &Iterate,
-    lambda: f64,
-) -> Result<Vec<f64>, SolveError> {
-    let n = colloc.dims.n;
-    colloc.point_jacobians(problem, x, lambda, true)?;
-    let mut ypp = vec![0.0; colloc.mesh.len() * n];
-    colloc
-        .node_ds(problem, &x.params, lambda, &mut ypp)
-        .map_err(|e| point_error(Evaluation::OdeDs, &colloc.mesh, e))?;
-    check_chunks(
-        &ypp,
-        n,
-        n,
-        Evaluation::OdeDs,
-        |k| colloc.mesh[k],
-        usize::MAX,
-    )?;
-    let node_f = colloc.node_f();
-    for (k, out) in ypp.chunks_exact_mut(n).enumerate() {
-        let fy = colloc.node_jacobian(k);
-        let f = &node_f[k * n..(k + 1) * n];
-        for (c, fc) in f.iter().enumerate() {
-            for i in 0..n {
-                out[i] += fy[c * n + i] * fc;
-            }
-        }
-    }
-    Ok(ypp)
-}
-
 /// Local indicators of the converged iterate `x`; `ypp` is empty for
 /// the order-4 scheme. F at all quadrature points is one batch
 /// ([`crate::BvpFunctions::ode_batch`]).

@@ -30,6 +30,7 @@ mod problem;
 pub mod quadrature;
 mod residuals;
 mod scheme;
+mod second_derivative;
 mod solution;
 mod solver;
 mod stats;
@@ -53,6 +54,7 @@ pub use problem::{
 };
 pub use residuals::{residuals, Residuals};
 pub use scheme::Scheme;
+pub use second_derivative::node_second_derivatives;
 pub use solution::{Solution, Verification};
 pub use solver::{solve, Solver};
 pub use stats::{work_totals, MeshRecord, SolveStats, WorkTotals};

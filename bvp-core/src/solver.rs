@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use crate::collocation::{Collocation, Iterate, Residual};
 use crate::error::{Evaluation, SolveError};
-use crate::error_estimate::{estimate, second_derivatives, ErrorEstimate};
+use crate::error_estimate::{estimate, ErrorEstimate};
 use crate::guess::{build_iterate, halved, InitialGuess};
 use crate::mesh_selection::{
     equidistribute, required_intervals, ACCEPTED_COARSENING, REFINE_COARSENING,
@@ -15,6 +15,7 @@ use crate::newton::{newton, NOISE_ULPS};
 use crate::options::{ErrorControl, SolverOptions};
 use crate::piecewise::PiecewisePolynomial;
 use crate::problem::{BvpProblem, Dims};
+use crate::second_derivative::second_derivatives;
 use crate::solution::{Solution, Verification};
 use crate::stats::{record_work, MeshRecord, SolveStats};
 use crate::threading::Gates;

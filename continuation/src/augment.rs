@@ -300,29 +300,13 @@ pub(crate) fn augmented_dims(d: Dims) -> Dims {
 /// result. The per-mesh history is dropped from the statistics: it may hold
 /// NaN, which JSON (branch files, checkpoints) cannot represent.
 pub(crate) fn strip(aug: &Solution, d: Dims, lambda: Option<f64>) -> (Solution, f64) {
-    let na = d.n + 1;
-    let take = |v: &[f64]| -> Vec<f64> {
-        if v.is_empty() {
-            return Vec::new();
-        }
-        v.chunks_exact(na)
-            .flat_map(|c| c[..d.n].iter().copied())
-            .collect()
-    };
-    let extra = aug.function.params.get(d.n_params).copied().unwrap_or(0.0);
+    let (function, extra) = strip_function(&aug.function, d);
     let mut stats = aug.stats.clone();
     stats.mesh_history.clear();
     let sol = Solution {
         scheme: aug.scheme,
         lambda: lambda.unwrap_or(extra),
-        function: PiecewisePolynomial {
-            dims: d,
-            mesh: aug.function.mesh.clone(),
-            y: take(&aug.function.y),
-            yp: take(&aug.function.yp),
-            ypp: take(&aug.function.ypp),
-            params: aug.function.params[..d.n_params.min(aug.function.params.len())].to_vec(),
-        },
+        function,
         interval_errors: aug.interval_errors.clone(),
         max_error: aug.max_error,
         bc_residual: aug.bc_residual,
@@ -332,6 +316,29 @@ pub(crate) fn strip(aug: &Solution, d: Dims, lambda: Option<f64>) -> (Solution, 
         stats,
     };
     (sol, extra)
+}
+
+/// Splits an augmented function ([y, w], [p, μ]) into (y, p) and μ.
+pub(crate) fn strip_function(aug: &PiecewisePolynomial, d: Dims) -> (PiecewisePolynomial, f64) {
+    let na = d.n + 1;
+    let take = |v: &[f64]| -> Vec<f64> {
+        if v.is_empty() {
+            return Vec::new();
+        }
+        v.chunks_exact(na)
+            .flat_map(|c| c[..d.n].iter().copied())
+            .collect()
+    };
+    let extra = aug.params.get(d.n_params).copied().unwrap_or(0.0);
+    let function = PiecewisePolynomial {
+        dims: d,
+        mesh: aug.mesh.clone(),
+        y: take(&aug.y),
+        yp: take(&aug.yp),
+        ypp: take(&aug.ypp),
+        params: aug.params[..d.n_params.min(aug.params.len())].to_vec(),
+    };
+    (function, extra)
 }
 
 /// The augmented function ([y, 0], [p, μ]) of a user solution: the point

@@ -20,7 +20,7 @@ use crate::step_control::StepControl;
 use crate::sweep::Sample;
 use crate::sweep_problem::SweepProblem;
 use crate::tangent::Tangent;
-use crate::tangent_problem::pseudo_arclength_tangent;
+use crate::tangent_problem::{derivative_tangent, pseudo_arclength_tangent};
 
 /// Options of Algorithm 1, with the paper's values as defaults (Appendix C;
 /// each field names its symbol).
@@ -134,7 +134,14 @@ fn normalized_tangent<P: BvpProblem + ?Sized>(
     sign: impl Fn(f64) -> f64,
     solver: &mut Solver,
 ) -> Result<Tangent, SolveError> {
-    let mut t = pseudo_arclength_tangent(problem, point, prev, solver)?;
+    normalized(
+        pseudo_arclength_tangent(problem, point, prev, solver)?,
+        sign,
+    )
+}
+
+/// `t` normalized by (C.20)-(C.21) with the sign `sign(τ)`.
+fn normalized(mut t: Tangent, sign: impl Fn(f64) -> f64) -> Result<Tangent, SolveError> {
     let kappa = t.norm()? * sign(t.tau);
     t.scale(1.0 / kappa);
     Ok(t)
@@ -334,10 +341,18 @@ fn attempt<P: BvpProblem + ?Sized>(
         };
         (p, s)
     };
-    // Line 6 of the next step: its tangent from t_j; (C.11) makes
+    // Line 6 of the next step: its tangent from t_j, which the polish's
+    // factorization gives without a solve of its own; (C.11) makes
     // ⟨t_j, t_{j+1}⟩ > 0, so no sign choice is needed.
-    work.solves += 1;
-    let next = match normalized_tangent(ctx.problem, &point, t, |_| 1.0, ctx.solver) {
+    let next = match derivative_tangent(ctx.problem, &point, t, &sample.solution) {
+        Ok(Some(next)) => normalized(next, |_| 1.0),
+        Ok(None) => {
+            work.solves += 1;
+            normalized_tangent(ctx.problem, &point, t, |_| 1.0, ctx.solver)
+        }
+        Err(e) => Err(e),
+    };
+    let next = match next {
         Ok(next) => next,
         Err(e) => return work.failed(e),
     };
@@ -380,7 +395,8 @@ fn attempt<P: BvpProblem + ?Sized>(
 }
 
 /// Polish (C.35): the sweep problem at the predictor's σ, from the
-/// converged corrector.
+/// converged corrector, with the derivative dx/dσ that gives the next
+/// tangent ([`derivative_tangent`]).
 fn polish<P: BvpProblem + ?Sized>(
     problem: &P,
     base: &Solution,
@@ -399,6 +415,10 @@ fn polish<P: BvpProblem + ?Sized>(
     };
     let mut params = iterate.params();
     params.push(iterate.lambda);
+    let options = SolverOptions {
+        parameter_derivative: true,
+        ..options.clone()
+    };
     let aug = solver.solve_with(
         &sp,
         sigma,
@@ -407,7 +427,7 @@ fn polish<P: BvpProblem + ?Sized>(
             y: &guess,
             params,
         },
-        options,
+        &options,
     )?;
     let (p, _) = strip(&aug, d, None);
     Ok((
@@ -417,4 +437,77 @@ fn polish<P: BvpProblem + ?Sized>(
             solution: aug,
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use bvp_core::{uniform_mesh, AutoDiff, Scheme};
+    use bvp_testset::Bratu;
+
+    use super::*;
+
+    /// The next tangent that a polish hands on, its derivative dx/dσ from
+    /// the last factorization, against the tangent (C.12) solved afresh at
+    /// the polished point: the two differ only through Newton's last
+    /// iterate against the solution (one converged correction, below
+    /// rtol), so they agree to within rtol, and their determinants have one
+    /// sign.
+    #[test]
+    fn polished_derivative_is_the_next_tangent() {
+        let problem = AutoDiff::new(Bratu);
+        let rtol = 1e-8;
+        let options = SolverOptions::with_tolerance(Scheme::Order6, rtol);
+        let mut solver = Solver::new(options.clone());
+        let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
+        let start = solver
+            .solve(
+                &problem,
+                2.0,
+                InitialGuess::Function {
+                    mesh: uniform_mesh(0.0, 1.0, 10),
+                    y: &zero,
+                    params: vec![],
+                },
+            )
+            .expect("Bratu at λ = 2");
+        let state = first_state(
+            &problem,
+            &start,
+            &PredictorCorrectorOptions::default(),
+            None,
+            &mut solver,
+        )
+        .expect("the first tangent");
+        let t = &state.tangent;
+        for sigma in [0.05, 0.3] {
+            let iterate = Combination::predictor(&start, start.lambda, t, sigma);
+            let (point, sample) =
+                polish(&problem, &start, t, &iterate, sigma, &mut solver, &options)
+                    .expect("the polish");
+            let reused = derivative_tangent(&problem, &point, t, &sample.solution)
+                .expect("the second derivatives")
+                .map(|t| normalized(t, |_| 1.0))
+                .expect("a derivative")
+                .expect("its norm");
+            let fresh = normalized_tangent(&problem, &point, t, |_| 1.0, &mut solver)
+                .expect("the tangent solve");
+            assert_eq!(reused.function.mesh, fresh.function.mesh);
+            let largest = |a: &[f64], b: &[f64]| {
+                assert_eq!(a.len(), b.len());
+                a.iter()
+                    .zip(b)
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+            };
+            let (r, f) = (&reused.function, &fresh.function);
+            let nodes = largest(&r.y, &f.y).max(largest(&r.yp, &f.yp));
+            let second = largest(&r.ypp, &f.ypp);
+            let tau = (reused.tau - fresh.tau).abs();
+            assert!(
+                nodes < rtol && second < rtol && tau < rtol,
+                "σ = {sigma}: values and slopes {nodes:.3e}, y'' {second:.3e}, τ {tau:.3e}"
+            );
+            assert!(fresh.determinant_sign.is_some());
+            assert_eq!(reused.determinant_sign, fresh.determinant_sign);
+        }
+    }
 }

@@ -17,12 +17,14 @@
 //! (one copy of τ only) holds by construction.
 
 use bvp_core::{
-    ode_ds_central_difference, BcJacobian, BvpFunctions, BvpProblem, Determinant, Dims,
-    ErrorControl, Evaluated, Evaluation, InitialGuess, Linearity, OdeJacobian, PointError, Points,
-    Solution, SolveError, Solver, SolverOptions,
+    node_second_derivatives, ode_ds_central_difference, BcJacobian, BvpFunctions, BvpProblem,
+    Determinant, Dims, ErrorControl, Evaluated, Evaluation, InitialGuess, Linearity, OdeJacobian,
+    PointError, Points, Solution, SolveError, Solver, SolverOptions,
 };
 
-use crate::augment::{augmented_dims, dot, jacobian_blocks, strip, Batch, BcJac, OdeJac};
+use crate::augment::{
+    augmented_dims, dot, jacobian_blocks, strip, strip_function, Batch, BcJac, OdeJac,
+};
 use std::sync::{Mutex, PoisonError};
 
 use crate::scratch::Pool;
@@ -535,6 +537,40 @@ pub fn pseudo_arclength_tangent<P: BvpProblem + ?Sized>(
     solver: &mut Solver,
 ) -> Result<Tangent, SolveError> {
     bordered_tangent(&Linearization::new(problem, point)?, prev, solver)
+}
+
+/// [`pseudo_arclength_tangent`] at `point` from `polish`, its solve of the
+/// sweep problem (D.14) along `prev` ((C.35)), without a solve of its own:
+/// differentiating (D.13) in σ gives (C.12)'s equations with
+/// ⟨prev, dx/dσ⟩ = ‖prev‖² = 1 for (C.11), so the tangent is the solve's
+/// derivative dx/dσ ([`bvp_core::SolverOptions::parameter_derivative`]).
+/// It comes from the solve's last factorization, as AUTO's direction
+/// vector does: linearized at Newton's last iterate on the point's mesh,
+/// within one converged correction of the point, with (C.12)'s determinant
+/// there. Where the scheme interpolates with second derivatives, they are
+/// (C.12)'s at the nodes (the derivative has none). None when the solve
+/// computed no derivative.
+pub(crate) fn derivative_tangent<P: BvpProblem + ?Sized>(
+    problem: &P,
+    point: &Solution,
+    prev: &Tangent,
+    polish: &Solution,
+) -> Result<Option<Tangent>, SolveError> {
+    let Some(derivative) = polish.parameter_derivative.as_deref() else {
+        return Ok(None);
+    };
+    let mut derivative = derivative.clone();
+    if polish.scheme.uses_second_derivative() {
+        let linearization = Linearization::new(problem, point)?;
+        let tp = TangentProblem::new(&linearization, Normalization::PseudoArclength(prev));
+        derivative.ypp = node_second_derivatives(&tp, &derivative, point.lambda)?;
+    }
+    let (function, tau) = strip_function(&derivative, problem.dims());
+    Ok(Some(Tangent {
+        function,
+        tau,
+        determinant_sign: polish.newton_determinant.map(|d| d.sign),
+    }))
 }
 
 /// [`pseudo_arclength_tangent`] at the point of `linearization`.
