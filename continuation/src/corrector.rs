@@ -268,12 +268,15 @@ pub fn newton_correction<P: BvpProblem + ?Sized>(
     let size = (squares / (mesh.len() * d.n) as f64).sqrt();
     let options = SolverOptions {
         atol: options.atol.max(options.rtol * size),
-        // A correction's own error is never read; on a fixed mesh nothing
-        // needs its indicators either.
-        error_control: if options.adapt_mesh {
-            options.error_control
-        } else {
-            ErrorControl::Unmeasured
+        // A correction's own error is never read: the polish that follows
+        // verifies the point, and an unpolished point is the iterate, whose
+        // error is not known. So an adaptive correction meets the residual
+        // indicators, without the mesh-halving verification of global-error
+        // control, and one on a fixed mesh measures nothing.
+        error_control: match (options.adapt_mesh, options.error_control) {
+            (false, _) => ErrorControl::Unmeasured,
+            (true, ErrorControl::GlobalError) => ErrorControl::Residual,
+            (true, control) => control,
         },
         ..options.clone()
     };
