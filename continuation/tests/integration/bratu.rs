@@ -208,3 +208,28 @@ fn branches_are_identical_on_one_thread_and_on_the_pool() {
         }
     }
 }
+
+/// Algorithm 1 without the polish (C.35): its points are the Newton
+/// iterates of the corrector (C.24), whose adaptive solves meet the residual
+/// indicators (a global-error verification of a correction would verify
+/// nothing that is kept), and its fold and λ events are located by their
+/// own solves. A point is as accurate as the corrector's test (C.25) makes
+/// it: Newton's error after a last correction of relative size γ is about
+/// γ², 1e-6 at the default γ = 1e-3, the size of the branch check's own
+/// bound; at γ = 1e-5 both schemes find the fold, the λ = 2 points and
+/// every regular point on the exact branch within that bound.
+#[test]
+fn unpolished_points_lie_on_the_branch() {
+    for scheme in [Scheme::Order4, Scheme::Order6] {
+        let b = run(
+            scheme,
+            Algorithm::PredictorCorrector(PredictorCorrectorOptions {
+                max_steps: 30,
+                polish: false,
+                correction_tolerance: 1e-5,
+                ..PredictorCorrectorOptions::default()
+            }),
+        );
+        check_branch(&b, &format!("unpolished {scheme:?}"));
+    }
+}
