@@ -213,9 +213,23 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
         let (point, lambda) = strip(sol, d, None);
         Ok(match target {
             Target::Lambda(l) => (lambda - l, lambda),
+            // τ of (C.12) bordered by t_j is dλ/dσ (the module's notes),
+            // which a solve along σ carries in its derivative, from its
+            // last factorization; a sample without one (the step's base)
+            // gets its tangent solved.
             Target::Fold => {
-                let t = pseudo_arclength_tangent(self.problem, &point, self.tangent, self.solver)?;
-                (t.tau, lambda)
+                let carried = sol
+                    .parameter_derivative
+                    .as_deref()
+                    .and_then(|derivative| derivative.params.get(d.n_params).copied());
+                let tau = match carried {
+                    Some(tau) => tau,
+                    None => {
+                        pseudo_arclength_tangent(self.problem, &point, self.tangent, self.solver)?
+                            .tau
+                    }
+                };
+                (tau, lambda)
             }
             Target::Bifurcation => {
                 let (mesh, reference) = match &self.determinant_mesh {
