@@ -93,11 +93,7 @@ fn failed(evaluation: Evaluation, s: f64) -> impl FnOnce(crate::ProblemError) ->
     }
 }
 
-fn ode_blocks<P: BvpProblem + ?Sized>(
-    problem: &P,
-    dims: Dims,
-    pt: &CheckPoint,
-) -> Result<Blocks, SolveError> {
+fn ode_blocks(problem: &dyn BvpProblem, dims: Dims, pt: &CheckPoint) -> Result<Blocks, SolveError> {
     let Dims { n, n_params: np } = dims;
     let mut b = Blocks::new(n, &[n, np, 1, 1]);
     let (dy, rest) = b.data.split_at_mut(1);
@@ -123,11 +119,7 @@ fn ode_blocks<P: BvpProblem + ?Sized>(
     Ok(b)
 }
 
-fn bc_blocks<P: BvpProblem + ?Sized>(
-    problem: &P,
-    dims: Dims,
-    pt: &CheckPoint,
-) -> Result<Blocks, SolveError> {
+fn bc_blocks(problem: &dyn BvpProblem, dims: Dims, pt: &CheckPoint) -> Result<Blocks, SolveError> {
     let Dims { n, n_params: np } = dims;
     let rows = n + np;
     let mut b = Blocks::new(rows, &[n, n, np, 1]);
@@ -155,8 +147,8 @@ fn bc_blocks<P: BvpProblem + ?Sized>(
 /// G_λ with central differences at every point and reports the worst
 /// entries by name. A correct Jacobian of a well-scaled smooth problem
 /// gives errors around 1e-9 or below; a wrong entry stands out at O(1).
-pub fn check_jacobians<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub fn check_jacobians(
+    problem: &dyn BvpProblem,
     points: &[CheckPoint],
 ) -> Result<JacobianReport, SolveError> {
     let dims = problem.dims();

@@ -14,7 +14,7 @@ use crate::dense::{gemm_acc, lu_factor, lu_solve};
 use crate::determinant::Determinant;
 use crate::error::{Evaluation, SolveError};
 use crate::linear_solve::{resize_zeroed, LinearSolveError, LinearSystem};
-use crate::problem::{BcJacobian, Block, BvpFunctions, BvpProblem, Dims, PointError, Points};
+use crate::problem::{BcJacobian, Block, BvpProblem, Dims, PointError, Points};
 use crate::quadrature::GAUSS6_NODES;
 use crate::scheme::{Scheme, Tableau};
 use crate::threading::{Gates, Pass};
@@ -318,9 +318,9 @@ impl Collocation {
     }
 
     /// Evaluates F at every collocation point and the discrete residual.
-    pub fn residual<P: BvpFunctions + ?Sized>(
+    pub fn residual(
         &mut self,
-        problem: &P,
+        problem: &dyn BvpProblem,
         it: &Iterate,
         lambda: f64,
         res: &mut Residual,
@@ -391,9 +391,9 @@ impl Collocation {
 
     /// Evaluates F_y and F_p at every collocation point (F at the nodes
     /// must be current); only nodes when `nodes_only`.
-    pub fn point_jacobians<P: BvpProblem + ?Sized>(
+    pub fn point_jacobians(
         &mut self,
-        problem: &P,
+        problem: &dyn BvpProblem,
         it: &Iterate,
         lambda: f64,
         nodes_only: bool,
@@ -426,9 +426,9 @@ impl Collocation {
     /// `point_jacobians` or `residual`) into `out`, one batch on the pool
     /// when the Jacobians pass is threaded (a difference quotient of F is
     /// as costly as they are).
-    pub fn node_ds<P: BvpProblem + ?Sized>(
+    pub fn node_ds(
         &mut self,
-        problem: &P,
+        problem: &dyn BvpProblem,
         params: &[f64],
         lambda: f64,
         out: &mut [f64],
@@ -450,9 +450,9 @@ impl Collocation {
     /// Evaluates the Jacobian at every collocation point and condenses
     /// every interval into its block row [A_k | B_k | C_k] of the global
     /// Newton matrix.
-    pub fn condense_intervals<P: BvpProblem + ?Sized>(
+    pub fn condense_intervals(
         &mut self,
-        problem: &P,
+        problem: &dyn BvpProblem,
         it: &Iterate,
         lambda: f64,
     ) -> Result<(), SolveError> {
@@ -495,9 +495,9 @@ impl Collocation {
 
     /// Evaluates the Jacobian, condenses every interval and factorizes the
     /// global Newton matrix.
-    pub fn linearize<P: BvpProblem + ?Sized>(
+    pub fn linearize(
         &mut self,
-        problem: &P,
+        problem: &dyn BvpProblem,
         it: &Iterate,
         lambda: f64,
     ) -> Result<(), SolveError> {

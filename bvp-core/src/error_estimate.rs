@@ -30,8 +30,8 @@ pub(crate) struct ErrorEstimate {
 /// Local indicators of the converged iterate `x`; `ypp` is empty for
 /// the order-4 scheme. F at all quadrature points is one batch
 /// ([`crate::BvpFunctions::ode_batch`]).
-pub(crate) fn estimate<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub(crate) fn estimate(
+    problem: &dyn BvpProblem,
     colloc: &mut Collocation,
     x: &Iterate,
     ypp: &[f64],

@@ -56,8 +56,8 @@ impl CondensedLinearization {
 /// Linearizes the collocation equations of `problem` at `solution` (its
 /// mesh, scheme and λ) and condenses them interval by interval, exactly as
 /// the solver's Newton iteration does; `options` gives the threading.
-pub fn linearize<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub fn linearize(
+    problem: &dyn BvpProblem,
     solution: &Solution,
     options: &SolverOptions,
 ) -> Result<CondensedLinearization, SolveError> {

@@ -87,8 +87,8 @@ impl Scale {
 
 /// Runs Newton's method from `x`, leaving the solution in `x`, its residual
 /// in `res` and a factorization at a recent iterate in `colloc`.
-pub(crate) fn newton<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub(crate) fn newton(
+    problem: &dyn BvpProblem,
     colloc: &mut Collocation,
     x: &mut Iterate,
     lambda: f64,

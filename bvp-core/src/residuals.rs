@@ -53,8 +53,8 @@ impl Residuals {
 /// `problem` at its λ, scaled by the tolerances of `options`. Errors when
 /// the solution's sizes, mesh or values are malformed, or when F or G gives
 /// a non-finite value.
-pub fn residuals<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub fn residuals(
+    problem: &dyn BvpProblem,
     solution: &Solution,
     options: &SolverOptions,
 ) -> Result<Residuals, SolveError> {

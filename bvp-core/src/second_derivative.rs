@@ -7,8 +7,8 @@ use crate::piecewise::PiecewisePolynomial;
 use crate::problem::{BvpProblem, Points};
 
 /// y'' = F_s + F_y F at every node of a converged iterate.
-pub(crate) fn second_derivatives<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub(crate) fn second_derivatives(
+    problem: &dyn BvpProblem,
     colloc: &mut Collocation,
     x: &Iterate,
     lambda: f64,
@@ -40,8 +40,8 @@ pub(crate) fn second_derivatives<P: BvpProblem + ?Sized>(
 /// make the quintic interpolant of a function which solves y' = F(s, y, p,
 /// λ) at its nodes but came without them (a solution's derivative
 /// [`crate::Solution::parameter_derivative`] solves its linearization).
-pub fn node_second_derivatives<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub fn node_second_derivatives(
+    problem: &dyn BvpProblem,
     function: &PiecewisePolynomial,
     lambda: f64,
 ) -> Result<Vec<f64>, SolveError> {

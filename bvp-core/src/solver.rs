@@ -1,6 +1,11 @@
 //! The adaptive solver: Newton on a mesh, error estimation, mesh selection,
 //! repeated until both the boundary residual and the error estimate meet the
 //! tolerances.
+//!
+//! The problem is a trait object: the solver calls it once per evaluation
+//! pass (every collocation point at once), so dynamic dispatch costs little,
+//! and the solver is compiled once, not again for every problem type (and
+//! every augmented problem of a continuation) in every crate that solves.
 
 use std::time::Instant;
 
@@ -50,8 +55,8 @@ const CACHED_WORKSPACES: usize = 1;
 /// local error estimates are below the tolerances. Failures carry what was
 /// computed: [`SolveError::MeshLimit`] the best solution,
 /// [`SolveError::NewtonFailed`] the last converged one.
-pub fn solve<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub fn solve(
+    problem: &dyn BvpProblem,
     lambda: f64,
     guess: InitialGuess<'_>,
     options: &SolverOptions,
@@ -80,9 +85,9 @@ impl Solver {
     }
 
     /// See [`solve`]; with the solver's own options.
-    pub fn solve<P: BvpProblem + ?Sized>(
+    pub fn solve(
         &mut self,
-        problem: &P,
+        problem: &dyn BvpProblem,
         lambda: f64,
         guess: InitialGuess<'_>,
     ) -> Result<Solution, SolveError> {
@@ -93,9 +98,9 @@ impl Solver {
     /// See [`solve`]; with `options` for this call only (a continuation's
     /// sub-solves derive theirs from the solver's: a mesh cap, residual
     /// control, ∂/∂λ), keeping the workspace.
-    pub fn solve_with<P: BvpProblem + ?Sized>(
+    pub fn solve_with(
         &mut self,
-        problem: &P,
+        problem: &dyn BvpProblem,
         lambda: f64,
         guess: InitialGuess<'_>,
         options: &SolverOptions,
@@ -108,9 +113,9 @@ impl Solver {
 
     /// The body of [`Solver::solve`], counting its work into `stats` on
     /// every exit.
-    fn run<P: BvpProblem + ?Sized>(
+    fn run(
         &mut self,
-        problem: &P,
+        problem: &dyn BvpProblem,
         lambda: f64,
         guess: InitialGuess<'_>,
         opts: &SolverOptions,
@@ -277,9 +282,9 @@ impl Solver {
     /// every fine node and between them (the two interpolants at the quarter
     /// points of each coarse interval) and in the parameters (scaled,
     /// 1 = tolerance).
-    fn verify<P: BvpProblem + ?Sized>(
+    fn verify(
         &mut self,
-        problem: &P,
+        problem: &dyn BvpProblem,
         coarse: &Solution,
         lambda: f64,
         opts: &SolverOptions,
@@ -397,9 +402,9 @@ impl Solver {
             .ok_or_else(|| SolveError::InvalidMesh("workspace unavailable".into()))
     }
 
-    fn pass<P: BvpProblem + ?Sized>(
+    fn pass(
         &mut self,
-        problem: &P,
+        problem: &dyn BvpProblem,
         mesh: &[f64],
         x: &mut Iterate,
         lambda: f64,

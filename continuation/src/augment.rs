@@ -29,14 +29,7 @@ impl OdeJac {
         }
     }
 
-    pub fn eval<P: BvpProblem + ?Sized>(
-        &mut self,
-        p: &P,
-        s: f64,
-        y: &[f64],
-        q: &[f64],
-        l: f64,
-    ) -> Evaluated {
+    pub fn eval(&mut self, p: &dyn BvpProblem, s: f64, y: &[f64], q: &[f64], l: f64) -> Evaluated {
         self.fy.fill(0.0);
         self.fp.fill(0.0);
         self.fl.fill(0.0);
@@ -128,9 +121,9 @@ impl Batch {
     }
 
     /// F of `problem` at the gathered values, in one batched call.
-    pub fn eval_f<P: BvpProblem + ?Sized>(
+    pub fn eval_f(
         &mut self,
-        problem: &P,
+        problem: &dyn BvpProblem,
         points: &Points<'_>,
         p: &[f64],
         lambda: f64,
@@ -142,9 +135,9 @@ impl Batch {
     }
 
     /// The Jacobians of F at the gathered values, in one batched call.
-    pub fn eval_jacobians<P: BvpProblem + ?Sized>(
+    pub fn eval_jacobians(
         &mut self,
-        problem: &P,
+        problem: &dyn BvpProblem,
         points: &Points<'_>,
         p: &[f64],
         lambda: f64,
@@ -201,9 +194,9 @@ impl BcJac {
         }
     }
 
-    pub fn eval<P: BvpProblem + ?Sized>(
+    pub fn eval(
         &mut self,
-        p: &P,
+        p: &dyn BvpProblem,
         ya: &[f64],
         yb: &[f64],
         q: &[f64],

@@ -55,8 +55,8 @@ struct Scratch {
 
 /// The bordered problem at a point (y, p, λ) with hyperplane normal `t`:
 /// unknowns [v, w_t, w_c], constants [v_p, τ, g]. Linear.
-struct BorderedProblem<'a, P: ?Sized> {
-    problem: &'a P,
+struct BorderedProblem<'a> {
+    problem: &'a dyn BvpProblem,
     point: &'a Solution,
     normal: &'a Tangent,
     dims: Dims,
@@ -66,8 +66,12 @@ struct BorderedProblem<'a, P: ?Sized> {
     batch: Pool<Batch>,
 }
 
-impl<'a, P: BvpProblem + ?Sized> BorderedProblem<'a, P> {
-    fn new(problem: &'a P, point: &'a Solution, normal: &'a Tangent) -> Result<Self, SolveError> {
+impl<'a> BorderedProblem<'a> {
+    fn new(
+        problem: &'a dyn BvpProblem,
+        point: &'a Solution,
+        normal: &'a Tangent,
+    ) -> Result<Self, SolveError> {
         let dims = problem.dims();
         let last = point.function.mesh.len() - 1;
         let mut g = BcJac::new(dims);
@@ -179,7 +183,7 @@ impl<'a, P: BvpProblem + ?Sized> BorderedProblem<'a, P> {
     }
 }
 
-impl<P: BvpProblem + ?Sized> BvpFunctions for BorderedProblem<'_, P> {
+impl BvpFunctions for BorderedProblem<'_> {
     fn dims(&self) -> Dims {
         Dims {
             n: self.dims.n + 2,
@@ -220,7 +224,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for BorderedProblem<'_, P> {
     }
 }
 
-impl<P: BvpProblem + ?Sized> BvpProblem for BorderedProblem<'_, P> {
+impl BvpProblem for BorderedProblem<'_> {
     fn ode_jacobian(
         &self,
         s: f64,
@@ -271,8 +275,8 @@ impl<P: BvpProblem + ?Sized> BvpProblem for BorderedProblem<'_, P> {
 /// [H_x; normalᵀ] normalized by ⟨c, z⟩ = 1 (the direction of the other
 /// branch at a branch point, orthogonal to `normal`). The BVP is solved
 /// from z = 0 on the point's mesh, adapted to the solver's tolerances.
-pub(crate) fn test_function<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub(crate) fn test_function(
+    problem: &dyn BvpProblem,
     point: &Solution,
     normal: &Tangent,
     solver: &mut Solver,

@@ -28,8 +28,8 @@ pub(crate) type Monitor<'a> = Box<dyn Fn(&Solution) -> f64 + 'a>;
 /// A continuation run on one problem: configure it with the builder
 /// methods, then [`start`](Self::start) it and step the [`crate::Stepper`], or
 /// [`run`](Self::run) it to its end.
-pub struct Continuation<'a, P: ?Sized> {
-    pub(crate) problem: &'a P,
+pub struct Continuation<'a> {
+    pub(crate) problem: &'a dyn BvpProblem,
     pub(crate) solver: SolverOptions,
     pub(crate) monitors: Vec<(String, Monitor<'a>)>,
     pub(crate) events: Vec<Event>,
@@ -44,12 +44,12 @@ pub struct Continuation<'a, P: ?Sized> {
     pub(crate) checkpoint: Option<PathBuf>,
 }
 
-impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
+impl<'a> Continuation<'a> {
     /// A run on `problem` whose BVP solves use `solver`. Defaults: no
     /// monitors, turning points located, no other events, no λ bounds, the
     /// continuity checks, work budget and location tolerances at their
     /// defaults, no guards, progress on stderr, no checkpoint.
-    pub fn new(problem: &'a P, solver: SolverOptions) -> Self {
+    pub fn new(problem: &'a dyn BvpProblem, solver: SolverOptions) -> Self {
         Self {
             problem,
             solver,

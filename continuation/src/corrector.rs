@@ -34,8 +34,8 @@ struct Scratch {
 }
 
 /// The corrector problem (C.24) as a linear [`BvpProblem`].
-pub struct CorrectorProblem<'a, P: ?Sized> {
-    problem: &'a P,
+pub struct CorrectorProblem<'a> {
+    problem: &'a dyn BvpProblem,
     iterate: &'a Combination,
     params: Vec<f64>,
     tangent: &'a Tangent,
@@ -46,10 +46,10 @@ pub struct CorrectorProblem<'a, P: ?Sized> {
     batch: Pool<Batch>,
 }
 
-impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
+impl<'a> CorrectorProblem<'a> {
     /// (C.24) about `iterate` = (y_k^c, p_k^c, λ_k^c) with unit tangent t_j.
     pub fn new(
-        problem: &'a P,
+        problem: &'a dyn BvpProblem,
         iterate: &'a Combination,
         tangent: &'a Tangent,
     ) -> Result<Self, SolveError> {
@@ -138,7 +138,7 @@ impl<'a, P: BvpProblem + ?Sized> CorrectorProblem<'a, P> {
     }
 }
 
-impl<P: BvpProblem + ?Sized> BvpFunctions for CorrectorProblem<'_, P> {
+impl BvpFunctions for CorrectorProblem<'_> {
     fn dims(&self) -> Dims {
         augmented_dims(self.dims)
     }
@@ -187,7 +187,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for CorrectorProblem<'_, P> {
     }
 }
 
-impl<P: BvpProblem + ?Sized> BvpProblem for CorrectorProblem<'_, P> {
+impl BvpProblem for CorrectorProblem<'_> {
     fn ode_jacobian(
         &self,
         s: f64,
@@ -248,8 +248,8 @@ impl<P: BvpProblem + ?Sized> BvpProblem for CorrectorProblem<'_, P> {
 /// `SolverOptions::with_tolerance`) the small corrections of the last
 /// iterations would be resolved to their own digits, on meshes many times
 /// finer than the point's.
-pub fn newton_correction<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub fn newton_correction(
+    problem: &dyn BvpProblem,
     iterate: &Combination,
     tangent: &Tangent,
     solver: &mut Solver,

@@ -188,8 +188,8 @@ pub(crate) struct Located {
     pub evaluations: usize,
 }
 
-struct Ctx<'a, 'r, 'g, P: ?Sized> {
-    problem: &'a P,
+struct Ctx<'a, 'r, 'g> {
+    problem: &'a dyn BvpProblem,
     base: &'a Solution,
     tangent: &'a Tangent,
     rules: &'a StepRules<'r, 'g>,
@@ -206,7 +206,7 @@ struct Ctx<'a, 'r, 'g, P: ?Sized> {
     determinant_mesh: Option<(Vec<f64>, f64)>,
 }
 
-impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
+impl Ctx<'_, '_, '_> {
     /// The target's function g at an augmented sample, and its λ.
     fn value(&mut self, target: Target<'_>, sol: &Solution) -> Result<(f64, f64), SolveError> {
         let d = self.problem.dims();
@@ -318,8 +318,8 @@ impl<P: BvpProblem + ?Sized> Ctx<'_, '_, '_, P> {
 /// (σ increasing) are `samples`, within a bracket of samples whose values
 /// have opposite signs; returns None when no sign change is found.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn locate<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub(crate) fn locate(
+    problem: &dyn BvpProblem,
     base: &Solution,
     tangent: &Tangent,
     samples: &[Sample],
@@ -582,8 +582,8 @@ fn approach<T>(
 /// directly, else by [`approach`] in λ. A bracket can end short of λ_u
 /// where the branch changes fast in y but slowly in λ, and one Newton solve
 /// from there may not reach it.
-fn march<P: BvpProblem + ?Sized>(
-    problem: &P,
+fn march(
+    problem: &dyn BvpProblem,
     solver: &mut Solver,
     from: Solution,
     target: f64,
@@ -607,8 +607,8 @@ fn march<P: BvpProblem + ?Sized>(
 }
 
 /// Illinois regula falsi on g(σ) with g(a)·g(b) < 0.
-fn illinois<P: BvpProblem + ?Sized>(
-    ctx: &mut Ctx<'_, '_, '_, P>,
+fn illinois(
+    ctx: &mut Ctx<'_, '_, '_>,
     target: Target<'_>,
     (mut a, mut ga): (f64, f64),
     (mut b, mut gb): (f64, f64),

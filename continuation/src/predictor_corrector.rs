@@ -127,8 +127,8 @@ pub(crate) struct PredictorCorrectorState {
 
 /// Tangent (C.12) from `prev`, normalized by (C.20)-(C.21) with the sign
 /// `sign(τ)`.
-fn normalized_tangent<P: BvpProblem + ?Sized>(
-    problem: &P,
+fn normalized_tangent(
+    problem: &dyn BvpProblem,
     point: &Solution,
     prev: &Tangent,
     sign: impl Fn(f64) -> f64,
@@ -150,8 +150,8 @@ fn normalized(mut t: Tangent, sign: impl Fn(f64) -> f64) -> Result<Tangent, Solv
 /// Line 4 and lines 6-11 for j = 1: the tangent at the start from
 /// (v₀, τ₀) = (0, 1), which forces τ₁ = 1 before normalization, oriented
 /// by d; or, given `along`, bordered by it and pointing its way.
-pub(crate) fn first_state<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub(crate) fn first_state(
+    problem: &dyn BvpProblem,
     start: &Solution,
     options: &PredictorCorrectorOptions,
     along: Option<&Tangent>,
@@ -205,8 +205,8 @@ struct Accepted {
 /// current steplength, shortened after every failure, until a point is
 /// accepted, σ falls below σ_min or the step's budget is spent. The state
 /// carries the next steplength and tangent on.
-pub(crate) fn step<P: BvpProblem + ?Sized>(
-    ctx: &mut StepContext<'_, '_, '_, P>,
+pub(crate) fn step(
+    ctx: &mut StepContext<'_, '_, '_>,
     j: usize,
     base: &Solution,
     state: &mut PredictorCorrectorState,
@@ -280,8 +280,8 @@ pub(crate) fn step<P: BvpProblem + ?Sized>(
 /// of the step. Every solve is held to the work budget's mesh cap and
 /// counted in `work`; a failure or rejection is recorded there and gives
 /// None.
-fn attempt<P: BvpProblem + ?Sized>(
-    ctx: &mut StepContext<'_, '_, '_, P>,
+fn attempt(
+    ctx: &mut StepContext<'_, '_, '_>,
     base: &Solution,
     t: &Tangent,
     sigma: f64,
@@ -397,8 +397,8 @@ fn attempt<P: BvpProblem + ?Sized>(
 /// Polish (C.35): the sweep problem at the predictor's σ, from the
 /// converged corrector, with the derivative dx/dσ that gives the next
 /// tangent ([`derivative_tangent`]).
-fn polish<P: BvpProblem + ?Sized>(
-    problem: &P,
+fn polish(
+    problem: &dyn BvpProblem,
     base: &Solution,
     t: &Tangent,
     iterate: &Combination,

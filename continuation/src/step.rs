@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use bvp_core::{Solution, SolveError, Solver};
+use bvp_core::{BvpProblem, Solution, SolveError, Solver};
 
 use crate::branch::StepDiagnostics;
 use crate::rules::StepRules;
@@ -11,8 +11,8 @@ use crate::sweep::Sample;
 use crate::tangent::Tangent;
 
 /// The problem, the solver and the rules a step runs with.
-pub(crate) struct StepContext<'s, 'r, 'g, P: ?Sized> {
-    pub problem: &'s P,
+pub(crate) struct StepContext<'s, 'r, 'g> {
+    pub problem: &'s dyn BvpProblem,
     pub solver: &'s mut Solver,
     pub rules: StepRules<'r, 'g>,
     /// The λ values at which a run-stopping event (a λ event with its

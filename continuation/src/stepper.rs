@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use bvp_core::{BvpProblem, Solution, Solver};
+use bvp_core::{Solution, Solver};
 use serde::{Deserialize, Serialize};
 
 use crate::augment::strip;
@@ -183,8 +183,8 @@ impl Settings {
 /// A continuation run in progress: each [`Iterator::next`] takes one step
 /// and reports it; the branch grows in place ([`Stepper::branch`]) and
 /// [`Stepper::finish`] hands it over with the [`StopReason`].
-pub struct Stepper<'c, 'a, P: ?Sized> {
-    config: &'c Continuation<'a, P>,
+pub struct Stepper<'c, 'a> {
+    config: &'c Continuation<'a>,
     settings: Settings,
     solver: Solver,
     progress: Progress,
@@ -229,7 +229,7 @@ fn watched_events(
 }
 
 /// The ways a configured run begins.
-impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
+impl<'a> Continuation<'a> {
     /// Starts the run from `start` (at λ₁ = `start.lambda`): checks the
     /// options, checks the start (re-solving it if it is not a solution to
     /// the tolerances), computes its tangent and makes it the branch's
@@ -238,7 +238,7 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
         &self,
         start: &Solution,
         algorithm: Algorithm,
-    ) -> Result<Stepper<'_, 'a, P>, ContinuationError> {
+    ) -> Result<Stepper<'_, 'a>, ContinuationError> {
         Stepper::start(self, start, algorithm, None)
     }
 
@@ -256,7 +256,7 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
         at: &BranchPoint,
         direction: Direction,
         algorithm: Algorithm,
-    ) -> Result<Stepper<'_, 'a, P>, ContinuationError> {
+    ) -> Result<Stepper<'_, 'a>, ContinuationError> {
         let mut solver = path_solver(self.solver.clone());
         let rules = StepRules {
             continuity: &self.continuity,
@@ -290,17 +290,17 @@ impl<'a, P: BvpProblem + ?Sized> Continuation<'a, P> {
     /// quiet mode and checkpoint path are this configuration's; the solver
     /// options, events, bounds, checks, budget and location tolerances
     /// come from the file.
-    pub fn resume(&self, path: impl AsRef<Path>) -> Result<Stepper<'_, 'a, P>, ContinuationError> {
+    pub fn resume(&self, path: impl AsRef<Path>) -> Result<Stepper<'_, 'a>, ContinuationError> {
         Stepper::resume(self, path.as_ref())
     }
 }
 
-impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
+impl<'c, 'a> Stepper<'c, 'a> {
     /// Starts a run from `start`; `along`, if given, orients the first
     /// tangent (it borders (C.12), and the tangent points its way) in place
     /// of the algorithm's direction option.
     pub(crate) fn start(
-        config: &'c Continuation<'a, P>,
+        config: &'c Continuation<'a>,
         start: &Solution,
         algorithm: Algorithm,
         along: Option<&crate::tangent::Tangent>,
@@ -390,7 +390,7 @@ impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
     }
 
     pub(crate) fn resume(
-        config: &'c Continuation<'a, P>,
+        config: &'c Continuation<'a>,
         path: &Path,
     ) -> Result<Self, ContinuationError> {
         let cp: Checkpoint<MethodState> = Checkpoint::read(path)?;
@@ -625,7 +625,7 @@ impl<'c, 'a, P: BvpProblem + ?Sized> Stepper<'c, 'a, P> {
     }
 }
 
-impl<P: BvpProblem + ?Sized> Iterator for Stepper<'_, '_, P> {
+impl Iterator for Stepper<'_, '_> {
     type Item = StepReport;
 
     fn next(&mut self) -> Option<StepReport> {

@@ -472,8 +472,8 @@ fn geometric_room(geometry: &StepGeometry, continuity: &ContinuityOptions) -> f6
 /// solution continues the sampled path: its distance from the predictor,
 /// the turn of the secant, and the guards.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn solve_at<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub(crate) fn solve_at(
+    problem: &dyn BvpProblem,
     base: &Solution,
     tangent: &Tangent,
     samples: &[Sample],
@@ -535,8 +535,8 @@ pub(crate) fn solve_at<P: BvpProblem + ?Sized>(
 /// Re-solves the last of `pair` with the solver's verification on, from
 /// itself, and checks that the verified solution moved by no more than the
 /// distance limit times the last chord.
-fn verify_end<P: BvpProblem + ?Sized>(
-    problem: &P,
+fn verify_end(
+    problem: &dyn BvpProblem,
     base: &Solution,
     tangent: &Tangent,
     pair: &[Sample],
@@ -614,8 +614,8 @@ fn determinant_sign(s: &Sample) -> Option<i8> {
 /// ACDCC halts), when Δσ falls below its floor or the Newton matrix is
 /// singular.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn sweep<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub(crate) fn sweep(
+    problem: &dyn BvpProblem,
     base: &Solution,
     tangent: &Tangent,
     sigma_max: f64,

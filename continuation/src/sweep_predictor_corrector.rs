@@ -70,8 +70,8 @@ pub(crate) struct SweepState {
 
 /// Line 4 for j = 1, then lines 5-9: the unit tangent at the start, κ = d,
 /// flipped for d = ±2 when τ₁ has the other sign.
-pub(crate) fn first_state<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub(crate) fn first_state(
+    problem: &dyn BvpProblem,
     start: &Solution,
     options: &SweepOptions,
     along: Option<&Tangent>,
@@ -95,8 +95,8 @@ pub(crate) fn first_state<P: BvpProblem + ?Sized>(
 /// turning point in σ, ⟨t_j, t_{j+1}⟩ is small, and the sign (D.11) gives
 /// is checked against the direction the path was moving in, the sweep's
 /// last chord.
-pub(crate) fn step<P: BvpProblem + ?Sized>(
-    ctx: &mut StepContext<'_, '_, '_, P>,
+pub(crate) fn step(
+    ctx: &mut StepContext<'_, '_, '_>,
     j: usize,
     base: &Solution,
     state: &mut SweepState,

@@ -33,8 +33,8 @@ struct Scratch {
 
 /// The sweep problem (D.14) (and polish problem (C.35)) as a
 /// [`BvpProblem`] whose λ argument is σ.
-pub struct SweepProblem<'a, P: ?Sized> {
-    problem: &'a P,
+pub struct SweepProblem<'a> {
+    problem: &'a dyn BvpProblem,
     base: &'a Solution,
     tangent: &'a Tangent,
     dims: Dims,
@@ -43,10 +43,10 @@ pub struct SweepProblem<'a, P: ?Sized> {
     batch: Pool<Batch>,
 }
 
-impl<'a, P: BvpProblem + ?Sized> SweepProblem<'a, P> {
+impl<'a> SweepProblem<'a> {
     /// (D.14) through the point `base` (λ_j = `base.lambda`) along the unit
     /// tangent `tangent`.
-    pub fn new(problem: &'a P, base: &'a Solution, tangent: &'a Tangent) -> Self {
+    pub fn new(problem: &'a dyn BvpProblem, base: &'a Solution, tangent: &'a Tangent) -> Self {
         let dims = problem.dims();
         Self {
             problem,
@@ -95,7 +95,7 @@ impl<'a, P: BvpProblem + ?Sized> SweepProblem<'a, P> {
     }
 }
 
-impl<P: BvpProblem + ?Sized> BvpFunctions for SweepProblem<'_, P> {
+impl BvpFunctions for SweepProblem<'_> {
     fn dims(&self) -> Dims {
         augmented_dims(self.dims)
     }
@@ -143,7 +143,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for SweepProblem<'_, P> {
     }
 }
 
-impl<P: BvpProblem + ?Sized> BvpProblem for SweepProblem<'_, P> {
+impl BvpProblem for SweepProblem<'_> {
     fn ode_jacobian(
         &self,
         s: f64,

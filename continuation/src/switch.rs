@@ -58,8 +58,8 @@ impl SwitchOptions {
 /// picks (Forward: along the stored null function, Backward: against it,
 /// Increasing/DecreasingLambda: by its λ component), with the direction it
 /// leaves the branch point in.
-pub(crate) fn first_point<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub(crate) fn first_point(
+    problem: &dyn BvpProblem,
     at: &BranchPoint,
     direction: Direction,
     options: &SwitchOptions,
@@ -134,8 +134,8 @@ pub(crate) fn first_point<P: BvpProblem + ?Sized>(
 /// that hyperplane lies O(√Δs) away, along the old tangent. And the chord
 /// must agree with the tangent at x₁ to within the angle limit, as the
 /// chord and tangent of any short smooth step do. The guards apply too.
-fn check<P: BvpProblem + ?Sized>(
-    problem: &P,
+fn check(
+    problem: &dyn BvpProblem,
     base: &Solution,
     point: &Solution,
     along: &Tangent,

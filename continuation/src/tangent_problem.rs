@@ -79,8 +79,8 @@ impl PointSet {
 /// Jacobian evaluation of every tangent problem at the point, and on a
 /// fixed mesh each pass asks for the same points: so they are evaluated
 /// once, not once per evaluation of the tangent problem.
-pub(crate) struct Linearization<'a, P: ?Sized> {
-    problem: &'a P,
+pub(crate) struct Linearization<'a> {
+    problem: &'a dyn BvpProblem,
     point: &'a Solution,
     lambda: f64,
     dims: Dims,
@@ -88,9 +88,9 @@ pub(crate) struct Linearization<'a, P: ?Sized> {
     point_sets: Mutex<Vec<PointSet>>,
 }
 
-impl<'a, P: BvpProblem + ?Sized> Linearization<'a, P> {
+impl<'a> Linearization<'a> {
     /// The linearization at `point` (a solution at λ = `point.lambda`).
-    pub fn new(problem: &'a P, point: &'a Solution) -> Result<Self, SolveError> {
+    pub fn new(problem: &'a dyn BvpProblem, point: &'a Solution) -> Result<Self, SolveError> {
         let dims = problem.dims();
         let lambda = point.lambda;
         let last = point.function.mesh.len() - 1;
@@ -176,18 +176,18 @@ impl<'a, P: BvpProblem + ?Sized> Linearization<'a, P> {
 /// [`BvpProblem`]; H^t of (C.14)/(D.4) with Jacobian (C.15)/(D.5) and
 /// boundary function (C.17)/(D.7) with Jacobians (C.18)-(C.19)/(D.8)-(D.9).
 /// The BVP's own λ argument is ignored (λ_j is fixed).
-pub struct TangentProblem<'a, P: ?Sized> {
-    linearization: &'a Linearization<'a, P>,
+pub struct TangentProblem<'a> {
+    linearization: &'a Linearization<'a>,
     normalization: Normalization<'a>,
     dims: Dims,
     scratch: Pool<Scratch>,
 }
 
-impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
+impl<'a> TangentProblem<'a> {
     /// The tangent problem closed by `normalization` at the point of
     /// `linearization`.
     pub(crate) fn new(
-        linearization: &'a Linearization<'a, P>,
+        linearization: &'a Linearization<'a>,
         normalization: Normalization<'a>,
     ) -> Self {
         let dims = linearization.dims;
@@ -270,7 +270,7 @@ impl<'a, P: BvpProblem + ?Sized> TangentProblem<'a, P> {
     }
 }
 
-impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
+impl BvpFunctions for TangentProblem<'_> {
     fn dims(&self) -> Dims {
         augmented_dims(self.dims)
     }
@@ -322,7 +322,7 @@ impl<P: BvpProblem + ?Sized> BvpFunctions for TangentProblem<'_, P> {
     }
 }
 
-impl<P: BvpProblem + ?Sized> BvpProblem for TangentProblem<'_, P> {
+impl BvpProblem for TangentProblem<'_> {
     fn ode_jacobian(
         &self,
         s: f64,
@@ -434,8 +434,8 @@ fn w_guess(
 /// Solves a tangent problem from `start` (its v, v_p, τ; w from
 /// [`w_guess`]) on the mesh of the point and returns the tangent, not
 /// normalized, with the sign of its Newton matrix's determinant.
-fn solve_tangent<P: BvpProblem + ?Sized>(
-    linearization: &Linearization<'_, P>,
+fn solve_tangent(
+    linearization: &Linearization<'_>,
     normalization: Normalization<'_>,
     start: &Tangent,
     solver: &mut Solver,
@@ -445,8 +445,8 @@ fn solve_tangent<P: BvpProblem + ?Sized>(
 }
 
 /// [`solve_tangent`] on `mesh` instead of the point's own.
-fn solve_tangent_on<P: BvpProblem + ?Sized>(
-    linearization: &Linearization<'_, P>,
+fn solve_tangent_on(
+    linearization: &Linearization<'_>,
     mesh: &[f64],
     normalization: Normalization<'_>,
     start: &Tangent,
@@ -502,8 +502,8 @@ fn solve_tangent_on<P: BvpProblem + ?Sized>(
 /// `normal`, on the fixed `mesh`: on one mesh a smooth function of the
 /// point, whose zeros are the discrete branch points (its sign is
 /// [`Tangent::determinant_sign`] when `mesh` is the point's).
-pub(crate) fn bordered_determinant<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub(crate) fn bordered_determinant(
+    problem: &dyn BvpProblem,
     point: &Solution,
     normal: &Tangent,
     mesh: &[f64],
@@ -530,8 +530,8 @@ pub(crate) fn bordered_determinant<P: BvpProblem + ?Sized>(
 /// (C.20)-(C.21) with [`Tangent::norm`] and [`Tangent::scale`]. Its
 /// determinant sign is that of (C.12)'s matrix, [H_x; prevᵀ], which has the
 /// sign of [H_x; tᵀ] since ⟨prev, t⟩ > 0.
-pub fn pseudo_arclength_tangent<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub fn pseudo_arclength_tangent(
+    problem: &dyn BvpProblem,
     point: &Solution,
     prev: &Tangent,
     solver: &mut Solver,
@@ -550,8 +550,8 @@ pub fn pseudo_arclength_tangent<P: BvpProblem + ?Sized>(
 /// there. Where the scheme interpolates with second derivatives, they are
 /// (C.12)'s at the nodes (the derivative has none). None when the solve
 /// computed no derivative.
-pub(crate) fn derivative_tangent<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub(crate) fn derivative_tangent(
+    problem: &dyn BvpProblem,
     point: &Solution,
     prev: &Tangent,
     polish: &Solution,
@@ -574,8 +574,8 @@ pub(crate) fn derivative_tangent<P: BvpProblem + ?Sized>(
 }
 
 /// [`pseudo_arclength_tangent`] at the point of `linearization`.
-fn bordered_tangent<P: BvpProblem + ?Sized>(
-    linearization: &Linearization<'_, P>,
+fn bordered_tangent(
+    linearization: &Linearization<'_>,
     prev: &Tangent,
     solver: &mut Solver,
 ) -> Result<Tangent, SolveError> {
@@ -586,8 +586,8 @@ fn bordered_tangent<P: BvpProblem + ?Sized>(
 }
 
 /// The tangent (C.12) bordered by `border`, normalized by (C.20).
-fn normalized_pseudo_arclength<P: BvpProblem + ?Sized>(
-    linearization: &Linearization<'_, P>,
+fn normalized_pseudo_arclength(
+    linearization: &Linearization<'_>,
     border: &Tangent,
     solver: &mut Solver,
 ) -> Option<Tangent> {
@@ -616,8 +616,8 @@ fn normalized_pseudo_arclength<P: BvpProblem + ?Sized>(
 /// whatever Newton converged to: orient it with (D.10)-(D.11). Its
 /// determinant sign is carried over from the linear problem it started
 /// from (`None` when it started from neither).
-pub fn unit_tangent<P: BvpProblem + ?Sized>(
-    problem: &P,
+pub fn unit_tangent(
+    problem: &dyn BvpProblem,
     point: &Solution,
     previous: Option<&Tangent>,
     solver: &mut Solver,

@@ -43,7 +43,7 @@ pub struct RunSettings {
 
 impl RunSettings {
     /// A continuation of `problem` with these settings.
-    pub fn continuation<'a, P: BvpProblem>(&self, problem: &'a P) -> Continuation<'a, P> {
+    pub fn continuation<'a>(&self, problem: &'a dyn BvpProblem) -> Continuation<'a> {
         let mut c = Continuation::new(problem, self.solver.clone())
             .continuity(self.continuity.clone())
             .quiet(self.quiet);

@@ -231,10 +231,7 @@ impl<'a, F: VectorField> OrbitContinuation<'a, F> {
     }
 
     /// The continuation with the orbit monitors and this run's events.
-    fn configure<'s>(
-        &'s self,
-        cache: &'s FloquetCache,
-    ) -> Continuation<'s, AutoDiff<PeriodicOrbit<F>>> {
+    fn configure<'s>(&'s self, cache: &'s FloquetCache) -> Continuation<'s> {
         let multipliers = move |sol: &Solution| cache.get(self.problem, sol, &self.solver);
         let mut run = Continuation::new(self.problem, self.solver.clone())
             .quiet(self.quiet)
@@ -268,7 +265,7 @@ impl<'a, F: VectorField> OrbitContinuation<'a, F> {
     /// accepted orbit, and classifies its special points.
     fn follow(
         &self,
-        mut stepper: Stepper<'_, '_, AutoDiff<PeriodicOrbit<F>>>,
+        mut stepper: Stepper<'_, '_>,
         cache: &FloquetCache,
     ) -> Result<OrbitBranch, PeriodicError> {
         let orbits = self.problem.inner();

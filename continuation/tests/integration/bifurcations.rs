@@ -55,7 +55,7 @@ fn assert_squares(branch: &Branch) {
 
 /// The run from a switch at `at`, to its end.
 fn switched(
-    run: &Continuation<'_, impl BvpProblem>,
+    run: &Continuation<'_>,
     at: &continuation::BranchPoint,
     direction: Direction,
     steps: usize,
