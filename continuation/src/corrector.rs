@@ -20,6 +20,7 @@ use bvp_core::{
 
 use crate::augment::dot;
 use crate::augment::{augmented_dims, jacobian_blocks, strip, Batch, BcJac, OdeJac};
+use crate::point_cache::PointCache;
 use crate::predictor::Combination;
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
@@ -43,7 +44,10 @@ pub struct CorrectorProblem<'a> {
     g: BcJac,
     g0: Vec<f64>,
     scratch: Pool<Scratch>,
-    batch: Pool<Batch>,
+    /// F and its Jacobians at the iterate, (y_k^c)' and v_j at a pass's
+    /// points ([`Self::linearize_at`]): the problem is linear, so they are
+    /// the same in every evaluation on one mesh.
+    linearization: PointCache,
 }
 
 impl<'a> CorrectorProblem<'a> {
@@ -88,54 +92,90 @@ impl<'a> CorrectorProblem<'a> {
                 v: vec![0.0; dims.n],
                 jac: OdeJac::new(dims),
             }),
-            batch: Pool::new(Batch::default()),
+            linearization: PointCache::new(linearization_width(dims)),
         })
     }
 
-    /// H^c of (C.29) at s, from F and its Jacobians at the iterate in
-    /// `sc.f` and `sc.jac`.
-    fn rows(&self, s: f64, x: &[f64], q: &[f64], sc: &mut Scratch, out: &mut [f64]) {
+    /// H^c of (C.29) at a point where the iterate and the tangent are `at`.
+    fn rows(&self, x: &[f64], q: &[f64], at: AtPoint<'_>, out: &mut [f64]) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        self.iterate.eval_derivative_into(s, &mut sc.yd);
         let (dy, dp, dl) = (&x[..n], &q[..np], q[np]);
         for i in 0..n {
-            out[i] = sc.jac.fl[i] * dl - sc.yd[i] + sc.f[i];
+            out[i] = at.jac.fl[i] * dl - at.yd[i] + at.f[i];
         }
-        sc.jac.add_product(dy, dp, out);
-        self.tangent.function.eval_into(s, &mut sc.v);
-        out[n] = dot(&sc.v, dy) + dot(&self.tangent.function.params, dp);
+        at.jac.add_product(dy, dp, out);
+        out[n] = dot(at.v, dy) + dot(&self.tangent.function.params, dp);
     }
 
-    /// The Jacobian (C.30) at s, from the user's Jacobians in `sc.jac`.
-    fn fill_jacobian(&self, s: f64, sc: &mut Scratch, mut jac: OdeJacobian<'_>) {
+    /// The Jacobian (C.30) at a point where the user's Jacobians are `user`
+    /// and the tangent is `v`.
+    fn fill_jacobian(&self, user: &OdeJac, v: &[f64], mut jac: OdeJacobian<'_>) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        sc.jac.write_into(&mut jac);
-        self.tangent.function.eval_into(s, &mut sc.v);
+        user.write_into(&mut jac);
         for k in 0..n {
-            jac.dy[(n, k)] = sc.v[k];
+            jac.dy[(n, k)] = v[k];
         }
         for l in 0..np {
             jac.dp[(n, l)] = self.tangent.function.params[l];
         }
     }
 
-    /// The iterate's values at the points, and the user's Jacobians (and F
-    /// when `with_f`) there in one batched call each.
-    fn linearize_batch(
-        &self,
-        points: &Points<'_>,
-        batch: &mut Batch,
-        with_f: bool,
-    ) -> Result<(), PointError> {
-        batch.gather(points, self.dims.n, |_, s, out| {
-            self.iterate.eval_into(s, out)
-        })?;
+    /// Per point of `points`: F and its Jacobians at the iterate (in one
+    /// batched call each), (y_k^c)' and v_j; see [`Self::split`].
+    fn linearize_at(&self, points: &Points<'_>) -> Result<Vec<f64>, PointError> {
+        let d = self.dims;
+        let mut batch = Batch::default();
+        batch.gather(points, d.n, |_, s, out| self.iterate.eval_into(s, out))?;
         let lam = self.iterate.lambda;
-        if with_f {
-            batch.eval_f(self.problem, points, &self.params, lam)?;
+        batch.eval_f(self.problem, points, &self.params, lam)?;
+        batch.eval_jacobians(self.problem, points, &self.params, lam)?;
+        let width = linearization_width(d);
+        let mut data = vec![0.0; points.len() * width];
+        for (i, (&s, chunk)) in points
+            .s()
+            .iter()
+            .zip(data.chunks_exact_mut(width))
+            .enumerate()
+        {
+            let (f, rest) = chunk.split_at_mut(d.n);
+            let (jac, rest) = rest.split_at_mut(jacobian_len(d));
+            let (yd, v) = rest.split_at_mut(d.n);
+            f.copy_from_slice(&batch.f[i * d.n..(i + 1) * d.n]);
+            jac.copy_from_slice(batch.jacobians(i, d));
+            self.iterate.eval_derivative_into(s, yd);
+            self.tangent.function.eval_into(s, v);
         }
-        batch.eval_jacobians(self.problem, points, &self.params, lam)
+        Ok(data)
     }
+
+    /// One point's [`Self::linearize_at`] data as (F, Jacobians, (y_k^c)', v_j).
+    fn split<'d>(&self, data: &'d [f64]) -> (&'d [f64], &'d [f64], &'d [f64], &'d [f64]) {
+        let n = self.dims.n;
+        let (f, rest) = data.split_at(n);
+        let (jac, rest) = rest.split_at(jacobian_len(self.dims));
+        let (yd, v) = rest.split_at(n);
+        (f, jac, yd, v)
+    }
+}
+
+/// What (C.29) needs at one point besides the unknowns: F, its Jacobians
+/// and (y_k^c)' at the iterate, and the tangent v_j.
+#[derive(Clone, Copy)]
+struct AtPoint<'d> {
+    f: &'d [f64],
+    jac: &'d OdeJac,
+    yd: &'d [f64],
+    v: &'d [f64],
+}
+
+/// Entries of the user's Jacobians at one point, as a batch lays them out.
+fn jacobian_len(d: Dims) -> usize {
+    d.n * (d.n + d.n_params + 1)
+}
+
+/// Entries per point of [`CorrectorProblem::linearize_at`].
+fn linearization_width(d: Dims) -> usize {
+    3 * d.n + jacobian_len(d)
 }
 
 impl BvpFunctions for CorrectorProblem<'_> {
@@ -154,7 +194,15 @@ impl BvpFunctions for CorrectorProblem<'_> {
         self.iterate.eval_into(s, &mut sc.y);
         self.problem.ode(s, &sc.y, &self.params, lam, &mut sc.f)?;
         sc.jac.eval(self.problem, s, &sc.y, &self.params, lam)?;
-        self.rows(s, x, q, sc, out);
+        self.iterate.eval_derivative_into(s, &mut sc.yd);
+        self.tangent.function.eval_into(s, &mut sc.v);
+        let at = AtPoint {
+            f: &sc.f,
+            jac: &sc.jac,
+            yd: &sc.yd,
+            v: &sc.v,
+        };
+        self.rows(x, q, at, out);
         Ok(())
     }
     fn ode_batch(
@@ -164,17 +212,23 @@ impl BvpFunctions for CorrectorProblem<'_> {
         _mu: f64,
         out: &mut [f64],
     ) -> Result<(), PointError> {
-        let n = self.dims.n;
-        let batch = &mut *self.batch.take();
-        self.linearize_batch(&points, batch, true)?;
-        let batch = &*batch;
-        points.for_each_indexed(out, |i, s, x, chunk| {
-            let sc = &mut *self.scratch.take();
-            sc.f.copy_from_slice(&batch.f[i * n..(i + 1) * n]);
-            sc.jac.load(batch.jacobians(i, self.dims));
-            self.rows(s, x, q, sc, chunk);
-            Ok(())
-        })
+        self.linearization.each_point(
+            &points,
+            out,
+            |points| self.linearize_at(points),
+            |_, _, x, data, chunk| {
+                let sc = &mut *self.scratch.take();
+                let (f, jac, yd, v) = self.split(data);
+                sc.jac.load(jac);
+                let at = AtPoint {
+                    f,
+                    jac: &sc.jac,
+                    yd,
+                    v,
+                };
+                self.rows(x, q, at, chunk);
+            },
+        )
     }
     fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
@@ -200,7 +254,8 @@ impl BvpProblem for CorrectorProblem<'_> {
         self.iterate.eval_into(s, &mut sc.y);
         sc.jac
             .eval(self.problem, s, &sc.y, &self.params, self.iterate.lambda)?;
-        self.fill_jacobian(s, sc, jac);
+        self.tangent.function.eval_into(s, &mut sc.v);
+        self.fill_jacobian(&sc.jac, &sc.v, jac);
         Ok(())
     }
     fn ode_jacobian_batch(
@@ -210,16 +265,18 @@ impl BvpProblem for CorrectorProblem<'_> {
         _mu: f64,
         jac: &mut [f64],
     ) -> Result<(), PointError> {
-        let batch = &mut *self.batch.take();
-        self.linearize_batch(&points, batch, false)?;
-        let batch = &*batch;
         let aug = augmented_dims(self.dims);
-        points.for_each_indexed(jac, |i, s, _, chunk| {
-            let sc = &mut *self.scratch.take();
-            sc.jac.load(batch.jacobians(i, self.dims));
-            self.fill_jacobian(s, sc, jacobian_blocks(chunk, aug));
-            Ok(())
-        })
+        self.linearization.each_point(
+            &points,
+            jac,
+            |points| self.linearize_at(points),
+            |_, _, _, data, chunk| {
+                let sc = &mut *self.scratch.take();
+                let (_, user, _, v) = self.split(data);
+                sc.jac.load(user);
+                self.fill_jacobian(&sc.jac, v, jacobian_blocks(chunk, aug));
+            },
+        )
     }
     fn bc_jacobian(
         &self,

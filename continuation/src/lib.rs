@@ -36,6 +36,7 @@ mod events;
 mod files;
 mod fold_curve;
 mod inner_product;
+mod point_cache;
 mod predictor;
 mod predictor_corrector;
 mod progress;

@@ -20,6 +20,7 @@ use bvp_core::{
 
 use crate::augment::dot;
 use crate::augment::{augmented_dims, jacobian_blocks, Batch, BcJac, OdeJac};
+use crate::point_cache::PointCache;
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
 
@@ -41,6 +42,8 @@ pub struct SweepProblem<'a> {
     vv: f64,
     scratch: Pool<Scratch>,
     batch: Pool<Batch>,
+    /// y_j, v_j and |v_j|² at a pass's points ([`Self::along`]).
+    along: PointCache,
 }
 
 impl<'a> SweepProblem<'a> {
@@ -61,17 +64,32 @@ impl<'a> SweepProblem<'a> {
                 bc: BcJac::new(dims),
             }),
             batch: Pool::new(Batch::default()),
+            along: PointCache::new(2 * dims.n + 1),
         }
     }
 
-    /// The w row of (D.16) at s: v_j·(y − (y_j + σ v_j)) + v_p·(p − (p_j + σ v_p)).
-    fn w_row(&self, s: f64, x: &[f64], q: &[f64], sigma: f64, sc: &mut Scratch) -> f64 {
+    /// y_j(s), v_j(s) and |v_j(s)|² at every point of `points`: the same
+    /// in every evaluation on one mesh.
+    fn along(&self, points: &Points<'_>) -> Result<Vec<f64>, PointError> {
+        let n = self.dims.n;
+        let mut data = vec![0.0; points.len() * (2 * n + 1)];
+        for (&s, d) in points.s().iter().zip(data.chunks_exact_mut(2 * n + 1)) {
+            let (yj, rest) = d.split_at_mut(n);
+            let (v, vv) = rest.split_at_mut(n);
+            self.base.eval_into(s, yj);
+            self.tangent.function.eval_into(s, v);
+            vv[0] = dot(v, v);
+        }
+        Ok(data)
+    }
+
+    /// The w row of (D.16) at a point where the base is `yj` and the
+    /// tangent `v`: v_j·(y − (y_j + σ v_j)) + v_p·(p − (p_j + σ v_p)).
+    fn w_row(&self, x: &[f64], q: &[f64], sigma: f64, yj: &[f64], v: &[f64]) -> f64 {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        self.base.eval_into(s, &mut sc.yj);
-        self.tangent.function.eval_into(s, &mut sc.v);
         let mut w = 0.0;
         for i in 0..n {
-            w += sc.v[i] * (x[i] - (sc.yj[i] + sigma * sc.v[i]));
+            w += v[i] * (x[i] - (yj[i] + sigma * v[i]));
         }
         let vp = &self.tangent.function.params;
         for l in 0..np {
@@ -80,18 +98,24 @@ impl<'a> SweepProblem<'a> {
         w
     }
 
-    /// The Jacobian (D.17) at s from the user's Jacobians in `sc.jac`.
-    fn fill_jacobian(&self, s: f64, sc: &mut Scratch, mut jac: OdeJacobian<'_>) {
+    /// The Jacobian (D.17) at a point where the tangent is `v` with
+    /// |v|² = `vv`, from the user's Jacobians in `user`.
+    fn fill_jacobian(&self, user: &OdeJac, v: &[f64], vv: f64, mut jac: OdeJacobian<'_>) {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        sc.jac.write_into(&mut jac);
-        self.tangent.function.eval_into(s, &mut sc.v);
+        user.write_into(&mut jac);
         for k in 0..n {
-            jac.dy[(n, k)] = sc.v[k];
+            jac.dy[(n, k)] = v[k];
         }
         for l in 0..np {
             jac.dp[(n, l)] = self.tangent.function.params[l];
         }
-        jac.dlambda[n] = -(dot(&sc.v, &sc.v) + self.vv);
+        jac.dlambda[n] = -(vv + self.vv);
+    }
+
+    /// y_j(s) and v_j(s) into the scratch, for a single point.
+    fn along_at(&self, s: f64, sc: &mut Scratch) {
+        self.base.eval_into(s, &mut sc.yj);
+        self.tangent.function.eval_into(s, &mut sc.v);
     }
 }
 
@@ -106,7 +130,8 @@ impl BvpFunctions for SweepProblem<'_> {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         self.problem.ode(s, &x[..n], &q[..np], q[np], &mut f[..n])?;
-        f[n] = self.w_row(s, x, q, sigma, sc);
+        self.along_at(s, sc);
+        f[n] = self.w_row(x, q, sigma, &sc.yj, &sc.v);
         Ok(())
     }
     fn ode_batch(
@@ -124,12 +149,15 @@ impl BvpFunctions for SweepProblem<'_> {
         })?;
         batch.eval_f(self.problem, &points, &q[..np], q[np])?;
         let batch = &*batch;
-        points.for_each_indexed(f, |i, s, x, out| {
-            let sc = &mut *self.scratch.take();
-            out[..n].copy_from_slice(&batch.f[i * n..(i + 1) * n]);
-            out[n] = self.w_row(s, x, q, sigma, sc);
-            Ok(())
-        })
+        self.along.each_point(
+            &points,
+            f,
+            |points| self.along(points),
+            |i, _, x, along, out| {
+                out[..n].copy_from_slice(&batch.f[i * n..(i + 1) * n]);
+                out[n] = self.w_row(x, q, sigma, &along[..n], &along[n..2 * n]);
+            },
+        )
     }
     fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], sigma: f64, r: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
@@ -155,7 +183,9 @@ impl BvpProblem for SweepProblem<'_> {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         sc.jac.eval(self.problem, s, &x[..n], &q[..np], q[np])?;
-        self.fill_jacobian(s, sc, jac);
+        self.along_at(s, sc);
+        let vv = dot(&sc.v, &sc.v);
+        self.fill_jacobian(&sc.jac, &sc.v, vv, jac);
         Ok(())
     }
     fn ode_jacobian_batch(
@@ -174,12 +204,17 @@ impl BvpProblem for SweepProblem<'_> {
         batch.eval_jacobians(self.problem, &points, &q[..np], q[np])?;
         let batch = &*batch;
         let aug = augmented_dims(self.dims);
-        points.for_each_indexed(jac, |i, s, _, chunk| {
-            let sc = &mut *self.scratch.take();
-            sc.jac.load(batch.jacobians(i, self.dims));
-            self.fill_jacobian(s, sc, jacobian_blocks(chunk, aug));
-            Ok(())
-        })
+        self.along.each_point(
+            &points,
+            jac,
+            |points| self.along(points),
+            |i, _, _, along, chunk| {
+                let sc = &mut *self.scratch.take();
+                sc.jac.load(batch.jacobians(i, self.dims));
+                let (v, vv) = (&along[n..2 * n], along[2 * n]);
+                self.fill_jacobian(&sc.jac, v, vv, jacobian_blocks(chunk, aug));
+            },
+        )
     }
     fn bc_jacobian(
         &self,

@@ -25,8 +25,7 @@ use bvp_core::{
 use crate::augment::{
     augmented_dims, dot, jacobian_blocks, strip, strip_function, Batch, BcJac, OdeJac,
 };
-use std::sync::{Mutex, PoisonError};
-
+use crate::point_cache::PointCache;
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
 
@@ -46,33 +45,6 @@ struct Scratch {
     jac: OdeJac,
 }
 
-/// Most point sets a [`Linearization`] keeps; the oldest goes first.
-const KEPT_POINT_SETS: usize = 4;
-
-/// The user's Jacobians at one set of points, as the batch left them.
-struct PointSet {
-    /// The points in increasing s, each with its index in the batch.
-    s: Vec<(f64, usize)>,
-    /// Entries per point.
-    len: usize,
-    jacobians: Vec<f64>,
-}
-
-impl PointSet {
-    /// The Jacobians at `s`, if the set has that point.
-    fn jacobians_at(&self, s: f64) -> Option<&[f64]> {
-        let k = self.s.binary_search_by(|x| x.0.total_cmp(&s)).ok()?;
-        let i = self.s[k].1;
-        Some(&self.jacobians[i * self.len..(i + 1) * self.len])
-    }
-
-    /// Whether the set has every point of `s`: a pass over the mesh's
-    /// nodes asks for a subset of the collocation points.
-    fn covers(&self, s: &[f64]) -> bool {
-        s.iter().all(|&x| self.jacobians_at(x).is_some())
-    }
-}
-
 /// The user's problem linearized at a point (y_j, p_j, λ_j): the boundary
 /// Jacobians, and the ODE Jacobians at every set of points a pass asked
 /// for. They are (C.14)'s coefficients, the same in every residual and
@@ -85,7 +57,7 @@ pub(crate) struct Linearization<'a> {
     lambda: f64,
     dims: Dims,
     g: BcJac,
-    point_sets: Mutex<Vec<PointSet>>,
+    jacobians: PointCache,
 }
 
 impl<'a> Linearization<'a> {
@@ -113,7 +85,7 @@ impl<'a> Linearization<'a> {
             lambda,
             dims,
             g,
-            point_sets: Mutex::new(Vec::new()),
+            jacobians: PointCache::new(dims.n * (dims.n + dims.n_params + 1)),
         })
     }
 
@@ -127,48 +99,27 @@ impl<'a> Linearization<'a> {
         out: &mut [f64],
         eval: impl Fn(f64, &[f64], &[f64], &mut [f64]) + Sync,
     ) -> Result<(), PointError> {
-        let mut sets = self
-            .point_sets
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner);
-        let k = match sets.iter().position(|set| set.covers(points.s())) {
-            Some(k) => k,
-            None => {
-                let set = self.evaluate(points)?;
-                if sets.len() == KEPT_POINT_SETS {
-                    sets.remove(0);
-                }
-                sets.push(set);
-                sets.len() - 1
-            }
-        };
-        let set = &sets[k];
-        points.for_each_indexed(out, |_, s, x, chunk| {
-            if let Some(jacobians) = set.jacobians_at(s) {
-                eval(s, x, jacobians, chunk);
-            }
-            Ok(())
-        })
+        self.jacobians.each_point(
+            points,
+            out,
+            |points| self.evaluate(points),
+            |_, s, x, jacobians, chunk| eval(s, x, jacobians, chunk),
+        )
     }
 
     /// The user's Jacobians at `points`, in one batched call.
-    fn evaluate(&self, points: &Points<'_>) -> Result<PointSet, PointError> {
-        let d = self.dims;
+    fn evaluate(&self, points: &Points<'_>) -> Result<Vec<f64>, PointError> {
         let mut batch = Batch::default();
-        batch.gather(points, d.n, |_, s, out| self.point.eval_into(s, out))?;
+        batch.gather(points, self.dims.n, |_, s, out| {
+            self.point.eval_into(s, out)
+        })?;
         batch.eval_jacobians(
             self.problem,
             points,
             &self.point.function.params,
             self.lambda,
         )?;
-        let mut s: Vec<(f64, usize)> = points.s().iter().copied().zip(0..).collect();
-        s.sort_by(|a, b| a.0.total_cmp(&b.0));
-        Ok(PointSet {
-            len: d.n * (d.n + d.n_params + 1),
-            s,
-            jacobians: std::mem::take(&mut batch.jac),
-        })
+        Ok(std::mem::take(&mut batch.jac))
     }
 }
 
