@@ -258,14 +258,50 @@ impl PiecewisePolynomial {
     }
 
     /// y at each of `points`, node-major: the function carried onto
-    /// another mesh.
+    /// another mesh ([`Self::sample_into`]).
     pub fn sample(&self, points: &[f64]) -> Vec<f64> {
-        let n = self.dims.n;
-        let mut out = vec![0.0; points.len() * n];
-        for (s, chunk) in points.iter().zip(out.chunks_exact_mut(n)) {
-            self.eval_into(*s, chunk);
-        }
+        let mut out = vec![0.0; points.len() * self.dims.n];
+        self.sample_into(points, &mut out);
         out
+    }
+
+    /// Writes y at each of `points` into `out` (n per point, node-major),
+    /// the values of [`Self::eval_into`] at each; NaN for a function that
+    /// is not well formed. Points in increasing order find their intervals
+    /// by walking the mesh instead of searching it.
+    pub fn sample_into(&self, points: &[f64], out: &mut [f64]) {
+        if !self.evaluable() {
+            out.fill(f64::NAN);
+            return;
+        }
+        let degree = self.degree();
+        let mut k = 0;
+        for (&s, chunk) in points.iter().zip(out.chunks_exact_mut(self.dims.n)) {
+            k = self.interval_near(k, s);
+            let h = self.mesh[k + 1] - self.mesh[k];
+            self.interval_data(k)
+                .combine_into(&value_weights(degree, (s - self.mesh[k]) / h, h), chunk);
+        }
+    }
+
+    /// The interval of `s` as [`Self::position`] finds it, looking first at
+    /// interval `hint` and the next.
+    fn interval_near(&self, hint: usize, s: f64) -> usize {
+        let last = self.mesh.len() - 2;
+        // The total order of `locate`'s search, so that both choose the
+        // same interval for every s (−0.0, a node, outside [a, b]).
+        let holds = |k: usize| {
+            k <= last
+                && self.mesh[k].total_cmp(&s).is_le()
+                && (k == last || s.total_cmp(&self.mesh[k + 1]).is_lt())
+        };
+        if holds(hint) {
+            hint
+        } else if holds(hint + 1) {
+            hint + 1
+        } else {
+            locate(&self.mesh, s)
+        }
     }
 
     /// Multiplies the function (values, derivatives, parameters) by `c`.
@@ -332,5 +368,48 @@ mod tests {
             f.validate(Dims { n: 2, n_params: 1 }),
             Err(InvalidFunction::Sizes { .. })
         ));
+    }
+
+    /// A quintic with distinct data at every node, so that each interval
+    /// (and each side of a node) gives its own value.
+    fn quintic() -> PiecewisePolynomial {
+        let mesh = vec![-1.0, -0.25, 0.0, 0.5, 0.75, 2.0];
+        let n = 2;
+        let data = |k: usize, c: f64| (0..mesh.len() * n).map(|i| c * (i + k) as f64).collect();
+        PiecewisePolynomial {
+            dims: Dims { n, n_params: 0 },
+            y: data(1, 0.5),
+            yp: data(2, -0.3),
+            ypp: data(3, 0.7),
+            params: vec![],
+            mesh,
+        }
+    }
+
+    #[test]
+    fn sampling_walks_the_mesh_to_the_values_of_single_evaluations() {
+        let f = quintic();
+        // Increasing, with nodes, −0.0 at the node 0.0, repeats, points
+        // outside [a, b]; then the same out of order.
+        let increasing = [
+            -3.0, -1.0, -0.6, -0.25, -0.25, -0.0, 0.0, 0.1, 0.5, 0.6, 0.74, 1.5, 2.0, 7.0,
+        ];
+        let mut shuffled = increasing;
+        shuffled.reverse();
+        shuffled.swap(2, 9);
+        for points in [&increasing[..], &shuffled[..]] {
+            let sampled = f.sample(points);
+            for (&s, got) in points.iter().zip(sampled.chunks_exact(2)) {
+                let want = f.eval(s);
+                assert_eq!(
+                    got.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    want.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    "s = {s}"
+                );
+            }
+        }
+        let mut short = f.clone();
+        short.yp.pop();
+        assert!(short.sample(&[0.1, 0.2]).iter().all(|v| v.is_nan()));
     }
 }

@@ -53,6 +53,9 @@ impl<'a> PointView<'a> {
     }
 }
 
+/// Union intervals whose quadrature points [`gram`] samples at once.
+const QUADRATURE_BLOCK: usize = 64;
+
 /// The Gram matrix G_ij = ⟨c_i, c_j⟩ of (C.3) with parameters of the
 /// combinations c_i = Σ_k a_ik u_k, exact for the interpolants: one pass of
 /// Gauss–Legendre quadrature over the union of all meshes involved, every
@@ -107,22 +110,38 @@ pub(crate) fn gram<const K: usize>(
         .collect();
     nodes.sort_by(f64::total_cmp);
     nodes.dedup();
-    let widest = functions.iter().map(|f| f.dims.n).max().unwrap_or(n);
-    let mut values = vec![0.0; functions.len() * widest];
+    // The quadrature points in increasing order, a block of union
+    // intervals at a time, so that each function is sampled by walking its
+    // mesh into a buffer of bounded size.
+    let mut points = Vec::with_capacity(GAUSS6_NODES.len() * QUADRATURE_BLOCK);
+    let mut weights = Vec::with_capacity(points.capacity());
+    let mut values: Vec<Vec<f64>> = functions
+        .iter()
+        .map(|f| vec![0.0; points.capacity() * f.dims.n])
+        .collect();
     let mut combined = vec![0.0; K * n];
-    for pair in nodes.windows(2) {
-        let h = pair[1] - pair[0];
-        if h <= 0.0 {
-            continue;
-        }
-        for (x, wq) in GAUSS6_NODES.iter().zip(GAUSS6_WEIGHTS) {
-            let s = pair[0] + x * h;
-            for (f, out) in functions.iter().zip(values.chunks_exact_mut(widest)) {
-                f.eval_into(s, &mut out[..f.dims.n]);
+    for start in (0..nodes.len().saturating_sub(1)).step_by(QUADRATURE_BLOCK) {
+        points.clear();
+        weights.clear();
+        let block = &nodes[start..(start + QUADRATURE_BLOCK + 1).min(nodes.len())];
+        for pair in block.windows(2) {
+            let h = pair[1] - pair[0];
+            if h <= 0.0 {
+                continue;
             }
+            for (x, wq) in GAUSS6_NODES.iter().zip(GAUSS6_WEIGHTS) {
+                points.push(pair[0] + x * h);
+                weights.push(wq * h);
+            }
+        }
+        for (f, out) in functions.iter().zip(values.iter_mut()) {
+            f.sample_into(&points, &mut out[..points.len() * f.dims.n]);
+        }
+        for (point, weight) in weights.iter().enumerate() {
             combined.fill(0.0);
             for &(i, c, k) in &terms {
-                let value = &values[k * widest..k * widest + n];
+                let width = functions[k].dims.n;
+                let value = &values[k][point * width..point * width + n];
                 for (o, x) in combined[i * n..(i + 1) * n].iter_mut().zip(value) {
                     *o += c * x;
                 }
@@ -130,7 +149,7 @@ pub(crate) fn gram<const K: usize>(
             for i in 0..K {
                 for j in i..K {
                     let (u, w) = (&combined[i * n..(i + 1) * n], &combined[j * n..(j + 1) * n]);
-                    g[i][j] += wq * h * u.iter().zip(w).map(|(p, q)| p * q).sum::<f64>();
+                    g[i][j] += weight * u.iter().zip(w).map(|(p, q)| p * q).sum::<f64>();
                 }
             }
         }
