@@ -10,9 +10,7 @@
 //!
 //! Two problem implementations are timed:
 //! - `ad`: `AutoDiff<bvp_testset::LinearSystem>`, the test set's generic
-//!   F (which re-evaluates the exact solution inside its double loop, n²
-//!   sin/cos calls per point) with forward-mode AD Jacobians (⌈21/8⌉ = 3
-//!   dual passes per point);
+//!   F with forward-mode AD Jacobians (⌈21/8⌉ = 3 dual passes per point);
 //! - `hand`: [`HandLinear`], the same F and G written directly (n sin/cos
 //!   per point, F_y = A copied), isolating the solver's own cost.
 
@@ -22,9 +20,6 @@ use bvp_core::{
 };
 use bvp_testset::LinearSystem;
 
-/// Largest dimension [`HandLinear`] accepts (its F works on stack arrays).
-pub const MAX_N: usize = 64;
-
 /// The linear system with hand-written F, G and Jacobians.
 #[derive(Clone, Debug)]
 pub struct HandLinear {
@@ -32,9 +27,11 @@ pub struct HandLinear {
 }
 
 impl HandLinear {
-    /// Wraps `sys`; `None` when its dimension exceeds [`MAX_N`].
+    /// Wraps `sys`; `None` when its dimension exceeds
+    /// [`LinearSystem::MAX_N`] (its F works on stack arrays, as the test
+    /// set's does).
     pub fn new(sys: LinearSystem) -> Option<Self> {
-        (sys.n <= MAX_N).then_some(Self { sys })
+        (sys.n <= LinearSystem::MAX_N).then_some(Self { sys })
     }
 
     fn exact_and_slope(&self, s: f64, y: &mut [f64], yp: &mut [f64]) {
@@ -60,8 +57,8 @@ impl BvpFunctions for HandLinear {
     fn ode(&self, s: f64, y: &[f64], _p: &[f64], _lambda: f64, f: &mut [f64]) -> Evaluated {
         // f = y*' + A (y − y*), with y* and y*' evaluated once per point.
         let n = self.sys.n;
-        let mut diff = [0.0f64; MAX_N];
-        let mut slope = [0.0f64; MAX_N];
+        let mut diff = [0.0f64; LinearSystem::MAX_N];
+        let mut slope = [0.0f64; LinearSystem::MAX_N];
         self.exact_and_slope(s, &mut diff[..n], &mut slope[..n]);
         for (d, yj) in diff[..n].iter_mut().zip(y) {
             *d = yj - *d;
@@ -129,7 +126,7 @@ mod tests {
     #[test]
     fn hand_written_problem_matches_the_test_set() {
         let sys = linear_system(20, LINEAR_SEED);
-        let hand = HandLinear::new(sys.clone()).expect("n = 20 <= MAX_N");
+        let hand = HandLinear::new(sys.clone()).expect("n = 20 <= LinearSystem::MAX_N");
         let ad = ad_linear(&sys);
         let y: Vec<f64> = (0..20).map(|i| 0.1 * i as f64 - 0.7).collect();
         let (mut f1, mut f2) = (vec![0.0; 20], vec![0.0; 20]);

@@ -326,6 +326,10 @@ pub struct LinearSystem {
 }
 
 impl LinearSystem {
+    /// Largest dimension whose F evaluates (it works on a stack array);
+    /// a larger one reports an error.
+    pub const MAX_N: usize = 64;
+
     /// Exact y_i(s).
     pub fn exact(&self, i: usize, s: f64) -> f64 {
         self.c[i] + self.d[i] * (self.omega[i] * s).sin()
@@ -352,14 +356,25 @@ impl AdFunctions for LinearSystem {
     }
     fn ode<D: Scalar>(&self, s: D, y: &[D], _p: &[D], _l: D, f: &mut [D]) -> Evaluated {
         let n = self.n;
+        if n > LinearSystem::MAX_N {
+            return Err(format!(
+                "the linear system's dimension {n} exceeds {}",
+                LinearSystem::MAX_N
+            )
+            .into());
+        }
+        // The exact solution once per component, as a vectorized F would:
+        // y − y*(s), and y*'(s) in f.
+        let mut offset = [D::from(0.0); LinearSystem::MAX_N];
+        for (j, (o, fj)) in offset.iter_mut().zip(f.iter_mut()).take(n).enumerate() {
+            let (exact, slope) = self.exact_dual(j, s);
+            *o = y[j] - exact;
+            *fj = slope;
+        }
         for (i, fi) in f.iter_mut().enumerate().take(n) {
-            let (_, dyi) = self.exact_dual(i, s);
-            let mut acc = dyi;
-            for (j, yj) in y.iter().enumerate().take(n) {
-                let (exact, _) = self.exact_dual(j, s);
-                acc += (*yj - exact) * self.a[i * n + j];
+            for (j, o) in offset.iter().enumerate().take(n) {
+                *fi += *o * self.a[i * n + j];
             }
-            *fi = acc;
         }
         Ok(())
     }
@@ -503,5 +518,49 @@ mod tests {
             Elastica::first_branch_lambda(1.0),
         );
         assert!(1.0 < a && a < b, "{a} {b}");
+    }
+
+    /// A 2×2 system with A = [[1, 2], [3, 4]]: F(s, y) = y*'(s) + A (y − y*(s))
+    /// at y = y* + (1, −1), against the formula evaluated by hand.
+    fn two_by_two() -> LinearSystem {
+        LinearSystem {
+            n: 2,
+            a: vec![1.0, 2.0, 3.0, 4.0],
+            ba: vec![1.0, 0.0, 0.0, 0.0],
+            bb: vec![0.0, 0.0, 0.0, 1.0],
+            c: vec![0.5, -1.0],
+            d: vec![2.0, 0.25],
+            omega: vec![1.5, 3.0],
+        }
+    }
+
+    #[test]
+    fn linear_system_f_is_the_exact_slope_plus_a_times_the_offset() {
+        let sys = two_by_two();
+        let s = 0.3;
+        let y = [sys.exact(0, s) + 1.0, sys.exact(1, s) - 1.0];
+        let mut f = [0.0; 2];
+        sys.ode(s, &y, &[], 0.0, &mut f).unwrap();
+        let slope = |i: usize| sys.d[i] * sys.omega[i] * (sys.omega[i] * s).cos();
+        // A (1, −1) = (1 − 2, 3 − 4).
+        assert!((f[0] - (slope(0) - 1.0)).abs() < 1e-14, "{f:?}");
+        assert!((f[1] - (slope(1) - 1.0)).abs() < 1e-14, "{f:?}");
+    }
+
+    #[test]
+    fn a_linear_system_beyond_its_stack_arrays_is_an_error() {
+        let n = LinearSystem::MAX_N + 1;
+        let sys = LinearSystem {
+            n,
+            a: vec![0.0; n * n],
+            ba: vec![0.0; n * n],
+            bb: vec![0.0; n * n],
+            c: vec![0.0; n],
+            d: vec![0.0; n],
+            omega: vec![1.0; n],
+        };
+        let (y, mut f) = (vec![0.0; n], vec![0.0; n]);
+        let err = sys.ode(0.5, &y, &[], 0.0, &mut f).unwrap_err();
+        assert!(err.to_string().contains("exceeds 64"), "{err}");
     }
 }
