@@ -287,7 +287,7 @@ pub fn jacobian<F: VectorFunction>(
 }
 
 /// Value (into `out`) and Jacobian of `f` at `z` along the coordinates
-/// `dirs`, handing each entry ∂f_i/∂z_{dirs[c]} to `entry(i, c, value)`.
+/// `dirs`, handing each entry ∂f_i/∂z_{dirs\[c\]} to `entry(i, c, value)`.
 pub fn jacobian_entries<F: VectorFunction>(
     f: &F,
     z: &[f64],

@@ -535,7 +535,7 @@ impl<P: OptimalControlProblem> BvpFunctions for IndirectProblem<P> {
 }
 
 impl<P: OptimalControlProblem> BvpProblem for IndirectProblem<P> {
-    /// (B.5) and (B.6): F_y = T Φ_{[x,λ]}, F_a = −Φ + T Φ_t (1 − s),
+    /// (B.5) and (B.6): F_y = T Φ_{\[x,λ\]}, F_a = −Φ + T Φ_t (1 − s),
     /// F_b = Φ + T Φ_t s, F_μ = T Φ_μ; F_ξ = F_ν = 0.
     fn ode_jacobian(
         &self,
