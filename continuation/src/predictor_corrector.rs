@@ -289,6 +289,17 @@ fn attempt(
     work: &mut StepWork,
 ) -> Option<Accepted> {
     let capped = ctx.rules.capped(ctx.solver.options(), base.n_intervals());
+    // A polished point is solved, adapted and verified by the polish, which
+    // starts from the corrector's iterate: the corrections then only have to
+    // bring the predictor near the branch, on the start's own mesh.
+    let correcting = if options.polish {
+        SolverOptions {
+            adapt_mesh: false,
+            ..capped.clone()
+        }
+    } else {
+        capped.clone()
+    };
     // Line 14, the tangent predictor (C.22).
     let mut iterate = Combination::predictor(base, base.lambda, t, sigma);
     let norm1 = match iterate.norm() {
@@ -298,7 +309,7 @@ fn attempt(
     let mut converged = None;
     for k in 1..=options.max_corrections {
         work.solves += 1;
-        let correction = newton_correction(ctx.problem, &iterate, t, ctx.solver, &capped);
+        let correction = newton_correction(ctx.problem, &iterate, t, ctx.solver, &correcting);
         match correction {
             Ok((dy, dl)) => {
                 work.iterations += dy.stats.newton_iterations;
