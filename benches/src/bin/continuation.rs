@@ -1138,6 +1138,30 @@ fn command_output(program: &str, args: &[&str]) -> String {
         .unwrap_or_else(|| "unknown".into())
 }
 
+/// The commit the run's code comes from (`git describe`), with "-dirty"
+/// when a tracked file other than the benchmarks' own results differs from
+/// it: the AUTO side rewrites its results just before this side runs.
+fn code_version() -> String {
+    let describe = command_output("git", &["describe", "--always"]);
+    let changed = command_output(
+        "git",
+        &[
+            "status",
+            "--porcelain",
+            "--untracked-files=no",
+            "--",
+            ":/",
+            ":(top,exclude)benches/results",
+            ":(top,exclude)benches/auto/results",
+        ],
+    );
+    match (describe.as_str(), changed.as_str()) {
+        ("unknown", _) | (_, "") => describe,
+        (_, "unknown") => format!("{describe} (working tree not read)"),
+        _ => format!("{describe}-dirty"),
+    }
+}
+
 fn loadavg() -> String {
     std::fs::read_to_string("/proc/loadavg")
         .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
@@ -1535,7 +1559,7 @@ fn main() -> Result<(), Box<dyn Error>> {
             .collect::<Vec<_>>()
             .join(" "),
         date: command_output("date", &["-u", "+%Y-%m-%dT%H:%M:%SZ"]),
-        git: command_output("git", &["describe", "--always", "--dirty"]),
+        git: code_version(),
         cpu: cpu_model(),
         loadavg_start,
         loadavg_end: loadavg(),
