@@ -151,9 +151,15 @@ impl Batch {
 
     /// The Jacobians of point `i`.
     pub fn jacobians(&self, i: usize, d: Dims) -> &[f64] {
-        let len = d.n * (d.n + d.n_params + 1);
+        let len = jacobian_len(d);
         &self.jac[i * len..(i + 1) * len]
     }
+}
+
+/// Entries of the user's Jacobians at one point, as a batch lays them out
+/// (F_y, F_p, F_λ).
+pub(crate) fn jacobian_len(d: Dims) -> usize {
+    d.n * (d.n + d.n_params + 1)
 }
 
 /// The augmented Jacobian blocks of one point of a batch's chunk (laid out

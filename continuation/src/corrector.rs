@@ -19,7 +19,7 @@ use bvp_core::{
 };
 
 use crate::augment::dot;
-use crate::augment::{augmented_dims, jacobian_blocks, strip, Batch, BcJac, OdeJac};
+use crate::augment::{augmented_dims, jacobian_blocks, jacobian_len, strip, Batch, BcJac, OdeJac};
 use crate::point_cache::PointCache;
 use crate::predictor::Combination;
 use crate::scratch::Pool;
@@ -166,11 +166,6 @@ struct AtPoint<'d> {
     jac: &'d OdeJac,
     yd: &'d [f64],
     v: &'d [f64],
-}
-
-/// Entries of the user's Jacobians at one point, as a batch lays them out.
-fn jacobian_len(d: Dims) -> usize {
-    d.n * (d.n + d.n_params + 1)
 }
 
 /// Entries per point of [`CorrectorProblem::linearize_at`].

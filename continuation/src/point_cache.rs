@@ -64,24 +64,24 @@ impl PointCache {
         eval: impl Fn(usize, f64, &[f64], &[f64], &mut [f64]) + Sync,
     ) -> Result<(), PointError> {
         let mut sets = self.sets.lock().unwrap_or_else(PoisonError::into_inner);
-        let k = match sets.iter().position(|set| set.s == points.s()) {
-            Some(k) => k,
+        // A set with the points in the order asked for (a new set has
+        // them so) needs no search.
+        let (k, same_order) = match sets.iter().position(|set| set.s == points.s()) {
+            Some(k) => (k, true),
             None => match sets.iter().position(|set| set.covers(points.s())) {
-                Some(k) => k,
+                Some(k) => (k, false),
                 None => {
                     let set = self.make_set(points, compute(points)?);
                     if sets.len() == KEPT_POINT_SETS {
                         sets.remove(0);
                     }
                     sets.push(set);
-                    sets.len() - 1
+                    (sets.len() - 1, true)
                 }
             },
         };
         let set = &sets[k];
         let len = self.len;
-        // The points in the order the set has them need no search.
-        let same_order = set.s == points.s();
         points.for_each_indexed(out, |i, s, x, chunk| {
             let data = if same_order {
                 Some(&set.data[i * len..(i + 1) * len])

@@ -111,12 +111,6 @@ impl<'a> SweepProblem<'a> {
         }
         jac.dlambda[n] = -(vv + self.vv);
     }
-
-    /// y_j(s) and v_j(s) into the scratch, for a single point.
-    fn along_at(&self, s: f64, sc: &mut Scratch) {
-        self.base.eval_into(s, &mut sc.yj);
-        self.tangent.function.eval_into(s, &mut sc.v);
-    }
 }
 
 impl BvpFunctions for SweepProblem<'_> {
@@ -130,7 +124,8 @@ impl BvpFunctions for SweepProblem<'_> {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         self.problem.ode(s, &x[..n], &q[..np], q[np], &mut f[..n])?;
-        self.along_at(s, sc);
+        self.base.eval_into(s, &mut sc.yj);
+        self.tangent.function.eval_into(s, &mut sc.v);
         f[n] = self.w_row(x, q, sigma, &sc.yj, &sc.v);
         Ok(())
     }
@@ -183,7 +178,7 @@ impl BvpProblem for SweepProblem<'_> {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let sc = &mut *self.scratch.take();
         sc.jac.eval(self.problem, s, &x[..n], &q[..np], q[np])?;
-        self.along_at(s, sc);
+        self.tangent.function.eval_into(s, &mut sc.v);
         let vv = dot(&sc.v, &sc.v);
         self.fill_jacobian(&sc.jac, &sc.v, vv, jac);
         Ok(())

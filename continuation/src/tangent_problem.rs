@@ -23,7 +23,7 @@ use bvp_core::{
 };
 
 use crate::augment::{
-    augmented_dims, dot, jacobian_blocks, strip, strip_function, Batch, BcJac, OdeJac,
+    augmented_dims, dot, jacobian_blocks, jacobian_len, strip, strip_function, Batch, BcJac, OdeJac,
 };
 use crate::point_cache::PointCache;
 use crate::scratch::Pool;
@@ -85,7 +85,7 @@ impl<'a> Linearization<'a> {
             lambda,
             dims,
             g,
-            jacobians: PointCache::new(dims.n * (dims.n + dims.n_params + 1)),
+            jacobians: PointCache::new(jacobian_len(dims)),
         })
     }
 
