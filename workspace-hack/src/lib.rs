@@ -1,0 +1,2 @@
+//! Feature unification between the root and the Python workspaces: see
+//! this crate's `Cargo.toml`. It has no items.
