@@ -5,6 +5,14 @@
 //! target. The new mesh places ⌈Σ m_k⌉ intervals so that each carries the
 //! same share of the piecewise-constant density m_k / h_k: refinement where
 //! the error is large, coarsening where it is small.
+//!
+//! On a mesh that does not resolve a stiff mode the indicators are not
+//! asymptotic: Lobatto IIIA does not damp the mode (its stability function
+//! has modulus 1 at infinity), which then pollutes every interval alike, and
+//! the indicators ask for the largest split everywhere. They say how much
+//! is missing but not where, so such a pass grows the mesh by a bounded
+//! factor and places half of the new mesh by the solution's arc length,
+//! which gathers nodes where it varies fast (the layer).
 
 /// Largest factor by which a refinement pass may merge intervals; guards
 /// against a few tiny estimates erasing a region of the mesh at once.
@@ -17,6 +25,27 @@ pub(crate) const ACCEPTED_COARSENING: f64 = 8.0;
 /// Largest factor by which one pass may split an interval; the estimate is
 /// not asymptotic on very coarse meshes.
 const MAX_REFINEMENT: f64 = 16.0;
+
+/// Largest growth of the mesh in a pass whose indicators are not
+/// asymptotic ([`pre_asymptotic`]): their count is no better than their
+/// distribution, and a few passes on small meshes cost less than one on a
+/// mesh refined everywhere.
+pub(crate) const PRE_ASYMPTOTIC_GROWTH: usize = 4;
+
+/// Ratio of an indicator to the target beyond which the interval's error
+/// is far from asymptotic for either scheme (16⁴ would ask the order-4
+/// scheme for the largest split).
+const FAR_FROM_TARGET: f64 = 1e5;
+
+/// Whether the indicators are not asymptotic: more than half of the
+/// intervals are [`FAR_FROM_TARGET`].
+pub(crate) fn pre_asymptotic(local: &[f64], target: f64) -> bool {
+    let far = local
+        .iter()
+        .filter(|eta| **eta > FAR_FROM_TARGET * target)
+        .count();
+    2 * far > local.len()
+}
 
 /// Number of intervals the equidistributed mesh needs, Σ m_k.
 pub(crate) fn required_intervals(
@@ -51,6 +80,61 @@ pub(crate) fn equidistribute(
         .iter()
         .map(|eta| subdivision(*eta, order, target, max_coarsening))
         .collect();
+    place(mesh, &density, intervals)
+}
+
+/// A new mesh of `intervals` intervals for a pass whose indicators are not
+/// asymptotic: half of it equidistributes the local error, half the arc
+/// length of the solution `y` (at the nodes, n components) in coordinates
+/// scaled to the interval and to each component's largest magnitude.
+pub(crate) fn equidistribute_with_arc_length(
+    mesh: &[f64],
+    local: &[f64],
+    y: &[f64],
+    n: usize,
+    order: usize,
+    target: f64,
+    intervals: usize,
+) -> Vec<f64> {
+    let length = mesh[mesh.len() - 1] - mesh[0];
+    let mut scale = vec![0.0f64; n];
+    for node in y.chunks_exact(n) {
+        for (c, v) in scale.iter_mut().zip(node) {
+            *c = c.max(v.abs());
+        }
+    }
+    let arc: Vec<f64> = mesh
+        .windows(2)
+        .zip(y.chunks_exact(n).zip(y.chunks_exact(n).skip(1)))
+        .map(|(s, (y0, y1))| {
+            let ds = (s[1] - s[0]) / length;
+            let dy2: f64 = y0
+                .iter()
+                .zip(y1)
+                .zip(&scale)
+                .filter(|(_, c)| **c > 0.0)
+                .map(|((a, b), c)| ((b - a) / c).powi(2))
+                .sum();
+            (ds * ds + dy2).sqrt()
+        })
+        .collect();
+    let error: Vec<f64> = local
+        .iter()
+        .map(|eta| subdivision(*eta, order, target, REFINE_COARSENING))
+        .collect();
+    let (arc_total, error_total) = (arc.iter().sum::<f64>(), error.iter().sum::<f64>());
+    let density: Vec<f64> = arc
+        .iter()
+        .zip(&error)
+        .map(|(a, e)| a / arc_total + e / error_total)
+        .collect();
+    place(mesh, &density, intervals)
+}
+
+/// `intervals` intervals over `mesh`, each carrying the same share of the
+/// piecewise-constant density whose integral over interval k is
+/// `density[k]`.
+fn place(mesh: &[f64], density: &[f64], intervals: usize) -> Vec<f64> {
     let total: f64 = density.iter().sum();
     let mut out = Vec::with_capacity(intervals + 1);
     out.push(mesh[0]);
@@ -100,6 +184,58 @@ mod tests {
         assert_eq!(new.len(), expected.len());
         for (a, b) in new.iter().zip(expected) {
             assert!((a - b).abs() < 1e-14, "{new:?}");
+        }
+    }
+
+    /// Flat indicators far above the target are not asymptotic; one large
+    /// indicator among small ones is.
+    #[test]
+    fn flat_indicators_far_above_the_target_are_pre_asymptotic() {
+        let big = 1e9;
+        assert!(pre_asymptotic(&[big; 5], 1.0));
+        assert!(pre_asymptotic(&[big; 5], 1e3));
+        assert!(!pre_asymptotic(&[big; 5], 1e5));
+        assert!(!pre_asymptotic(&[big, 1.0, 1.0, 1.0, 1.0], 1.0));
+        // Half is not more than half.
+        assert!(!pre_asymptotic(&[big, big, 1.0, 1.0], 1.0));
+    }
+
+    /// Flat indicators and a solution that jumps in one interval: half of
+    /// the new mesh is spread evenly by the indicators, the other half by
+    /// arc length, most of which lies in the jump.
+    #[test]
+    fn arc_length_gathers_nodes_where_the_solution_jumps() {
+        let mesh: Vec<f64> = (0..=4).map(|i| i as f64 / 4.0).collect();
+        // One component: 0 at the first two nodes, 1 after. Scaled arc
+        // lengths: 1/4 in three intervals and √(1/16 + 1) = √17/4 in the
+        // second.
+        let y = [0.0, 0.0, 1.0, 1.0, 1.0];
+        let local = [1e9; 4];
+        let new = equidistribute_with_arc_length(&mesh, &local, &y, 1, 4, 1.0, 8);
+        let r = 17f64.sqrt();
+        let arc_total = 0.75 + r / 4.0;
+        // Interval densities: 1/4 from the flat indicators, plus the
+        // interval's share of the arc length.
+        let density: Vec<f64> = [0.25, r / 4.0, 0.25, 0.25]
+            .iter()
+            .map(|a| 0.25 + a / arc_total)
+            .collect();
+        // Node i carries the share i/8 of the total density, 2.
+        let cumulative = |s: f64| {
+            let k = ((s * 4.0) as usize).min(3);
+            density[..k].iter().sum::<f64>() + density[k] * (4.0 * s - k as f64)
+        };
+        assert_eq!(new.len(), 9);
+        for (i, s) in new.iter().enumerate() {
+            let share = 2.0 * i as f64 / 8.0;
+            assert!((cumulative(*s) - share).abs() < 1e-14, "{new:?}");
+        }
+        // The jump's interval (0.25, 0.5) holds three of the seven new
+        // interior nodes, each other interval one or two.
+        for (k, count) in [1, 3, 2, 1].into_iter().enumerate() {
+            let (a, b) = (0.25 * k as f64, 0.25 * (k + 1) as f64);
+            let inside = new[1..8].iter().filter(|s| **s > a && **s < b).count();
+            assert_eq!(inside, count, "{new:?}");
         }
     }
 }

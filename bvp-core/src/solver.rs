@@ -14,7 +14,8 @@ use crate::error::{Evaluation, SolveError};
 use crate::error_estimate::{estimate, ErrorEstimate};
 use crate::guess::{build_iterate, halved, InitialGuess};
 use crate::mesh_selection::{
-    equidistribute, required_intervals, ACCEPTED_COARSENING, REFINE_COARSENING,
+    equidistribute, equidistribute_with_arc_length, pre_asymptotic, required_intervals,
+    ACCEPTED_COARSENING, PRE_ASYMPTOTIC_GROWTH, REFINE_COARSENING,
 };
 use crate::newton::{newton, NOISE_ULPS};
 use crate::options::{ErrorControl, SolverOptions};
@@ -150,6 +151,7 @@ impl Solver {
         let mut best: Option<Solution> = None;
         let mut fallback: Option<Solution> = None;
         let mut coarsened = false;
+        let mut placed_by_arc_length = false;
         // Ratio of the global error of the halved-mesh solution to the
         // largest residual indicator of the mesh it halves; measured by every
         // verification. Before the first, assume the halving divides the
@@ -173,6 +175,7 @@ impl Solver {
                         restart_from = halved(&restart_from);
                         (mesh, x) = build_iterate(&restart_from, dims, opts.scheme, a, b)?;
                         coarsened = false;
+                        placed_by_arc_length = false;
                         continue;
                     }
                     return Err(attach(e, best.map(Box::new), stats, start));
@@ -214,6 +217,7 @@ impl Solver {
                                     coarse,
                                 );
                                 x = resample(&fine, &mesh, opts.scheme);
+                                placed_by_arc_length = false;
                                 fallback = Some(fine);
                                 continue;
                             }
@@ -232,14 +236,30 @@ impl Solver {
                     best: Box::new(finish(pass.solution, stats, start)),
                 });
             }
-            let need = required_intervals(
-                &pass.solution.interval_errors,
-                order,
-                target,
-                REFINE_COARSENING,
-            )
-            .ceil() as usize;
-            let grow = ((intervals as f64) * 1.1).ceil() as usize;
+            let local = &pass.solution.interval_errors;
+            // A mesh placed while the indicators were not asymptotic may shed
+            // nodes as freely as an accepted one: half of it followed the
+            // solution's arc length, not the error.
+            let merge = if placed_by_arc_length {
+                ACCEPTED_COARSENING
+            } else {
+                REFINE_COARSENING
+            };
+            let need = required_intervals(local, order, target, merge).ceil() as usize;
+            let pre_asymptotic = pre_asymptotic(local, target);
+            let need = if pre_asymptotic {
+                need.min(PRE_ASYMPTOTIC_GROWTH * intervals)
+            } else {
+                need
+            };
+            // Each pass grows the mesh by at least a tenth, so that the
+            // sequence cannot stall, except after an arc-length placement,
+            // whose count was a bound rather than a need.
+            let grow = if placed_by_arc_length {
+                1
+            } else {
+                ((intervals as f64) * 1.1).ceil() as usize
+            };
             let next = need.max(grow).min(opts.max_intervals);
             // After a coarsening attempt that fell short, refine on from it
             // only while its verified successor would still be smaller than
@@ -250,14 +270,20 @@ impl Solver {
                 }
                 fallback = Some(accepted);
             }
-            mesh = equidistribute(
-                &mesh,
-                &pass.solution.interval_errors,
-                order,
-                target,
-                REFINE_COARSENING,
-                next,
-            );
+            mesh = if pre_asymptotic {
+                equidistribute_with_arc_length(
+                    &mesh,
+                    local,
+                    &pass.solution.function.y,
+                    dims.n,
+                    order,
+                    target,
+                    next,
+                )
+            } else {
+                equidistribute(&mesh, local, order, target, merge, next)
+            };
+            placed_by_arc_length = pre_asymptotic;
             x = resample(&pass.solution, &mesh, opts.scheme);
             best = Some(pass.solution);
         }

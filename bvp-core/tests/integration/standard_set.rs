@@ -92,6 +92,44 @@ fn boundary_layer_concentrates_mesh_in_layer() {
     }
 }
 
+/// On coarse meshes the ε = 1e-4 layer's stiff mode is unresolved and its
+/// pollution makes the indicators flat. The mesh sequence must still find
+/// the layer instead of refining everywhere: no mesh reaches a quarter of
+/// the 1/ε intervals that a uniform mesh resolving the layer at h = ε
+/// would have (equidistributing the flat indicators went through 3 000 to
+/// 6 000 intervals).
+#[test]
+fn boundary_layer_is_found_without_refining_everywhere() {
+    let eps = 1e-4;
+    for scheme in SCHEMES {
+        for rtol in [1e-6, 1e-8] {
+            let opts = SolverOptions::with_tolerance(scheme, rtol);
+            let sol = match solve_from_constant(
+                &AutoDiff::new(BoundaryLayer),
+                eps,
+                &[0.0, 0.0],
+                vec![],
+                10,
+                &opts,
+            ) {
+                Ok(s) => s,
+                Err(e) => panic!("{scheme:?} rtol {rtol}: {e}"),
+            };
+            let sizes: Vec<usize> = sol.stats.mesh_history.iter().map(|m| m.intervals).collect();
+            let largest = sizes.iter().copied().max().unwrap_or(0);
+            assert!(
+                (largest as f64) < 0.25 / eps,
+                "{scheme:?} rtol {rtol}: meshes {sizes:?}"
+            );
+            let err = max_error(&sol, |s| BoundaryLayer::exact(eps, s), 20_000);
+            assert!(
+                err < 10.0 * rtol,
+                "{scheme:?} rtol {rtol}: max error {err:.2e}, meshes {sizes:?}"
+            );
+        }
+    }
+}
+
 #[test]
 fn eigenvalue_is_found_as_unknown_parameter() {
     let pi = std::f64::consts::PI;
