@@ -47,6 +47,14 @@ pub(crate) fn pre_asymptotic(local: &[f64], target: f64) -> bool {
     2 * far > local.len()
 }
 
+/// Whether some interval asks for at least the largest split, so that a
+/// mesh placed from these indicators holds fewer intervals than they need.
+pub(crate) fn split_capped(local: &[f64], order: usize, target: f64) -> bool {
+    local
+        .iter()
+        .any(|eta| subdivision(*eta, order, target, REFINE_COARSENING) >= MAX_REFINEMENT)
+}
+
 /// Number of intervals the equidistributed mesh needs, Σ m_k.
 pub(crate) fn required_intervals(
     local: &[f64],
@@ -237,5 +245,19 @@ mod tests {
             let inside = new[1..8].iter().filter(|s| **s > a && **s < b).count();
             assert_eq!(inside, count, "{new:?}");
         }
+    }
+
+    /// About 16ᵖ times the target asks the scheme of order p for the
+    /// largest split (16): just above it is capped, just below it is not.
+    #[test]
+    fn a_split_is_capped_at_sixteen() {
+        for order in [4, 6] {
+            let at_cap = 16f64.powi(order as i32);
+            assert!(split_capped(&[1.0, 1.01 * at_cap, 1.0], order, 1.0));
+            assert!(!split_capped(&[1.0, 0.99 * at_cap, 1.0], order, 1.0));
+            assert!(!split_capped(&[1.0; 3], order, 1.0));
+        }
+        // The order-4 cap is far from capped at order 6.
+        assert!(!split_capped(&[1.01 * 16f64.powi(4)], 6, 1.0));
     }
 }

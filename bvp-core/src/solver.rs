@@ -15,7 +15,7 @@ use crate::error_estimate::{estimate, ErrorEstimate};
 use crate::guess::{build_iterate, halved, InitialGuess};
 use crate::mesh_selection::{
     equidistribute, equidistribute_with_arc_length, pre_asymptotic, required_intervals,
-    ACCEPTED_COARSENING, PRE_ASYMPTOTIC_GROWTH, REFINE_COARSENING,
+    split_capped, ACCEPTED_COARSENING, PRE_ASYMPTOTIC_GROWTH, REFINE_COARSENING,
 };
 use crate::newton::{newton, NOISE_ULPS};
 use crate::options::{ErrorControl, SolverOptions};
@@ -151,7 +151,7 @@ impl Solver {
         let mut best: Option<Solution> = None;
         let mut fallback: Option<Solution> = None;
         let mut coarsened = false;
-        let mut placed_by_arc_length = false;
+        let mut bounded_placement = false;
         // Ratio of the global error of the halved-mesh solution to the
         // largest residual indicator of the mesh it halves; measured by every
         // verification. Before the first, assume the halving divides the
@@ -175,7 +175,7 @@ impl Solver {
                         restart_from = halved(&restart_from);
                         (mesh, x) = build_iterate(&restart_from, dims, opts.scheme, a, b)?;
                         coarsened = false;
-                        placed_by_arc_length = false;
+                        bounded_placement = false;
                         continue;
                     }
                     return Err(attach(e, best.map(Box::new), stats, start));
@@ -217,7 +217,7 @@ impl Solver {
                                     coarse,
                                 );
                                 x = resample(&fine, &mesh, opts.scheme);
-                                placed_by_arc_length = false;
+                                bounded_placement = false;
                                 fallback = Some(fine);
                                 continue;
                             }
@@ -237,10 +237,11 @@ impl Solver {
                 });
             }
             let local = &pass.solution.interval_errors;
-            // A mesh placed while the indicators were not asymptotic may shed
-            // nodes as freely as an accepted one: half of it followed the
-            // solution's arc length, not the error.
-            let merge = if placed_by_arc_length {
+            // A mesh whose count was a bound rather than a need (placed
+            // while the indicators were not asymptotic, half of it by the
+            // solution's arc length, or with some interval's split capped)
+            // may shed nodes as freely as an accepted one.
+            let merge = if bounded_placement {
                 ACCEPTED_COARSENING
             } else {
                 REFINE_COARSENING
@@ -253,9 +254,8 @@ impl Solver {
                 need
             };
             // Each pass grows the mesh by at least a tenth, so that the
-            // sequence cannot stall, except after an arc-length placement,
-            // whose count was a bound rather than a need.
-            let grow = if placed_by_arc_length {
+            // sequence cannot stall, except after a bounded placement.
+            let grow = if bounded_placement {
                 1
             } else {
                 ((intervals as f64) * 1.1).ceil() as usize
@@ -283,7 +283,7 @@ impl Solver {
             } else {
                 equidistribute(&mesh, local, order, target, merge, next)
             };
-            placed_by_arc_length = pre_asymptotic;
+            bounded_placement = pre_asymptotic || split_capped(local, order, target);
             x = resample(&pass.solution, &mesh, opts.scheme);
             best = Some(pass.solution);
         }
