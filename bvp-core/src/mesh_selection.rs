@@ -47,12 +47,15 @@ pub(crate) fn pre_asymptotic(local: &[f64], target: f64) -> bool {
     2 * far > local.len()
 }
 
-/// Whether some interval asks for at least the largest split, so that a
-/// mesh placed from these indicators holds fewer intervals than they need.
-pub(crate) fn split_capped(local: &[f64], order: usize, target: f64) -> bool {
-    local
-        .iter()
-        .any(|eta| subdivision(*eta, order, target, REFINE_COARSENING) >= MAX_REFINEMENT)
+/// Whether a mesh placed from these indicators holds a bound on the
+/// intervals rather than what they need: some interval asks for at least
+/// the largest split, or is [`FAR_FROM_TARGET`] (beyond which its split is
+/// no estimate; for order 6 the cap lies further out).
+pub(crate) fn placement_is_bound(local: &[f64], order: usize, target: f64) -> bool {
+    local.iter().any(|eta| {
+        *eta > FAR_FROM_TARGET * target
+            || subdivision(*eta, order, target, REFINE_COARSENING) >= MAX_REFINEMENT
+    })
 }
 
 /// Number of intervals the equidistributed mesh needs, Σ m_k.
@@ -247,17 +250,23 @@ mod tests {
         }
     }
 
-    /// About 16ᵖ times the target asks the scheme of order p for the
-    /// largest split (16): just above it is capped, just below it is not.
+    /// About 16⁴ times the target asks the order-4 scheme for the largest
+    /// split (16), below [`FAR_FROM_TARGET`]; for order 6 the cap lies
+    /// beyond it, so there the distance to the target decides.
     #[test]
-    fn a_split_is_capped_at_sixteen() {
-        for order in [4, 6] {
-            let at_cap = 16f64.powi(order as i32);
-            assert!(split_capped(&[1.0, 1.01 * at_cap, 1.0], order, 1.0));
-            assert!(!split_capped(&[1.0, 0.99 * at_cap, 1.0], order, 1.0));
-            assert!(!split_capped(&[1.0; 3], order, 1.0));
-        }
-        // The order-4 cap is far from capped at order 6.
-        assert!(!split_capped(&[1.01 * 16f64.powi(4)], 6, 1.0));
+    fn a_placement_is_a_bound_when_a_split_is_capped_or_far_from_the_target() {
+        let cap4 = 16f64.powi(4);
+        assert!(placement_is_bound(&[1.0, 1.01 * cap4, 1.0], 4, 1.0));
+        assert!(!placement_is_bound(&[1.0, 0.99 * cap4, 1.0], 4, 1.0));
+        assert!(!placement_is_bound(&[1.0, 1.01 * cap4, 1.0], 6, 1.0));
+        assert!(placement_is_bound(
+            &[1.0, 1.01 * FAR_FROM_TARGET, 1.0],
+            6,
+            1.0
+        ));
+        assert!(!placement_is_bound(&[1.0, 0.99 * FAR_FROM_TARGET], 6, 1.0));
+        assert!(!placement_is_bound(&[1.0; 3], 4, 1.0));
+        // Relative to the target.
+        assert!(!placement_is_bound(&[1.01 * FAR_FROM_TARGET], 6, 2.0));
     }
 }

@@ -14,8 +14,8 @@ use crate::error::{Evaluation, SolveError};
 use crate::error_estimate::{estimate, ErrorEstimate};
 use crate::guess::{build_iterate, halved, InitialGuess};
 use crate::mesh_selection::{
-    equidistribute, equidistribute_with_arc_length, pre_asymptotic, required_intervals,
-    split_capped, ACCEPTED_COARSENING, PRE_ASYMPTOTIC_GROWTH, REFINE_COARSENING,
+    equidistribute, equidistribute_with_arc_length, placement_is_bound, pre_asymptotic,
+    required_intervals, ACCEPTED_COARSENING, PRE_ASYMPTOTIC_GROWTH, REFINE_COARSENING,
 };
 use crate::newton::{newton, NOISE_ULPS};
 use crate::options::{ErrorControl, SolverOptions};
@@ -238,9 +238,9 @@ impl Solver {
             }
             let local = &pass.solution.interval_errors;
             // A mesh whose count was a bound rather than a need (placed
-            // while the indicators were not asymptotic, half of it by the
-            // solution's arc length, or with some interval's split capped)
-            // may shed nodes as freely as an accepted one.
+            // from indicators of which some were far from asymptotic or
+            // capped, or half of it by the solution's arc length) may shed
+            // nodes as freely as an accepted one.
             let merge = if bounded_placement {
                 ACCEPTED_COARSENING
             } else {
@@ -283,7 +283,7 @@ impl Solver {
             } else {
                 equidistribute(&mesh, local, order, target, merge, next)
             };
-            bounded_placement = pre_asymptotic || split_capped(local, order, target);
+            bounded_placement = placement_is_bound(local, order, target);
             x = resample(&pass.solution, &mesh, opts.scheme);
             best = Some(pass.solution);
         }
