@@ -65,10 +65,19 @@ pub(crate) fn required_intervals(
     target: f64,
     max_coarsening: f64,
 ) -> f64 {
+    subdivisions(local, order, target, max_coarsening).sum()
+}
+
+/// m_k of every interval.
+fn subdivisions(
+    local: &[f64],
+    order: usize,
+    target: f64,
+    max_coarsening: f64,
+) -> impl Iterator<Item = f64> + '_ {
     local
         .iter()
-        .map(|eta| subdivision(*eta, order, target, max_coarsening))
-        .sum()
+        .map(move |eta| subdivision(*eta, order, target, max_coarsening))
 }
 
 fn subdivision(eta: f64, order: usize, target: f64, max_coarsening: f64) -> f64 {
@@ -87,10 +96,7 @@ pub(crate) fn equidistribute(
     max_coarsening: f64,
     intervals: usize,
 ) -> Vec<f64> {
-    let density: Vec<f64> = local
-        .iter()
-        .map(|eta| subdivision(*eta, order, target, max_coarsening))
-        .collect();
+    let density: Vec<f64> = subdivisions(local, order, target, max_coarsening).collect();
     place(mesh, &density, intervals)
 }
 
@@ -129,10 +135,7 @@ pub(crate) fn equidistribute_with_arc_length(
             (ds * ds + dy2).sqrt()
         })
         .collect();
-    let error: Vec<f64> = local
-        .iter()
-        .map(|eta| subdivision(*eta, order, target, REFINE_COARSENING))
-        .collect();
+    let error: Vec<f64> = subdivisions(local, order, target, REFINE_COARSENING).collect();
     let (arc_total, error_total) = (arc.iter().sum::<f64>(), error.iter().sum::<f64>());
     let density: Vec<f64> = arc
         .iter()

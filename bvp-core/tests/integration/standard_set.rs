@@ -1,7 +1,7 @@
 //! The standard set: published or exact values, at the paper's tolerances.
 
 use crate::common::{max_error, solve_from_constant, SCHEMES};
-use bvp_core::{AutoDiff, Scheme, SolverOptions};
+use bvp_core::{AutoDiff, Scheme, Solution, SolverOptions};
 use bvp_testset::{BoundaryLayer, Bratu, Eigenvalue, Periodic, Troesch, TROESCH_SLOPE_MU5};
 
 #[test]
@@ -58,23 +58,24 @@ fn troesch_matches_published_slope() {
     }
 }
 
+/// The boundary layer solved from zero on 10 intervals, with its largest
+/// error against the exact solution.
+fn layer_solution(scheme: Scheme, eps: f64, rtol: f64) -> (Solution, f64) {
+    let opts = SolverOptions::with_tolerance(scheme, rtol);
+    let problem = AutoDiff::new(BoundaryLayer);
+    let sol = match solve_from_constant(&problem, eps, &[0.0, 0.0], vec![], 10, &opts) {
+        Ok(s) => s,
+        Err(e) => panic!("{scheme:?} eps {eps} rtol {rtol}: {e}"),
+    };
+    let err = max_error(&sol, |s| BoundaryLayer::exact(eps, s), 20_000);
+    (sol, err)
+}
+
 #[test]
 fn boundary_layer_concentrates_mesh_in_layer() {
     for scheme in SCHEMES {
         for eps in [1e-3, 1e-4] {
-            let opts = SolverOptions::with_tolerance(scheme, 1e-6);
-            let sol = match solve_from_constant(
-                &AutoDiff::new(BoundaryLayer),
-                eps,
-                &[0.0, 0.0],
-                vec![],
-                10,
-                &opts,
-            ) {
-                Ok(s) => s,
-                Err(e) => panic!("{scheme:?} eps {eps}: {e}"),
-            };
-            let err = max_error(&sol, |s| BoundaryLayer::exact(eps, s), 20_000);
+            let (sol, err) = layer_solution(scheme, eps, 1e-6);
             assert!(err < 1e-5, "{scheme:?} eps {eps}: max error {err:.2e}");
             // Node density in the layer [0, 10ε] against the smooth half
             // [0.5, 1], where y is constant to within e^{-500}.
@@ -103,25 +104,13 @@ fn boundary_layer_is_found_without_refining_everywhere() {
     let eps = 1e-4;
     for scheme in SCHEMES {
         for rtol in [1e-6, 1e-8] {
-            let opts = SolverOptions::with_tolerance(scheme, rtol);
-            let sol = match solve_from_constant(
-                &AutoDiff::new(BoundaryLayer),
-                eps,
-                &[0.0, 0.0],
-                vec![],
-                10,
-                &opts,
-            ) {
-                Ok(s) => s,
-                Err(e) => panic!("{scheme:?} rtol {rtol}: {e}"),
-            };
+            let (sol, err) = layer_solution(scheme, eps, rtol);
             let sizes: Vec<usize> = sol.stats.mesh_history.iter().map(|m| m.intervals).collect();
             let largest = sizes.iter().copied().max().unwrap_or(0);
             assert!(
                 (largest as f64) < 0.25 / eps,
                 "{scheme:?} rtol {rtol}: meshes {sizes:?}"
             );
-            let err = max_error(&sol, |s| BoundaryLayer::exact(eps, s), 20_000);
             assert!(
                 err < 10.0 * rtol,
                 "{scheme:?} rtol {rtol}: max error {err:.2e}, meshes {sizes:?}"
