@@ -3,8 +3,12 @@
 //! runs' checkpoints as copies made part-way through the uninterrupted
 //! one.
 //!
-//! Slow (five minutes and more on two cores each): `cargo test --profile
-//! quick -p contbvp-examples --test integration ball_runs:: -- --ignored`.
+//! Slow (tens of seconds each on two cores; CI runs them in a step of
+//! their own): `cargo test --profile quick -p contbvp-examples --test
+//! integration ball_runs:: -- --ignored`. Unlike the other tests of the
+//! binary, they do not take [`HEAVY`]: each runs the binary in processes of
+//! its own, which leave a core idle between their parallel passes, so two
+//! side by side finish sooner than one after the other.
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -53,7 +57,6 @@ fn same_branch(a: &Path, b: &Path, name: &str) {
 #[test]
 #[ignore = "slow: runs the ball's start homotopy (minutes)"]
 fn a_resumed_sigmoid_run_gives_the_uninterrupted_branch() {
-    let _heavy = heavy();
     let dir = scratch("ball-resume");
     let (a_out, a_ck) = (dir.join("a"), dir.join("a.ckpt"));
     let (b_out, b_ck) = (dir.join("b"), dir.join("b.ckpt"));
@@ -111,7 +114,6 @@ fn a_resumed_sigmoid_run_gives_the_uninterrupted_branch() {
 #[test]
 #[ignore = "slow: runs the ball's start homotopy (minutes) and both ReLU⁴ rounds"]
 fn a_resumed_relu_run_gives_the_uninterrupted_branches_from_either_round() {
-    let _heavy = heavy();
     let dir = scratch("ball-relu-resume");
     let flags = [
         "--scenario",
@@ -155,11 +157,21 @@ fn a_resumed_relu_run_gives_the_uninterrupted_branches_from_either_round() {
         "{code:?}: {}",
         String::from_utf8_lossy(&a.stderr)
     );
-    for (out, ck) in [(&b_out, &b_ck), (&c_out, &c_ck)] {
-        let r = run(
-            BALL,
-            &args(&flags, &["--out".into(), s(out), "--resume".into(), s(ck)]),
-        );
+    // The two resumes are independent runs: side by side, they fill the
+    // cores that one run leaves idle between its parallel passes.
+    let resumed = std::thread::scope(|scope| {
+        let resume = |out: &Path, ck: &Path| {
+            let more = ["--out".into(), s(out), "--resume".into(), s(ck)];
+            let flags = args(&flags, &more);
+            scope.spawn(move || run(BALL, &flags))
+        };
+        [resume(&b_out, &b_ck), resume(&c_out, &c_ck)].map(|handle| {
+            handle
+                .join()
+                .unwrap_or_else(|e| std::panic::resume_unwind(e))
+        })
+    });
+    for (out, r) in [&b_out, &c_out].into_iter().zip(resumed) {
         assert_eq!(r.code, code, "{}", r.describe());
         same_branch(&a_out, out, "heights/branch.json");
         same_branch(&a_out, out, "branch.json");
