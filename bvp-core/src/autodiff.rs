@@ -41,6 +41,12 @@ pub trait AdFunctions: Sync {
     fn linearity(&self) -> Linearity {
         Linearity::Nonlinear
     }
+    /// Whether the error control counts this component of y
+    /// ([`BvpFunctions::error_controlled`]); the default counts every one.
+    fn error_controlled(&self, component: usize) -> bool {
+        let _ = component;
+        true
+    }
 }
 
 /// Wraps an [`AdFunctions`] problem into a [`BvpProblem`] with exact
@@ -146,6 +152,9 @@ impl<P: AdFunctions> BvpFunctions for AutoDiff<P> {
     }
     fn linearity(&self) -> Linearity {
         self.problem.linearity()
+    }
+    fn error_controlled(&self, component: usize) -> bool {
+        self.problem.error_controlled(component)
     }
 }
 

@@ -27,9 +27,10 @@ pub(crate) struct ErrorEstimate {
     pub max_local: f64,
 }
 
-/// Local indicators of the converged iterate `x`; `ypp` is empty for
-/// the order-4 scheme. F at all quadrature points is one batch
-/// ([`crate::BvpFunctions::ode_batch`]).
+/// Local indicators of the converged iterate `x`, over the components the
+/// problem's error control counts ([`crate::BvpFunctions::error_controlled`]);
+/// `ypp` is empty for the order-4 scheme. F at all quadrature points is
+/// one batch ([`crate::BvpFunctions::ode_batch`]).
 pub(crate) fn estimate(
     problem: &dyn BvpProblem,
     colloc: &mut Collocation,
@@ -43,6 +44,7 @@ pub(crate) fn estimate(
     let q = GAUSS6_NODES.len();
     let mut local = vec![0.0; big_n];
     let second = !ypp.is_empty();
+    let controlled = controlled_components(problem, n);
     let scheme = colloc.scheme;
     let Collocation {
         mesh,
@@ -102,7 +104,7 @@ pub(crate) fn estimate(
                     &quad_slope[k * q * n..(k + 1) * q * n],
                     &quad_f[k * q * n..(k + 1) * q * n],
                 );
-                *out = (0..n).fold(0.0f64, |m, i| {
+                *out = controlled.iter().fold(0.0f64, |m, &i| {
                     let mut mean_square = 0.0;
                     for (j, wq) in GAUSS6_WEIGHTS.iter().enumerate() {
                         let d = slope[j * n + i] - f[j * n + i];
@@ -117,4 +119,9 @@ pub(crate) fn estimate(
     })?;
     let max_local = local.iter().fold(0.0f64, |m, v| m.max(*v));
     Ok(ErrorEstimate { local, max_local })
+}
+
+/// The components of y whose error the problem's error control counts.
+pub(crate) fn controlled_components(problem: &dyn BvpProblem, n: usize) -> Vec<usize> {
+    (0..n).filter(|&i| problem.error_controlled(i)).collect()
 }

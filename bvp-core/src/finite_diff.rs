@@ -73,6 +73,9 @@ impl<P: BvpFunctions> BvpFunctions for FiniteDiff<P> {
     fn linearity(&self) -> Linearity {
         self.problem.linearity()
     }
+    fn error_controlled(&self, component: usize) -> bool {
+        self.problem.error_controlled(component)
+    }
 }
 
 impl<P: BvpFunctions> BvpProblem for FiniteDiff<P> {

@@ -102,35 +102,38 @@ pub(crate) fn equidistribute(
 
 /// A new mesh of `intervals` intervals for a pass whose indicators are not
 /// asymptotic: half of it equidistributes the local error, half the arc
-/// length of the solution `y` (at the nodes, n components) in coordinates
-/// scaled to the interval and to each component's largest magnitude.
+/// length of the solution `y` (at the nodes, n components, of which those
+/// in `components` count) in coordinates scaled to the interval and to
+/// each component's largest magnitude.
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn equidistribute_with_arc_length(
     mesh: &[f64],
     local: &[f64],
     y: &[f64],
     n: usize,
+    components: &[usize],
     order: usize,
     target: f64,
     intervals: usize,
 ) -> Vec<f64> {
     let length = mesh[mesh.len() - 1] - mesh[0];
-    let mut scale = vec![0.0f64; n];
-    for node in y.chunks_exact(n) {
-        for (c, v) in scale.iter_mut().zip(node) {
-            *c = c.max(v.abs());
-        }
-    }
+    let scale: Vec<f64> = components
+        .iter()
+        .map(|&i| {
+            y.chunks_exact(n)
+                .fold(0.0f64, |m, node| m.max(node[i].abs()))
+        })
+        .collect();
     let arc: Vec<f64> = mesh
         .windows(2)
         .zip(y.chunks_exact(n).zip(y.chunks_exact(n).skip(1)))
         .map(|(s, (y0, y1))| {
             let ds = (s[1] - s[0]) / length;
-            let dy2: f64 = y0
+            let dy2: f64 = components
                 .iter()
-                .zip(y1)
                 .zip(&scale)
                 .filter(|(_, c)| **c > 0.0)
-                .map(|((a, b), c)| ((b - a) / c).powi(2))
+                .map(|(&i, c)| ((y1[i] - y0[i]) / c).powi(2))
                 .sum();
             (ds * ds + dy2).sqrt()
         })
@@ -225,7 +228,7 @@ mod tests {
         // second.
         let y = [0.0, 0.0, 1.0, 1.0, 1.0];
         let local = [1e9; 4];
-        let new = equidistribute_with_arc_length(&mesh, &local, &y, 1, 4, 1.0, 8);
+        let new = equidistribute_with_arc_length(&mesh, &local, &y, 1, &[0], 4, 1.0, 8);
         let r = 17f64.sqrt();
         let arc_total = 0.75 + r / 4.0;
         // Interval densities: 1/4 from the flat indicators, plus the

@@ -102,6 +102,21 @@ pub trait BvpFunctions: Sync {
     fn linearity(&self) -> Linearity {
         Linearity::Nonlinear
     }
+
+    /// Whether the solver's error control counts component `component` of
+    /// y (0 ≤ `component` < n); the default counts every component.
+    ///
+    /// A component left out takes no part in the residual indicators, the
+    /// mesh-halving estimate or the mesh placement; Newton's iteration and
+    /// the parameters are unaffected. Leave out a component that only
+    /// carries an auxiliary integral whose accuracy nobody reads, such as
+    /// the arclength constraint that continuation appends: its integrand
+    /// may be far harder to resolve than the solution (COLNEW's LTOL
+    /// selects the controlled components the same way).
+    fn error_controlled(&self, component: usize) -> bool {
+        let _ = component;
+        true
+    }
 }
 
 /// The points of one evaluation pass, all at once: point i lies at `s()[i]`
@@ -529,6 +544,9 @@ impl<T: BvpFunctions + ?Sized> BvpFunctions for &T {
     }
     fn linearity(&self) -> Linearity {
         (**self).linearity()
+    }
+    fn error_controlled(&self, component: usize) -> bool {
+        (**self).error_controlled(component)
     }
 }
 

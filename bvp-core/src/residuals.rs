@@ -3,6 +3,7 @@
 //! solutions (a start handed to continuation need not come from the solver).
 
 use crate::error::{Evaluation, SolveError};
+use crate::error_estimate::controlled_components;
 use crate::options::{ErrorControl, SolverOptions};
 use crate::problem::BvpProblem;
 use crate::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
@@ -13,7 +14,9 @@ use crate::solver::MIN_AMPLIFICATION;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Residuals {
     /// Largest scaled defect indicator h·RMS(S' − F(s, S)) / (atol + rtol·|y|)
-    /// of an interval (1 = the tolerance), the solver's residual control.
+    /// of an interval and of a component the error control counts
+    /// ([`crate::BvpFunctions::error_controlled`]; 1 = the tolerance), the
+    /// solver's residual control.
     pub max_defect: f64,
     /// Max norm of G(S(a), S(b), p, λ).
     pub bc_residual: f64,
@@ -61,6 +64,7 @@ pub fn residuals(
     let dims = problem.dims();
     solution.validate(dims)?;
     let n = dims.n;
+    let controlled = controlled_components(problem, n);
     let lambda = solution.lambda;
     let mut value = vec![0.0; n];
     let mut slope = vec![0.0; n];
@@ -96,7 +100,7 @@ pub fn residuals(
             }
         }
         let (y0, y1) = (solution.node(k), solution.node(k + 1));
-        for i in 0..n {
+        for &i in &controlled {
             let scale = options.atol + options.rtol * y0[i].abs().max(y1[i].abs());
             max_defect = max_defect.max(h * mean_square[i].sqrt() / scale);
         }

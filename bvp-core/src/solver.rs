@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use crate::collocation::{Collocation, Iterate, Residual};
 use crate::error::{Evaluation, SolveError};
-use crate::error_estimate::{estimate, ErrorEstimate};
+use crate::error_estimate::{controlled_components, estimate, ErrorEstimate};
 use crate::guess::{build_iterate, halved, InitialGuess};
 use crate::mesh_selection::{
     equidistribute, equidistribute_with_arc_length, placement_is_bound, pre_asymptotic,
@@ -152,6 +152,7 @@ impl Solver {
         let mut fallback: Option<Solution> = None;
         let mut coarsened = false;
         let mut bounded_placement = false;
+        let controlled = controlled_components(problem, dims.n);
         // Ratio of the global error of the halved-mesh solution to the
         // largest residual indicator of the mesh it halves; measured by every
         // verification. Before the first, assume the halving divides the
@@ -276,6 +277,7 @@ impl Solver {
                     local,
                     &pass.solution.function.y,
                     dims.n,
+                    &controlled,
                     order,
                     target,
                     next,
@@ -328,6 +330,7 @@ impl Solver {
             return Ok((fine.solution, f64::INFINITY));
         }
         let n = coarse.function.dims.n;
+        let controlled = controlled_components(problem, n);
         let factor = 1.0 / (2f64.powi(opts.scheme.order() as i32) - 1.0);
         let noise = NOISE_ULPS
             * f64::EPSILON
@@ -343,7 +346,8 @@ impl Solver {
         };
         let mut global = 0.0f64;
         // Both solutions at the fine nodes and, for the interpolants, at the
-        // quarter points of every coarse interval; each component is scaled
+        // quarter points of every coarse interval, over the components the
+        // error control counts and every parameter; each component is scaled
         // by its largest magnitude over the interval's points, so that a
         // zero crossing inside the interval does not demand an error below
         // atol there.
@@ -357,7 +361,7 @@ impl Solver {
                 fine.solution
                     .eval_into(s, &mut from_fine[j * n..(j + 1) * n]);
             }
-            for i in 0..n {
+            for &i in &controlled {
                 let size = (0..points.len()).fold(0.0f64, |m, j| m.max(from_fine[j * n + i].abs()));
                 for j in 0..points.len() {
                     global =

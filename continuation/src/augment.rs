@@ -285,6 +285,21 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
+/// Whether an augmented problem's error control counts its component
+/// `component`: each of the user's n components as the user's problem
+/// says, none of the accumulators appended after them. An accumulator
+/// integrates a constraint of the augmentation (the hyperplane, or a
+/// tangent's normalization); its error moves the solution along the
+/// branch or rescales it, and never takes it off the user's problem, whose
+/// own components carry the error the tolerance is about.
+pub(crate) fn user_component_controlled(
+    problem: &dyn BvpProblem,
+    n: usize,
+    component: usize,
+) -> bool {
+    component < n && problem.error_controlled(component)
+}
+
 /// Sizes of an augmented problem: one more component (w) and one more
 /// parameter (τ, δλ or λ).
 pub(crate) fn augmented_dims(d: Dims) -> Dims {

@@ -34,7 +34,7 @@ use bvp_core::{
     OdeJacobian, PiecewisePolynomial, PointError, Points, Solution, SolveError, Solver,
 };
 
-use crate::augment::{dot, jacobian_blocks, Batch, BcJac, OdeJac};
+use crate::augment::{dot, jacobian_blocks, user_component_controlled, Batch, BcJac, OdeJac};
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
 
@@ -189,6 +189,9 @@ impl BvpFunctions for BorderedProblem<'_> {
             n: self.dims.n + 2,
             n_params: self.dims.n_params + 2,
         }
+    }
+    fn error_controlled(&self, component: usize) -> bool {
+        user_component_controlled(self.problem, self.dims.n, component)
     }
     fn interval(&self) -> (f64, f64) {
         self.interval

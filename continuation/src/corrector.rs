@@ -19,7 +19,10 @@ use bvp_core::{
 };
 
 use crate::augment::dot;
-use crate::augment::{augmented_dims, jacobian_blocks, jacobian_len, strip, Batch, BcJac, OdeJac};
+use crate::augment::{
+    augmented_dims, jacobian_blocks, jacobian_len, strip, user_component_controlled, Batch, BcJac,
+    OdeJac,
+};
 use crate::point_cache::PointCache;
 use crate::predictor::Combination;
 use crate::scratch::Pool;
@@ -176,6 +179,9 @@ fn linearization_width(d: Dims) -> usize {
 impl BvpFunctions for CorrectorProblem<'_> {
     fn dims(&self) -> Dims {
         augmented_dims(self.dims)
+    }
+    fn error_controlled(&self, component: usize) -> bool {
+        user_component_controlled(self.problem, self.dims.n, component)
     }
     fn interval(&self) -> (f64, f64) {
         self.problem.interval()

@@ -296,6 +296,11 @@ impl<P: TwoParameterFunctions> AdFunctions for FoldCurve<'_, P> {
             n_params: 2 * d.n_params + 1,
         }
     }
+    /// y and φ_y, not the accumulator w of φ's normalization, whose error
+    /// only rescales the null function.
+    fn error_controlled(&self, component: usize) -> bool {
+        component < 2 * self.problem.dims().n
+    }
     fn interval(&self) -> (f64, f64) {
         self.problem.interval()
     }

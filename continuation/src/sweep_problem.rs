@@ -19,7 +19,9 @@ use bvp_core::{
 };
 
 use crate::augment::dot;
-use crate::augment::{augmented_dims, jacobian_blocks, Batch, BcJac, OdeJac};
+use crate::augment::{
+    augmented_dims, jacobian_blocks, user_component_controlled, Batch, BcJac, OdeJac,
+};
 use crate::point_cache::PointCache;
 use crate::scratch::Pool;
 use crate::tangent::Tangent;
@@ -116,6 +118,9 @@ impl<'a> SweepProblem<'a> {
 impl BvpFunctions for SweepProblem<'_> {
     fn dims(&self) -> Dims {
         augmented_dims(self.dims)
+    }
+    fn error_controlled(&self, component: usize) -> bool {
+        user_component_controlled(self.problem, self.dims.n, component)
     }
     fn interval(&self) -> (f64, f64) {
         self.problem.interval()

@@ -23,7 +23,8 @@ use bvp_core::{
 };
 
 use crate::augment::{
-    augmented_dims, dot, jacobian_blocks, jacobian_len, strip, strip_function, Batch, BcJac, OdeJac,
+    augmented_dims, dot, jacobian_blocks, jacobian_len, strip, strip_function,
+    user_component_controlled, Batch, BcJac, OdeJac,
 };
 use crate::point_cache::PointCache;
 use crate::scratch::Pool;
@@ -224,6 +225,9 @@ impl<'a> TangentProblem<'a> {
 impl BvpFunctions for TangentProblem<'_> {
     fn dims(&self) -> Dims {
         augmented_dims(self.dims)
+    }
+    fn error_controlled(&self, component: usize) -> bool {
+        user_component_controlled(self.linearization.problem, self.dims.n, component)
     }
     fn interval(&self) -> (f64, f64) {
         self.linearization.problem.interval()

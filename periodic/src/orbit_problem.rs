@@ -34,14 +34,14 @@ thread_local! {
 /// ∫₀¹ (x − x_ref) · x_ref' ds = 0 (the orbit's phase is the one closest to
 /// the reference's); z accumulates it, since the problem trait has no
 /// integral conditions. z only fixes the phase, a gauge whose accuracy
-/// nobody reads, so κ = 10⁻⁹ / ‖x_ref'‖ keeps it, and its discretization
-/// error, far below any tolerance: the solver's mesh selection then never
-/// refines for the accumulator's integrand, whose reference is only a
-/// piecewise polynomial. (Row and column scaling leave the pivoted
-/// elimination's accuracy unchanged, and the boundary rows divide z by κ,
-/// so the phase condition keeps its natural scale.) It also keeps the z of the points
-/// a branch stores, measured against the reference of their own step,
-/// negligible next to a step when the reference moves on.
+/// nobody reads, so the error control leaves it out
+/// ([`AdFunctions::error_controlled`]): the mesh is never refined for the
+/// accumulator's integrand, whose reference is only a piecewise
+/// polynomial. κ = 10⁻⁹ / ‖x_ref'‖ keeps the z of the points a branch
+/// stores, measured against the reference of their own step, negligible
+/// next to a step when the reference moves on. (Row and column scaling
+/// leave the pivoted elimination's accuracy unchanged, and the boundary
+/// rows divide z by κ, so the phase condition keeps its natural scale.)
 ///
 /// Wrap it in [`bvp_core::AutoDiff`] for exact Jacobians. The reference is
 /// behind a lock so that a continuation borrowing the problem can still
@@ -239,6 +239,11 @@ impl<F: VectorField> AdFunctions for PeriodicOrbit<F> {
 
     fn interval(&self) -> (f64, f64) {
         (0.0, 1.0)
+    }
+
+    /// x, not the phase accumulator z.
+    fn error_controlled(&self, component: usize) -> bool {
+        component < self.field.dim()
     }
 
     /// x' = T f(x, λ), z' = κ (x − x_ref) · x_ref'.

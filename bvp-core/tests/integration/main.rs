@@ -8,6 +8,7 @@ mod batch;
 mod common;
 mod convergence;
 mod determinant;
+mod error_components;
 mod errors;
 mod jacobians;
 mod properties;

@@ -1,7 +1,7 @@
 //! Bratu's problem around its fold with both algorithms and both schemes.
 
 use crate::common::*;
-use bvp_core::{Scheme, SolverOptions, Threading};
+use bvp_core::{uniform_mesh, InitialGuess, Scheme, SolverOptions, Threading};
 use bvp_testset::Bratu;
 use continuation::*;
 
@@ -22,9 +22,10 @@ fn check_branch(branch: &Branch, label: &str) -> (f64, f64) {
         "{label}: fold λ = {:.15} error {:.3e} τ = {:.2e}",
         fold.lambda, err, fold.tau
     );
+    let tolerance = verified_tolerance(LAMBDA_C);
     assert!(
-        err < 1e-10,
-        "{label}: fold at {} (error {err:e})",
+        err < tolerance,
+        "{label}: fold at {} (error {err:e}, tolerance {tolerance:e})",
         fold.lambda
     );
     let users: Vec<_> = branch.lambda_points().collect();
@@ -231,5 +232,70 @@ fn unpolished_points_lie_on_the_branch() {
             }),
         );
         check_branch(&b, &format!("unpolished {scheme:?}"));
+    }
+}
+
+/// Along Bratu's branch, round the fold, each algorithm's meshes stay
+/// within twice what a direct solve at the point's λ needs at the same
+/// tolerances (the augmentation's accumulator refines none of them), and
+/// every regular point's u is within its tolerance of the closed form on
+/// its side of the fold.
+#[test]
+fn branch_meshes_stay_within_twice_a_direct_solve() {
+    let opts = options(Scheme::Order6);
+    let problem = bratu();
+    for (name, branch) in [
+        ("sweep", run_sweep(Scheme::Order6)),
+        ("pac", run_pac(Scheme::Order6)),
+    ] {
+        let regular: Vec<_> = branch
+            .points
+            .iter()
+            .filter(|p| p.kind == PointKind::Regular)
+            .collect();
+        assert!(regular.len() >= 8, "{name}: {} points", regular.len());
+        for p in regular {
+            let sol = &p.solution;
+            let guess = |s: f64, y: &mut [f64]| sol.eval_into(s, y);
+            let direct = match bvp_core::solve(
+                &problem,
+                p.lambda,
+                InitialGuess::Function {
+                    mesh: uniform_mesh(0.0, 1.0, 10),
+                    y: &guess,
+                    params: vec![],
+                },
+                &opts,
+            ) {
+                Ok(d) => d,
+                Err(e) => panic!("{name}: direct solve at λ = {}: {e}", p.lambda),
+            };
+            assert!(
+                p.mesh_intervals <= 2 * direct.n_intervals(),
+                "{name}: {} intervals at λ = {}, a direct solve {}",
+                p.mesh_intervals,
+                p.lambda,
+                direct.n_intervals()
+            );
+            if (p.lambda - LAMBDA_C).abs() < 1e-3 {
+                continue;
+            }
+            let lower = p.tau > 0.0;
+            let error = sol
+                .function
+                .mesh
+                .iter()
+                .enumerate()
+                .map(|(k, s)| {
+                    let exact = Bratu::exact(p.lambda, lower, *s)[0];
+                    (sol.node(k)[0] - exact).abs() / (opts.atol + opts.rtol * exact.abs())
+                })
+                .fold(0.0, f64::max);
+            assert!(
+                error <= 1.0,
+                "{name}: u at λ = {} off the closed form by {error:.3} tolerances",
+                p.lambda
+            );
+        }
     }
 }

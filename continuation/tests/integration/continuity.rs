@@ -191,9 +191,10 @@ fn catenary_start(lambda: f64, scheme: Scheme) -> Solution {
 }
 
 /// The catenary's fold L* = z*/cosh z* located by both algorithms and
-/// schemes to 1e-10, and every point on the exact family c cosh(L/c) = 1.
+/// schemes within the tolerance of a verified constant, and every point on
+/// the exact family c cosh(L/c) = 1.
 #[test]
-fn catenary_fold_is_located_exactly() {
+fn catenary_fold_is_located_within_the_tolerance() {
     let exact = Catenary::lambda_fold();
     for scheme in [Scheme::Order4, Scheme::Order6] {
         let p = AutoDiff::new(Catenary);
@@ -217,9 +218,10 @@ fn catenary_fold_is_located_exactly() {
                 "catenary {name} {scheme:?}: fold at {:.15}, error {err:.2e}",
                 folds[0].lambda
             );
+            let tolerance = verified_tolerance(exact);
             assert!(
-                err < 1e-10,
-                "{name} {scheme:?}: fold at {} (L* = {exact})",
+                err < tolerance,
+                "{name} {scheme:?}: fold at {} (L* = {exact}, tolerance {tolerance:e})",
                 folds[0].lambda
             );
             for q in branch.all_points() {

@@ -12,6 +12,13 @@ pub fn options(scheme: Scheme) -> SolverOptions {
     SolverOptions::with_tolerance(scheme, 1e-8)
 }
 
+/// atol + rtol·|value| of [`options`]: what the mesh-halving estimate
+/// holds a constant of a verified solution to, such as a located fold's λ.
+pub fn verified_tolerance(value: f64) -> f64 {
+    let o = options(Scheme::Order6);
+    o.atol + o.rtol * value.abs()
+}
+
 /// The trivial solution u = 0 at λ = 0.
 pub fn bratu_start(scheme: Scheme) -> Solution {
     let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
