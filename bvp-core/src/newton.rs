@@ -3,9 +3,16 @@
 //!
 //! A trial step x + t·Δx is accepted when the simplified Newton correction
 //! at the trial point, computed with the current factorization, contracts:
-//! ‖Δx̄‖ ≤ (1 − t/4)‖Δx‖. Norms are scaled by atol + rtol·|x| so that 1 is
+//! ‖Δx̄‖ ≤ (1 − t/4)‖Δx‖. Entries are scaled by atol + rtol·|x| so that 1 is
 //! the error tolerance. The contraction factor θ = ‖Δx̄‖/‖Δx‖ of full steps
 //! decides Jacobian reuse (θ small) and stagnation (θ near 1 repeatedly).
+//!
+//! θ and the damping predictions use the scaled root-mean-square norm, as
+//! Deuflhard's NLEQ codes do; the convergence test uses the scaled max norm,
+//! so that every entry meets the tolerance. In a max norm θ is decided by
+//! one entry, and the entries of a component crossing zero, weighted by
+//! nearly 1/atol, held the periodic Duffing case from y = 0 to damped step
+//! after damped step.
 
 use crate::collocation::{Collocation, Iterate, Residual};
 use crate::error::{NewtonFailure, NewtonRecord, SolveError};
@@ -75,13 +82,23 @@ impl Scale {
             .max(self.entries(&delta.params, None, &self.params))
     }
 
-    /// Scaled max norm of the difference of two corrections.
-    pub fn difference(&self, a: &Iterate, b: &Iterate) -> f64 {
-        self.entries(&a.y, Some(&b.y), &self.y).max(self.entries(
-            &a.params,
-            Some(&b.params),
-            &self.params,
-        ))
+    /// Sum of the squared scaled entries, noise removed as in
+    /// [`Self::entries`].
+    fn squares(&self, a: &[f64], b: Option<&[f64]>, w: &[f64]) -> f64 {
+        a.iter().enumerate().zip(w).fold(0.0f64, |m, ((i, a), w)| {
+            let d = b.map_or(*a, |b| a - b[i]);
+            let v = (d.abs() - self.noise).max(0.0) * w;
+            m + v * v
+        })
+    }
+
+    /// Scaled root-mean-square norm of a correction, or of its difference
+    /// from `b` (nodes and parameters): the norm of the monotonicity test.
+    pub fn rms(&self, a: &Iterate, b: Option<&Iterate>) -> f64 {
+        let sum = self.squares(&a.y, b.map(|b| &b.y[..]), &self.y)
+            + self.squares(&a.params, b.map(|b| &b.params[..]), &self.params);
+        let entries = (a.y.len() + a.params.len()).max(1);
+        (sum / entries as f64).sqrt()
     }
 }
 
@@ -182,6 +199,7 @@ pub(crate) fn newton(
             continue;
         }
         // Damping loop: natural monotonicity test.
+        let rms_dx = scale.rms(&dx, None);
         let theta = loop {
             trial.set_combination(x, damping, &dx);
             let evaluated = colloc.residual(problem, &trial, lambda, &mut trial_res);
@@ -189,7 +207,7 @@ pub(crate) fn newton(
             let theta = match evaluated {
                 Ok(()) => {
                     colloc.solve(&trial_res, &mut dx_bar)?;
-                    scale.norm(&dx_bar) / norm_dx
+                    scale.rms(&dx_bar, None) / rms_dx
                 }
                 Err(SolveError::NonFinite { .. }) if damping > nopts.min_damping => f64::INFINITY,
                 Err(e) => return Err(e),
@@ -200,7 +218,7 @@ pub(crate) fn newton(
             let predicted = if theta.is_finite() {
                 // Deuflhard's a-posteriori estimate of the Kantorovich quantity.
                 work.set_combination(&dx_bar, -(1.0 - damping), &dx);
-                let curvature = 2.0 * scale.norm(&work) / (damping * damping * norm_dx);
+                let curvature = 2.0 * scale.rms(&work, None) / (damping * damping * rms_dx);
                 (1.0 / curvature).min(0.5 * damping)
             } else {
                 0.25 * damping
@@ -224,7 +242,7 @@ pub(crate) fn newton(
                 failure: Some(NewtonFailure::Damped),
             });
         }
-        let norm_bar = theta * norm_dx;
+        let norm_bar = scale.norm(&dx_bar);
         if damping >= 1.0 && norm_bar <= tol {
             trial.set_combination(x, 1.0, &dx_bar);
             std::mem::swap(x, &mut trial);
@@ -271,10 +289,10 @@ pub(crate) fn newton(
         stats.factorizations += 1;
         colloc.solve(res, &mut dx)?;
         // Deuflhard's a-priori damping prediction from the last two steps.
-        let next_norm = scale.norm(&dx);
-        let change = scale.difference(&dx_bar, &dx);
+        let next_norm = scale.rms(&dx, None);
+        let change = scale.rms(&dx_bar, Some(&dx));
         let mu = if change > 0.0 && next_norm > 0.0 {
-            norm_dx * norm_bar / (change * next_norm) * damping
+            rms_dx * theta * rms_dx / (change * next_norm) * damping
         } else {
             1.0
         };

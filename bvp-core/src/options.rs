@@ -13,9 +13,9 @@ pub struct NewtonOptions {
     pub max_iterations: usize,
     /// Maximum Jacobian evaluations on one mesh. Default 40.
     pub max_jacobians: usize,
-    /// Convergence when the scaled correction norm falls below this fraction
-    /// of the error tolerance (corrections are scaled by atol + rtol·|y|, so
-    /// 1 is the tolerance). Default 1e-3.
+    /// Convergence when the scaled max norm of the correction falls below
+    /// this fraction of the error tolerance (corrections are scaled by
+    /// atol + rtol·|y|, so 1 is the tolerance). Default 1e-3.
     pub tolerance: f64,
     /// Smallest damping factor before the iteration is declared divergent.
     /// Default 1e-4.
@@ -23,7 +23,8 @@ pub struct NewtonOptions {
     /// Reuse the Jacobian for the next step when a full step contracted the
     /// correction by at least `reuse_contraction`. Default true.
     pub reuse_jacobian: bool,
-    /// Contraction factor below which the Jacobian is kept. Default 0.25.
+    /// Contraction factor θ (in the scaled root-mean-square norm, like the
+    /// damping test) below which the Jacobian is kept. Default 0.25.
     pub reuse_contraction: f64,
     /// Consecutive full steps with contraction ≥ 0.9 that count as
     /// stagnation. Default 4.
