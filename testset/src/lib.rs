@@ -87,6 +87,41 @@ impl Bratu {
     }
 }
 
+/// Bratu's problem with an accumulator z' = exp(−((s − 0.3)/w)²), z(0) = 0,
+/// appended as y = (u, u', z): z never enters u's equations, and its narrow
+/// pulse needs far more nodes than u does. `counted` says whether the error
+/// control counts z ([`AdFunctions::error_controlled`]); λ is Bratu's.
+#[derive(Clone, Copy, Debug)]
+pub struct BratuWithPulse {
+    /// Width w of the pulse.
+    pub width: f64,
+    /// Whether the error control counts z.
+    pub counted: bool,
+}
+
+impl AdFunctions for BratuWithPulse {
+    fn dims(&self) -> Dims {
+        Dims { n: 3, n_params: 0 }
+    }
+    fn interval(&self) -> (f64, f64) {
+        (0.0, 1.0)
+    }
+    fn ode<D: Scalar>(&self, s: D, y: &[D], p: &[D], lambda: D, f: &mut [D]) -> Evaluated {
+        Bratu.ode(s, &y[..2], p, lambda, &mut f[..2])?;
+        let x = (s - 0.3) / self.width;
+        f[2] = (-(x * x)).exp();
+        Ok(())
+    }
+    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], p: &[D], lambda: D, g: &mut [D]) -> Evaluated {
+        Bratu.bc(&ya[..2], &yb[..2], p, lambda, &mut g[..2])?;
+        g[2] = ya[2];
+        Ok(())
+    }
+    fn error_controlled(&self, component: usize) -> bool {
+        self.counted || component < 2
+    }
+}
+
 /// The catenary y y'' = 1 + y'², y(±L) = 1, with the half-width L as the
 /// continuation parameter λ, on s = x/L ∈ [−1, 1]: u(s) = y(Ls) solves
 /// u'' = (L² + u'²)/u, y = (u, u'). Its solutions are u = c cosh(Ls/c) with

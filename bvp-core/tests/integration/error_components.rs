@@ -3,11 +3,8 @@
 //! drives the mesh; left out, the mesh is Bratu's own and u keeps its
 //! accuracy.
 
-use bvp_core::{
-    residuals, AdFunctions, AutoDiff, BvpFunctions, Dims, Evaluated, Scalar, Solution,
-    SolverOptions,
-};
-use bvp_testset::Bratu;
+use bvp_core::{residuals, AutoDiff, BvpFunctions, Solution, SolverOptions};
+use bvp_testset::{Bratu, BratuWithPulse};
 
 use crate::common::{solve_from_constant, SCHEMES};
 
@@ -15,35 +12,11 @@ use crate::common::{solve_from_constant, SCHEMES};
 /// Bratu's u at λ = 1.
 const WIDTH: f64 = 0.01;
 
-/// Bratu's u'' + λ eᵘ = 0 with z' = exp(−((s − 0.3)/WIDTH)²), z(0) = 0:
-/// z never enters u's equations.
-struct WithAccumulator {
-    counted: bool,
-}
-
-impl AdFunctions for WithAccumulator {
-    fn dims(&self) -> Dims {
-        Dims { n: 3, n_params: 0 }
-    }
-    fn interval(&self) -> (f64, f64) {
-        (0.0, 1.0)
-    }
-    fn ode<D: Scalar>(&self, s: D, y: &[D], _p: &[D], lambda: D, f: &mut [D]) -> Evaluated {
-        f[0] = y[1];
-        f[1] = -lambda * y[0].exp();
-        let x = (s - 0.3) / WIDTH;
-        f[2] = (-(x * x)).exp();
-        Ok(())
-    }
-    fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], _p: &[D], _lambda: D, g: &mut [D]) -> Evaluated {
-        g[0] = ya[0];
-        g[1] = yb[0];
-        g[2] = ya[2];
-        Ok(())
-    }
-    fn error_controlled(&self, component: usize) -> bool {
-        self.counted || component < 2
-    }
+fn with_pulse(counted: bool) -> AutoDiff<BratuWithPulse> {
+    AutoDiff::new(BratuWithPulse {
+        width: WIDTH,
+        counted,
+    })
 }
 
 fn solve(problem: &dyn bvp_core::BvpProblem, n: usize, opts: &SolverOptions) -> Solution {
@@ -69,10 +42,10 @@ fn an_uncounted_component_leaves_the_mesh_to_the_others() {
     for scheme in SCHEMES {
         let opts = SolverOptions::with_tolerance(scheme, 1e-8);
         let alone = solve(&AutoDiff::new(Bratu), 2, &opts);
-        let left_out = solve(&AutoDiff::new(WithAccumulator { counted: false }), 3, &opts);
-        let counted = solve(&AutoDiff::new(WithAccumulator { counted: true }), 3, &opts);
+        let left_out = solve(&with_pulse(false), 3, &opts);
+        let counted = solve(&with_pulse(true), 3, &opts);
         let label = format!("{scheme:?}");
-        assert!(!AutoDiff::new(WithAccumulator { counted: false }).error_controlled(2));
+        assert!(!with_pulse(false).error_controlled(2));
         // Left out, the accumulator moves no node: u's indicators alone place
         // the mesh, as for Bratu's problem by itself.
         assert_eq!(
@@ -92,18 +65,8 @@ fn an_uncounted_component_leaves_the_mesh_to_the_others() {
             alone.n_intervals()
         );
         // The residuals measure what the solver measured.
-        let r_left = residuals(
-            &AutoDiff::new(WithAccumulator { counted: false }),
-            &left_out,
-            &opts,
-        )
-        .expect("residuals");
-        let r_counted = residuals(
-            &AutoDiff::new(WithAccumulator { counted: true }),
-            &left_out,
-            &opts,
-        )
-        .expect("residuals");
+        let r_left = residuals(&with_pulse(false), &left_out, &opts).expect("residuals");
+        let r_counted = residuals(&with_pulse(true), &left_out, &opts).expect("residuals");
         let r_alone = residuals(&AutoDiff::new(Bratu), &alone, &opts).expect("residuals");
         assert!(
             (r_left.max_defect - r_alone.max_defect).abs() <= 1e-6 * r_alone.max_defect,

@@ -1,8 +1,8 @@
 //! Bratu's problem around its fold with both algorithms and both schemes.
 
 use crate::common::*;
-use bvp_core::{uniform_mesh, InitialGuess, Scheme, SolverOptions, Threading};
-use bvp_testset::Bratu;
+use bvp_core::{uniform_mesh, AutoDiff, InitialGuess, Scheme, SolverOptions, Threading};
+use bvp_testset::{Bratu, BratuWithPulse};
 use continuation::*;
 
 /// λ_c of Bratu's problem, from the closed form (θ_c/4) tanh(θ_c/4) = 1.
@@ -298,4 +298,63 @@ fn branch_meshes_stay_within_twice_a_direct_solve() {
             );
         }
     }
+}
+
+/// The user's choice of components reaches the augmented problems: Bratu
+/// with an uncounted accumulator of a narrow pulse, continued to λ = 2, has
+/// meshes within twice a direct solve of Bratu alone at each point's λ;
+/// with the accumulator counted, the pulse refines them beyond that.
+#[test]
+fn a_users_uncounted_component_stays_uncounted_along_the_branch() {
+    let opts = options(Scheme::Order6);
+    let alone = bratu();
+    let largest_ratio = |counted: bool| -> f64 {
+        let problem = AutoDiff::new(BratuWithPulse {
+            width: 0.01,
+            counted,
+        });
+        let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
+        let start = bvp_core::solve(
+            &problem,
+            0.0,
+            InitialGuess::Function {
+                mesh: uniform_mesh(0.0, 1.0, 10),
+                y: &zero,
+                params: vec![],
+            },
+            &opts,
+        )
+        .unwrap_or_else(|e| panic!("the start: {e}"));
+        let cont = Continuation::new(&problem, opts.clone())
+            .quiet(true)
+            .event(Event::lambda(2.0).and_stop());
+        let branch = completed(cont.run(&start, predictor_corrector(30)));
+        assert!(branch.points.len() > 3, "{} points", branch.points.len());
+        branch
+            .points
+            .iter()
+            .map(|p| {
+                let u = |s: f64, y: &mut [f64]| y.copy_from_slice(&p.solution.eval(s)[..2]);
+                let direct = bvp_core::solve(
+                    &alone,
+                    p.lambda,
+                    InitialGuess::Function {
+                        mesh: uniform_mesh(0.0, 1.0, 10),
+                        y: &u,
+                        params: vec![],
+                    },
+                    &opts,
+                )
+                .unwrap_or_else(|e| panic!("Bratu alone at λ = {}: {e}", p.lambda));
+                p.mesh_intervals as f64 / direct.n_intervals() as f64
+            })
+            .fold(0.0, f64::max)
+    };
+    let uncounted = largest_ratio(false);
+    let counted = largest_ratio(true);
+    assert!(
+        uncounted <= 2.0,
+        "uncounted: up to {uncounted:.2}× Bratu's mesh"
+    );
+    assert!(counted > 2.0, "counted: up to {counted:.2}× Bratu's mesh");
 }
