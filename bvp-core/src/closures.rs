@@ -36,13 +36,22 @@ pub struct ClosureFunctions<F, G> {
     ode: F,
     bc: G,
     linearity: Linearity,
+    uncounted: Vec<usize>,
 }
 
-impl<F, G> ClosureFunctions<F, G> {
+impl<F, G> FiniteDiff<ClosureFunctions<F, G>> {
     /// Declares the problem linear (one factorization per mesh, no
     /// damping); the default is nonlinear.
     pub fn linear(mut self) -> Self {
-        self.linearity = Linearity::Linear;
+        self.inner_mut().linearity = Linearity::Linear;
+        self
+    }
+
+    /// Leaves component `component` of y out of the error control
+    /// ([`BvpFunctions::error_controlled`]), as for an accumulator of an
+    /// auxiliary integral; every component counts by default.
+    pub fn exclude_from_error_control(mut self, component: usize) -> Self {
+        self.inner_mut().uncounted.push(component);
         self
     }
 }
@@ -89,6 +98,7 @@ where
         ode,
         bc,
         linearity: Linearity::Nonlinear,
+        uncounted: Vec::new(),
     })
 }
 
@@ -113,6 +123,9 @@ where
     }
     fn linearity(&self) -> Linearity {
         self.linearity
+    }
+    fn error_controlled(&self, component: usize) -> bool {
+        !self.uncounted.contains(&component)
     }
 }
 
@@ -190,6 +203,91 @@ mod tests {
         assert!(
             err.to_string().contains("undefined beyond s = 0.5"),
             "{err}"
+        );
+    }
+
+    /// y'' = −y + 1 on [0, 1], y(0) = y(1) = 0: declared linear, every mesh
+    /// takes one Newton step, and the answer is the closed form.
+    #[test]
+    fn a_problem_declared_linear_takes_one_newton_step_per_mesh() {
+        let problem = from_closures(
+            Dims { n: 2, n_params: 0 },
+            (0.0, 1.0),
+            |_s, y, _p, _lambda, f| {
+                f[0] = y[1];
+                f[1] = 1.0 - y[0];
+            },
+            |ya, yb, _p, _lambda, g| {
+                g[0] = ya[0];
+                g[1] = yb[0];
+            },
+        )
+        .linear();
+        assert_eq!(problem.linearity(), Linearity::Linear);
+        let sol = crate::solve(
+            &problem,
+            0.0,
+            InitialGuess::Function {
+                mesh: uniform_mesh(0.0, 1.0, 10),
+                y: &zero,
+                params: vec![],
+            },
+            &SolverOptions::with_tolerance(Scheme::Order6, 1e-8),
+        )
+        .unwrap();
+        let meshes = sol.stats.mesh_history.len();
+        assert!(meshes > 0);
+        assert_eq!(sol.stats.newton_iterations, meshes);
+        // y = 1 − cos s − (1 − cos 1)/sin 1 · sin s.
+        let c = (1.0 - 1f64.cos()) / 1f64.sin();
+        let exact = |s: f64| 1.0 - s.cos() - c * s.sin();
+        for (k, s) in sol.function.mesh.iter().enumerate() {
+            assert!((sol.node(k)[0] - exact(*s)).abs() < 1e-8, "at s = {s}");
+        }
+    }
+
+    /// Bratu with an accumulator of a narrow pulse: excluded from the error
+    /// control, the pulse leaves the mesh to u.
+    #[test]
+    fn an_excluded_component_leaves_the_mesh_to_the_others() {
+        let with_pulse = || {
+            from_closures(
+                Dims { n: 3, n_params: 0 },
+                (0.0, 1.0),
+                |s, y, _p, lambda, f| {
+                    f[0] = y[1];
+                    f[1] = -lambda * y[0].exp();
+                    f[2] = (-((s - 0.3) / 0.01).powi(2)).exp();
+                },
+                |ya, yb, _p, _lambda, g| {
+                    g[0] = ya[0];
+                    g[1] = yb[0];
+                    g[2] = ya[2];
+                },
+            )
+        };
+        let solve = |problem: &dyn crate::BvpProblem| {
+            crate::solve(
+                problem,
+                1.0,
+                InitialGuess::Function {
+                    mesh: uniform_mesh(0.0, 1.0, 4),
+                    y: &zero,
+                    params: vec![],
+                },
+                &SolverOptions::with_tolerance(Scheme::Order6, 1e-8),
+            )
+            .unwrap()
+        };
+        let excluded = with_pulse().exclude_from_error_control(2);
+        assert!(excluded.error_controlled(1) && !excluded.error_controlled(2));
+        let left_out = solve(&excluded);
+        let counted = solve(&with_pulse());
+        assert!(
+            3 * left_out.n_intervals() <= counted.n_intervals(),
+            "{} intervals left out, {} counted",
+            left_out.n_intervals(),
+            counted.n_intervals()
         );
     }
 }

@@ -31,6 +31,11 @@ impl<P> FiniteDiff<P> {
     pub fn inner(&self) -> &P {
         &self.problem
     }
+
+    /// The wrapped problem, to change.
+    pub(crate) fn inner_mut(&mut self) -> &mut P {
+        &mut self.problem
+    }
 }
 
 #[derive(Default)]
