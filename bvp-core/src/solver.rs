@@ -263,10 +263,12 @@ impl Solver {
             };
             let next = need.max(grow).min(opts.max_intervals);
             // After a coarsening attempt that fell short, refine on from it
-            // only while its verified successor would still be smaller than
-            // the accepted fallback.
+            // only while its verified successor (twice `next`) would save
+            // more than a quarter of the accepted fallback: each further try
+            // costs a pass and a verification, more than a slightly larger
+            // mesh does.
             if let Some(accepted) = fallback.take() {
-                if 2 * next >= accepted.n_intervals() {
+                if 8 * next >= 3 * accepted.n_intervals() {
                     return Ok(finish(accepted, stats, start));
                 }
                 fallback = Some(accepted);
