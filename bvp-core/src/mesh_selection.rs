@@ -27,7 +27,8 @@ pub(crate) const ACCEPTED_COARSENING: f64 = 8.0;
 const MAX_REFINEMENT: f64 = 16.0;
 
 /// Largest growth of the mesh in a pass whose indicators are not
-/// asymptotic ([`pre_asymptotic`]): their count is no better than their
+/// asymptotic ([`pre_asymptotic`]) or whose placement is a bound
+/// ([`placement_is_bound`]): their count is no better than their
 /// distribution, and a few passes on small meshes cost less than one on a
 /// mesh refined everywhere.
 pub(crate) const PRE_ASYMPTOTIC_GROWTH: usize = 4;

@@ -249,7 +249,12 @@ impl Solver {
             };
             let need = required_intervals(local, order, target, merge).ceil() as usize;
             let pre_asymptotic = pre_asymptotic(local, target);
-            let need = if pre_asymptotic {
+            // Indicators far from asymptotic, or some so large that their
+            // split is capped, say that the mesh is short but not by how
+            // much: their count is only a bound, so the mesh grows by a
+            // bounded factor and the next pass measures again.
+            let bound = placement_is_bound(local, order, target);
+            let need = if pre_asymptotic || bound {
                 need.min(PRE_ASYMPTOTIC_GROWTH * intervals)
             } else {
                 need
@@ -287,7 +292,7 @@ impl Solver {
             } else {
                 equidistribute(&mesh, local, order, target, merge, next)
             };
-            bounded_placement = placement_is_bound(local, order, target);
+            bounded_placement = bound;
             x = resample(&pass.solution, &mesh, opts.scheme);
             best = Some(pass.solution);
         }
