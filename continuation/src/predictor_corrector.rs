@@ -42,6 +42,13 @@ pub struct PredictorCorrectorOptions {
     /// Default 2.
     pub step_increase: f64,
     /// K, the most Newton corrections (C.24) per predictor. Default 5.
+    ///
+    /// K = 0 (with `polish`) makes no corrections: the polish (C.35), Newton
+    /// on the sweep problem from the predictor itself, corrects the point,
+    /// as AUTO-07p's pseudo-arclength Newton does, and its Newton iterations
+    /// on its first mesh count as the corrections for `fast_corrections`.
+    /// A step then factors about once where the corrector and the polish
+    /// factor once each.
     pub max_corrections: usize,
     /// k_fast: convergence in at most this many corrections increases the
     /// steplength. Default 3.
@@ -102,14 +109,20 @@ impl PredictorCorrectorOptions {
             return bad("step_reduction", self.step_reduction, "must lie in (0, 1)");
         }
         at_least_one("step_increase", self.step_increase)?;
-        if self.max_corrections == 0
-            || self.fast_corrections == 0
-            || self.fast_corrections > self.max_corrections
+        if self.max_corrections == 0 && !self.polish {
+            return bad(
+                "max_corrections",
+                0.0,
+                "K = 0 corrects by the polish alone, so it needs polish = true",
+            );
+        }
+        if self.fast_corrections == 0
+            || (self.max_corrections > 0 && self.fast_corrections > self.max_corrections)
         {
             return bad(
                 "fast_corrections",
                 self.fast_corrections as f64,
-                "need 1 ≤ fast_corrections ≤ max_corrections (K)",
+                "need 1 ≤ fast_corrections ≤ max_corrections (K) when K > 0",
             );
         }
         Ok(())
@@ -306,7 +319,8 @@ fn attempt(
         Ok(v) => v,
         Err(e) => return work.failed(e),
     };
-    let mut converged = None;
+    // K = 0: the polish corrects the predictor itself.
+    let mut converged = (options.max_corrections == 0).then_some(0);
     for k in 1..=options.max_corrections {
         work.solves += 1;
         let correction = newton_correction(ctx.problem, &iterate, t, ctx.solver, &correcting);
@@ -333,13 +347,22 @@ fn attempt(
             options.max_corrections
         ));
     };
-    let (point, sample) = if options.polish {
+    let (point, sample, corrections) = if options.polish {
         work.solves += 1;
         let polished = polish(ctx.problem, base, t, &iterate, sigma, ctx.solver, &capped);
         match polished {
             Ok((p, s)) => {
                 work.iterations += s.solution.stats.newton_iterations;
-                (p, s)
+                let corrections = if options.max_corrections == 0 {
+                    s.solution
+                        .stats
+                        .mesh_history
+                        .first()
+                        .map_or(0, |m| m.newton_iterations)
+                } else {
+                    corrections
+                };
+                (p, s, corrections)
             }
             Err(e) => return work.failed(e),
         }
@@ -350,7 +373,7 @@ fn attempt(
             sigma,
             solution: lift(&p, p.lambda),
         };
-        (p, s)
+        (p, s, corrections)
     };
     // Line 6 of the next step: its tangent from t_j, which the polish's
     // factorization gives without a solve of its own; (C.11) makes

@@ -358,3 +358,43 @@ fn a_users_uncounted_component_stays_uncounted_along_the_branch() {
     );
     assert!(counted > 2.0, "counted: up to {counted:.2}× Bratu's mesh");
 }
+
+/// Algorithm 1 without corrections (K = 0): the polish corrects each
+/// predictor itself. Both schemes find the fold within the tolerance and
+/// the user points at λ = 2 on both branches, as with the corrector.
+#[test]
+fn the_polish_alone_corrects_the_predictor() {
+    for scheme in [Scheme::Order4, Scheme::Order6] {
+        let polish_only = run(
+            scheme,
+            Algorithm::PredictorCorrector(PredictorCorrectorOptions {
+                max_steps: 30,
+                max_corrections: 0,
+                ..PredictorCorrectorOptions::default()
+            }),
+        );
+        let label = format!("K = 0 {scheme:?}");
+        let (lo, hi) = check_branch(&polish_only, &label);
+        let (lo_c, hi_c) = check_branch(&run_pac(scheme), &format!("K = 5 {scheme:?}"));
+        assert!((lo - lo_c).abs() < 1e-6 * lo_c, "{label}: lower u'(0)");
+        assert!((hi - hi_c).abs() < 1e-6 * hi_c, "{label}: upper u'(0)");
+    }
+}
+
+#[test]
+fn no_corrections_need_the_polish() {
+    let unpolished = PredictorCorrectorOptions {
+        max_corrections: 0,
+        polish: false,
+        ..PredictorCorrectorOptions::default()
+    };
+    let p = bratu();
+    let start = bratu_start(Scheme::Order6);
+    let result = Continuation::new(&p, options(Scheme::Order6))
+        .quiet(true)
+        .run(&start, Algorithm::PredictorCorrector(unpolished));
+    match result {
+        Err(e) => assert!(e.to_string().contains("max_corrections"), "{e}"),
+        Ok(r) => panic!("K = 0 without the polish ran: {}", r.stop),
+    }
+}
