@@ -22,7 +22,7 @@
 //! `benches/results/continuation.json` and `benches/results/continuation.md`.
 //!
 //! ```text
-//! cargo run --profile quick -p contbvp-benches --bin continuation [-- --only bratu,catenary,tim --reps 3 --max-seconds 10 --tim-threading sequential[,auto] --tim-polish true[,false] --tim-max-ndim 40 --tim-max-ntst 400 --no-grid --scheme 4|6 --auto-dir DIR --out-dir DIR]
+//! cargo run --profile quick -p contbvp-benches --bin continuation [-- --only bratu,catenary,tim --reps 3 --max-seconds 10 --tim-threading sequential[,auto] --tim-polish true[,false] --tim-corrections 5[,0] --tim-max-ndim 40 --tim-max-ntst 400 --no-grid --scheme 4|6 --auto-dir DIR --out-dir DIR]
 //! ```
 //!
 //! A cell whose first run takes longer than `--max-seconds` is not
@@ -79,6 +79,8 @@ struct Args {
     max_seconds: f64,
     tim_threading: Vec<Threading>,
     tim_polish: Vec<bool>,
+    /// K of Algorithm 1 for the tim cells (0: the polish corrects alone).
+    tim_corrections: Vec<usize>,
     tim_max_ndim: usize,
     tim_max_ntst: usize,
     grid: bool,
@@ -95,6 +97,7 @@ fn parse_args() -> Result<Args, Message> {
         max_seconds: 10.0,
         tim_threading: vec![Threading::Sequential],
         tim_polish: vec![true],
+        tim_corrections: vec![PredictorCorrectorOptions::default().max_corrections],
         tim_max_ndim: 40,
         tim_max_ntst: 400,
         grid: true,
@@ -140,6 +143,12 @@ fn parse_args() -> Result<Args, Message> {
                 args.tim_polish = value
                     .split(',')
                     .map(|w| w.trim().parse::<bool>().map_err(|e| bad(&e)))
+                    .collect::<Result<_, _>>()?;
+            }
+            "--tim-corrections" => {
+                args.tim_corrections = value
+                    .split(',')
+                    .map(|w| w.trim().parse::<usize>().map_err(|e| bad(&e)))
                     .collect::<Result<_, _>>()?;
             }
             "--tim-max-ndim" => args.tim_max_ndim = value.parse().map_err(|e| bad(&e))?,
@@ -929,6 +938,8 @@ struct TimRow {
     basis: String,
     threading: String,
     polish: bool,
+    /// K, Algorithm 1's most corrections (C.24) per predictor.
+    max_corrections: usize,
     stop: String,
     steps: usize,
     end_lambda: f64,
@@ -988,6 +999,7 @@ struct TimCell<'a> {
     intervals: usize,
     threading: Threading,
     polish: bool,
+    corrections: usize,
     o2: Option<&'a AutoVariant>,
     native: Option<&'a AutoVariant>,
 }
@@ -1006,6 +1018,7 @@ fn tim_row(cell: &TimCell<'_>, args: &Args) -> Result<TimRow, Box<dyn Error>> {
         min_step: TIM_STEP,
         max_step: TIM_STEP,
         polish: cell.polish,
+        max_corrections: cell.corrections,
         ..PredictorCorrectorOptions::default()
     };
     let (timing, (result, work)) = timed(args.reps, args.max_seconds, || {
@@ -1039,6 +1052,7 @@ fn tim_row(cell: &TimCell<'_>, args: &Args) -> Result<TimRow, Box<dyn Error>> {
         basis: cell.basis.into(),
         threading: threading_name(cell.threading).into(),
         polish: pc.polish,
+        max_corrections: pc.max_corrections,
         stop: result.stop.to_string(),
         steps: result.branch.points.len().saturating_sub(1),
         end_lambda: last.lambda,
@@ -1064,11 +1078,16 @@ fn run_tim(args: &Args, rows: &mut Vec<TimRow>) -> Result<(), Box<dyn Error>> {
             let auto = read_auto(&args.auto_dir, &format!("tim_ndim{ndim}_ntst{ntst}"));
             let o2 = auto.as_ref().and_then(|a| a.native_o2.as_ref());
             let native = auto.as_ref().and_then(|a| a.native.as_ref());
-            let modes = args
-                .tim_threading
-                .iter()
-                .flat_map(|&t| args.tim_polish.iter().map(move |&p| (t, p)));
-            for (threading, polish) in modes {
+            let modes = args.tim_threading.iter().flat_map(|&t| {
+                args.tim_polish.iter().flat_map(move |&p| {
+                    args.tim_corrections
+                        .iter()
+                        // K = 0 corrects by the polish alone.
+                        .filter(move |&&k| p || k > 0)
+                        .map(move |&k| (t, p, k))
+                })
+            });
+            for (threading, polish, corrections) in modes {
                 for scheme in [Scheme::Order4, Scheme::Order6] {
                     let gaps = scheme.stages() - 1;
                     let equal = (ntst * AUTO_NCOL + gaps / 2) / gaps;
@@ -1084,12 +1103,13 @@ fn run_tim(args: &Args, rows: &mut Vec<TimRow>) -> Result<(), Box<dyn Error>> {
                             intervals,
                             threading,
                             polish,
+                            corrections,
                             o2,
                             native,
                         };
                         let row = tim_row(&cell, args)?;
                         eprintln!(
-                            "tim {ndim}/{ntst} {} N = {intervals} ({basis}, {}, polish {polish}): {} steps, λ_end {:.6} (AUTO {}), {:.3} s best, ×{} vs AUTO O2 (cell {:.1} s)",
+                            "tim {ndim}/{ntst} {} N = {intervals} ({basis}, {}, polish {polish}, K = {corrections}): {} steps, λ_end {:.6} (AUTO {}), {:.3} s best, ×{} vs AUTO O2 (cell {:.1} s)",
                             row.scheme,
                             row.threading,
                             row.steps,
@@ -1208,7 +1228,7 @@ const NOTES: [&str; 9] = [
     "Meshes: every regular point's λ solved again directly with bvp_core::solve, the same SolverOptions, from the point's own solution sampled on a uniform 10-interval mesh (so the solver chooses the mesh); ratio = branch intervals / direct intervals; 'max true error' is the largest max-nodal |u − u*| over the branch's regular points (closed forms on the point's branch), of the branch points and of the direct solves; 'direct solve' is the mean wall time of one such direct solve (one call, warm caches, a good guess on 10 intervals: a single-solve cost). 'mid' is the regular point in the middle of the branch (index len/2). AUTO's mesh is fixed at NTST intervals (NTST·NCOL + 1 = 41 / 81 points).",
     "σ: our steplength is measured in the (C.3) norm, ‖(y, λ)‖² = ∫ y·y ds + λ², over the problem's interval. AUTO's DS is measured in ∫₀¹ Σ THU_i u_i² dt + THL λ² with THU = THL = 1 (mesh.f90 RNRMSQ, support.f90 INIT3): the same norm for Bratu and tim (both on [0, 1], same components), so σ and DS are comparable there (same λ after 10 fixed steps, see λ_end). The catenary here lives on s ∈ [−1, 1] and AUTO's on t ∈ [0, 1], so our σ weighs the function part by 2: σ_ours² = 2∫₀¹|u|² dt + λ².",
     "tim unknowns: AUTO (NCOL = 4 Gauss points per interval) carries u at NTST·NCOL + 1 points, NDIM (NTST·NCOL + 1) unknowns, condensed to NDIM (NTST + 1) mesh values. Our Lobatto IIIA order 4 has 3 points per interval (2 new per interval, the ends shared): n (2N + 1) unknowns; order 6 has 4 (3 new): n (3N + 1); both condensed to n (N + 1). 'equal unknowns' = N (s − 1) ≈ NTST·NCOL: N = 2·NTST (order 4), N = round(4·NTST/3) (order 6); 'equal intervals' = N = NTST (equal condensed systems). AUTO's 4-point Gauss collocation is of order 8 at the mesh points, ours of order 4 or 6, so equal unknowns is not equal accuracy.",
-    "tim runs: fixed uniform mesh (adapt_mesh: false; AUTO keeps NTST but redistributes its mesh every IAD = 3 steps), Algorithm 1 with initial_step = min_step = max_step = 0.01 (AUTO's DS = DSMIN, IADS = 0), 10 steps, turning points located (AUTO's ILP = 1; none is reached), rtol 1e-6 for Newton (AUTO EPSU = EPSL = 1e-4), polish (C.35) as in the column (default on; off, the stored point is the corrector's iterate, as AUTO's).",
+    "tim runs: fixed uniform mesh (adapt_mesh: false; AUTO keeps NTST but redistributes its mesh every IAD = 3 steps), Algorithm 1 with initial_step = min_step = max_step = 0.01 (AUTO's DS = DSMIN, IADS = 0), 10 steps, turning points located (AUTO's ILP = 1; none is reached), rtol 1e-6 for Newton (AUTO EPSU = EPSL = 1e-4), polish (C.35) as in the column (default on; off, the stored point is the corrector's iterate, as AUTO's); K the most corrections (C.24) per predictor (default 5; K = 0: no corrections, the polish corrects the predictor itself, as AUTO's pseudo-arclength Newton does).",
 ];
 
 fn auto_of(report: &Report, name: &str) -> Option<AutoRef> {
@@ -1324,27 +1344,37 @@ fn summary(report: &Report, md: &mut String) {
         );
         let _ = writeln!(
             md,
-            "| scheme | threading | polish | cells | AUTO ÷ ours, min | max | cells ≥ 2 |"
+            "| scheme | threading | polish | K | cells | AUTO ÷ ours, min | max | cells ≥ 2 |"
         );
-        let _ = writeln!(md, "|---|---|---|---|---|---|---|");
-        let mut keys: Vec<(String, String, bool)> = Vec::new();
+        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
+        let mut keys: Vec<(String, String, bool, usize)> = Vec::new();
         for r in &equal {
-            let k = (r.scheme.clone(), r.threading.clone(), r.polish);
+            let k = (
+                r.scheme.clone(),
+                r.threading.clone(),
+                r.polish,
+                r.max_corrections,
+            );
             if !keys.contains(&k) {
                 keys.push(k);
             }
         }
-        for (scheme, threading, polish) in keys {
+        for (scheme, threading, polish, corrections) in keys {
             let sp: Vec<f64> = equal
                 .iter()
-                .filter(|r| r.scheme == scheme && r.threading == threading && r.polish == polish)
+                .filter(|r| {
+                    r.scheme == scheme
+                        && r.threading == threading
+                        && r.polish == polish
+                        && r.max_corrections == corrections
+                })
                 .filter_map(|r| r.speedup_vs_o2)
                 .collect();
             let lo = sp.iter().copied().fold(f64::INFINITY, f64::min);
             let hi = sp.iter().copied().fold(0.0, f64::max);
             let _ = writeln!(
                 md,
-                "| {scheme} | {threading} | {polish} | {} | {lo:.2} | {hi:.2} | {} |",
+                "| {scheme} | {threading} | {polish} | {corrections} | {} | {lo:.2} | {hi:.2} | {} |",
                 sp.len(),
                 sp.iter().filter(|&&x| x >= 2.0).count()
             );
@@ -1479,16 +1509,16 @@ fn markdown(report: &Report) -> String {
         );
         let _ = writeln!(
             md,
-            "| NDIM | NTST | AUTO unknowns (condensed) | AUTO O2 [s] | AUTO native [s] | AUTO λ_end | scheme | basis | N | unknowns (condensed) | threading | polish | steps | λ_end | Newton its | factorizations | end nodal error | time [s] | CPU [s] | AUTO O2 ÷ ours | stop |"
+            "| NDIM | NTST | AUTO unknowns (condensed) | AUTO O2 [s] | AUTO native [s] | AUTO λ_end | scheme | basis | N | unknowns (condensed) | threading | polish | K | steps | λ_end | Newton its | factorizations | end nodal error | time [s] | CPU [s] | AUTO O2 ÷ ours | stop |"
         );
         let _ = writeln!(
             md,
-            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+            "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
         );
         for r in &report.tim_rows {
             let _ = writeln!(
                 md,
-                "| {} | {} | {} ({}) | {} | {} | {} | {} | {} | {} | {} ({}) | {} | {} | {} | {:.6} | {} | {} | {:.1e} | {:.3} | {} | {} | {} |",
+                "| {} | {} | {} ({}) | {} | {} | {} | {} | {} | {} | {} ({}) | {} | {} | {} | {} | {:.6} | {} | {} | {:.1e} | {:.3} | {} | {} | {} |",
                 r.ndim,
                 r.ntst,
                 r.auto_unknowns,
@@ -1503,6 +1533,7 @@ fn markdown(report: &Report) -> String {
                 r.unknowns_condensed,
                 r.threading,
                 r.polish,
+                r.max_corrections,
                 r.steps,
                 r.end_lambda,
                 r.newton_iterations,
