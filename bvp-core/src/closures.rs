@@ -134,8 +134,25 @@ mod tests {
     use super::*;
     use crate::{uniform_mesh, InitialGuess, Scheme, SolveError, SolverOptions};
 
-    fn zero(_s: f64, y: &mut [f64]) {
-        y.fill(0.0);
+    /// A solve on [0, 1] at `lambda` from y = 0 on `intervals` uniform
+    /// intervals.
+    fn from_zero(
+        problem: &dyn crate::BvpProblem,
+        lambda: f64,
+        intervals: usize,
+        options: &SolverOptions,
+    ) -> Result<crate::Solution, SolveError> {
+        let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
+        crate::solve(
+            problem,
+            lambda,
+            InitialGuess::Function {
+                mesh: uniform_mesh(0.0, 1.0, intervals),
+                y: &zero,
+                params: vec![],
+            },
+            options,
+        )
     }
 
     #[test]
@@ -152,14 +169,10 @@ mod tests {
                 g[1] = yb[0];
             },
         );
-        let sol = crate::solve(
+        let sol = from_zero(
             &bratu,
             1.0,
-            InitialGuess::Function {
-                mesh: uniform_mesh(0.0, 1.0, 10),
-                y: &zero,
-                params: vec![],
-            },
+            10,
             &SolverOptions::with_tolerance(Scheme::Order6, 1e-8),
         )
         .unwrap();
@@ -188,17 +201,7 @@ mod tests {
                 g[0] = ya[0] - 1.0;
             },
         );
-        let err = crate::solve(
-            &failing,
-            0.0,
-            InitialGuess::Function {
-                mesh: uniform_mesh(0.0, 1.0, 4),
-                y: &zero,
-                params: vec![],
-            },
-            &SolverOptions::default(),
-        )
-        .unwrap_err();
+        let err = from_zero(&failing, 0.0, 4, &SolverOptions::default()).unwrap_err();
         assert!(matches!(err, SolveError::Problem { .. }), "{err}");
         assert!(
             err.to_string().contains("undefined beyond s = 0.5"),
@@ -224,14 +227,10 @@ mod tests {
         )
         .linear();
         assert_eq!(problem.linearity(), Linearity::Linear);
-        let sol = crate::solve(
+        let sol = from_zero(
             &problem,
             0.0,
-            InitialGuess::Function {
-                mesh: uniform_mesh(0.0, 1.0, 10),
-                y: &zero,
-                params: vec![],
-            },
+            10,
             &SolverOptions::with_tolerance(Scheme::Order6, 1e-8),
         )
         .unwrap();
@@ -266,23 +265,11 @@ mod tests {
                 },
             )
         };
-        let solve = |problem: &dyn crate::BvpProblem| {
-            crate::solve(
-                problem,
-                1.0,
-                InitialGuess::Function {
-                    mesh: uniform_mesh(0.0, 1.0, 4),
-                    y: &zero,
-                    params: vec![],
-                },
-                &SolverOptions::with_tolerance(Scheme::Order6, 1e-8),
-            )
-            .unwrap()
-        };
+        let options = SolverOptions::with_tolerance(Scheme::Order6, 1e-8);
         let excluded = with_pulse().exclude_from_error_control(2);
         assert!(excluded.error_controlled(1) && !excluded.error_controlled(2));
-        let left_out = solve(&excluded);
-        let counted = solve(&with_pulse());
+        let left_out = from_zero(&excluded, 1.0, 4, &options).unwrap();
+        let counted = from_zero(&with_pulse(), 1.0, 4, &options).unwrap();
         assert!(
             3 * left_out.n_intervals() <= counted.n_intervals(),
             "{} intervals left out, {} counted",

@@ -190,7 +190,7 @@ impl Solver {
                 return Ok(finish(pass.solution, stats, start));
             }
             if verify && pass.bc_ok && amplification * pass.max_local <= 1.0 {
-                match self.verify(problem, &pass.solution, lambda, opts, stats) {
+                match self.verify(problem, &pass.solution, lambda, &controlled, opts, stats) {
                     Ok((fine, global)) => {
                         amplification = (global / pass.max_local.max(f64::MIN_POSITIVE))
                             .clamp(MIN_AMPLIFICATION, MAX_AMPLIFICATION);
@@ -315,13 +315,14 @@ impl Solver {
     /// Global error by mesh halving: the solution on the halved mesh, with
     /// the Richardson estimate |y_h − y_{h/2}| / (2^p − 1) of its error at
     /// every fine node and between them (the two interpolants at the quarter
-    /// points of each coarse interval) and in the parameters (scaled,
-    /// 1 = tolerance).
+    /// points of each coarse interval), over the `controlled` components,
+    /// and in the parameters (scaled, 1 = tolerance).
     fn verify(
         &mut self,
         problem: &dyn BvpProblem,
         coarse: &Solution,
         lambda: f64,
+        controlled: &[usize],
         opts: &SolverOptions,
         stats: &mut SolveStats,
     ) -> Result<(Solution, f64), SolveError> {
@@ -337,7 +338,6 @@ impl Solver {
             return Ok((fine.solution, f64::INFINITY));
         }
         let n = coarse.function.dims.n;
-        let controlled = controlled_components(problem, n);
         let factor = 1.0 / (2f64.powi(opts.scheme.order() as i32) - 1.0);
         let noise = NOISE_ULPS
             * f64::EPSILON
@@ -368,7 +368,7 @@ impl Solver {
                 fine.solution
                     .eval_into(s, &mut from_fine[j * n..(j + 1) * n]);
             }
-            for &i in &controlled {
+            for &i in controlled {
                 let size = (0..points.len()).fold(0.0f64, |m, j| m.max(from_fine[j * n + i].abs()));
                 for j in 0..points.len() {
                     global =

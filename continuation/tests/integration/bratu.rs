@@ -1,7 +1,7 @@
 //! Bratu's problem around its fold with both algorithms and both schemes.
 
 use crate::common::*;
-use bvp_core::{uniform_mesh, AutoDiff, InitialGuess, Scheme, SolverOptions, Threading};
+use bvp_core::{AutoDiff, Scheme, SolverOptions, Threading};
 use bvp_testset::{Bratu, BratuWithPulse};
 use continuation::*;
 
@@ -257,16 +257,7 @@ fn branch_meshes_stay_within_twice_a_direct_solve() {
         for p in regular {
             let sol = &p.solution;
             let guess = |s: f64, y: &mut [f64]| sol.eval_into(s, y);
-            let direct = match bvp_core::solve(
-                &problem,
-                p.lambda,
-                InitialGuess::Function {
-                    mesh: uniform_mesh(0.0, 1.0, 10),
-                    y: &guess,
-                    params: vec![],
-                },
-                &opts,
-            ) {
+            let direct = match solve_from_ten_intervals(&problem, p.lambda, &guess, &opts) {
                 Ok(d) => d,
                 Err(e) => panic!("{name}: direct solve at λ = {}: {e}", p.lambda),
             };
@@ -314,17 +305,8 @@ fn a_users_uncounted_component_stays_uncounted_along_the_branch() {
             counted,
         });
         let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
-        let start = bvp_core::solve(
-            &problem,
-            0.0,
-            InitialGuess::Function {
-                mesh: uniform_mesh(0.0, 1.0, 10),
-                y: &zero,
-                params: vec![],
-            },
-            &opts,
-        )
-        .unwrap_or_else(|e| panic!("the start: {e}"));
+        let start = solve_from_ten_intervals(&problem, 0.0, &zero, &opts)
+            .unwrap_or_else(|e| panic!("the start: {e}"));
         let cont = Continuation::new(&problem, opts.clone())
             .quiet(true)
             .event(Event::lambda(2.0).and_stop());
@@ -335,17 +317,8 @@ fn a_users_uncounted_component_stays_uncounted_along_the_branch() {
             .iter()
             .map(|p| {
                 let u = |s: f64, y: &mut [f64]| y.copy_from_slice(&p.solution.eval(s)[..2]);
-                let direct = bvp_core::solve(
-                    &alone,
-                    p.lambda,
-                    InitialGuess::Function {
-                        mesh: uniform_mesh(0.0, 1.0, 10),
-                        y: &u,
-                        params: vec![],
-                    },
-                    &opts,
-                )
-                .unwrap_or_else(|e| panic!("Bratu alone at λ = {}: {e}", p.lambda));
+                let direct = solve_from_ten_intervals(&alone, p.lambda, &u, &opts)
+                    .unwrap_or_else(|e| panic!("Bratu alone at λ = {}: {e}", p.lambda));
                 p.mesh_intervals as f64 / direct.n_intervals() as f64
             })
             .fold(0.0, f64::max)

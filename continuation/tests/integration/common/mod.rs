@@ -1,7 +1,9 @@
 #![allow(dead_code)]
 //! Test problems shared by the integration tests.
 
-use bvp_core::{uniform_mesh, AutoDiff, InitialGuess, Scheme, Solution, SolverOptions};
+use bvp_core::{
+    uniform_mesh, AutoDiff, BvpProblem, InitialGuess, Scheme, Solution, SolveError, SolverOptions,
+};
 use bvp_testset::Bratu;
 
 pub fn bratu() -> AutoDiff<Bratu> {
@@ -19,20 +21,30 @@ pub fn verified_tolerance(value: f64) -> f64 {
     o.atol + o.rtol * value.abs()
 }
 
+/// A solve of `problem` on [0, 1] at `lambda` from the guess `y` on 10
+/// uniform intervals, so that the solver chooses the mesh.
+pub fn solve_from_ten_intervals(
+    problem: &dyn BvpProblem,
+    lambda: f64,
+    y: &dyn Fn(f64, &mut [f64]),
+    options: &SolverOptions,
+) -> Result<Solution, SolveError> {
+    bvp_core::solve(
+        problem,
+        lambda,
+        InitialGuess::Function {
+            mesh: uniform_mesh(0.0, 1.0, 10),
+            y,
+            params: vec![],
+        },
+        options,
+    )
+}
+
 /// The trivial solution u = 0 at λ = 0.
 pub fn bratu_start(scheme: Scheme) -> Solution {
     let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
-    let mut solver = bvp_core::Solver::new(options(scheme));
-    solver
-        .solve(
-            &bratu(),
-            0.0,
-            InitialGuess::Function {
-                mesh: uniform_mesh(0.0, 1.0, 10),
-                y: &zero,
-                params: vec![],
-            },
-        )
+    solve_from_ten_intervals(&bratu(), 0.0, &zero, &options(scheme))
         .expect("the trivial Bratu solution")
 }
 
