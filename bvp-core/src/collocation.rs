@@ -10,7 +10,7 @@
 
 use rayon::prelude::*;
 
-use crate::dense::{gemm_acc, lu_factor, lu_solve};
+use crate::dense::{gemm_acc, lu_factor, lu_solve, lu_solve_right};
 use crate::determinant::Determinant;
 use crate::error::{Evaluation, SolveError};
 use crate::linear_solve::{resize_zeroed, LinearSolveError, LinearSystem};
@@ -154,14 +154,13 @@ pub(crate) struct Collocation {
     pub quad_y: Vec<f64>,
     pub quad_slope: Vec<f64>,
     pub quad_f: Vec<f64>,
-    /// Per interval: LU of the interior block D, its pivots, the node row's
-    /// interior coupling E, and W = D⁻¹ K_int.
+    /// Per interval: LU of the interior block D, its pivots, Z = E D⁻¹ for
+    /// the node row's interior coupling E, and the interior rows' coupling
+    /// K_int to the nodes and parameters.
     d_lu: Vec<f64>,
     d_piv: Vec<usize>,
     e: Vec<f64>,
     w: Vec<f64>,
-    /// Per interval D⁻¹ R_int of the last condensed right-hand side.
-    dinv_rint: Vec<f64>,
     /// Per interval the node and parameter corrections it couples to.
     z: Vec<f64>,
     bc_block: Vec<f64>,
@@ -202,7 +201,6 @@ impl Collocation {
             d_piv: Vec::new(),
             e: Vec::new(),
             w: Vec::new(),
-            dinv_rint: Vec::new(),
             z: Vec::new(),
             bc_block: vec![0.0; dims.n_bc() * width],
             dlambda: vec![0.0; dims.n_bc()],
@@ -250,7 +248,6 @@ impl Collocation {
             (&mut self.d_lu, big_n * mn * mn),
             (&mut self.e, big_n * n * mn),
             (&mut self.w, big_n * mn * width),
-            (&mut self.dinv_rint, big_n * mn),
             (&mut self.z, big_n * width),
         ] {
             resize_zeroed(v, Some(len), "collocation buffers")
@@ -633,27 +630,20 @@ impl Collocation {
             *r = -g;
         }
         let (d_lu, d_piv, e, w) = (&self.d_lu, &self.d_piv, &self.e, &self.w);
-        let (dinv_rint, z) = (&mut self.dinv_rint, &mut self.z);
+        let z = &mut self.z;
         let node_rhs = &mut self.rhs[nbc..nbc + big_n * n];
+        // Node rows: −R_node + Z R_int.
         self.gates.run(Pass::StageCorrection, |min_len| {
-            dinv_rint
-                .par_chunks_mut(mn)
-                .zip(node_rhs.par_chunks_mut(n))
+            node_rhs
+                .par_chunks_mut(n)
                 .with_min_len(min_len)
                 .enumerate()
-                .for_each(|(k, (dr, out))| {
-                    dr.copy_from_slice(&res.interior[k * mn..(k + 1) * mn]);
-                    lu_solve(
-                        &d_lu[k * mn * mn..(k + 1) * mn * mn],
-                        mn,
-                        &d_piv[k * mn..(k + 1) * mn],
-                        dr,
-                        1,
-                    );
+                .for_each(|(k, out)| {
                     for (o, r) in out.iter_mut().zip(&res.node[k * n..(k + 1) * n]) {
                         *o = -r;
                     }
-                    gemm_acc(out, n, 1, &e[k * n * mn..(k + 1) * n * mn], mn, dr, 1.0);
+                    let rint = &res.interior[k * mn..(k + 1) * mn];
+                    gemm_acc(out, n, 1, &e[k * n * mn..(k + 1) * n * mn], mn, rint, 1.0);
                 });
         });
         self.system
@@ -662,7 +652,7 @@ impl Collocation {
         delta.y.copy_from_slice(&self.rhs[..n * (big_n + 1)]);
         delta.params.copy_from_slice(&self.rhs[n * (big_n + 1)..]);
         let (dy, dp) = (&delta.y, &delta.params);
-        let dinv_rint = &self.dinv_rint;
+        // Interior stages: D⁻¹ (−R_int − K_int z).
         self.gates.run(Pass::StageCorrection, |min_len| {
             delta
                 .stages
@@ -673,8 +663,8 @@ impl Collocation {
                 .for_each(|(k, (out, zk))| {
                     zk[..2 * n].copy_from_slice(&dy[k * n..(k + 2) * n]);
                     zk[2 * n..].copy_from_slice(dp);
-                    for (o, d) in out.iter_mut().zip(&dinv_rint[k * mn..(k + 1) * mn]) {
-                        *o = -d;
+                    for (o, r) in out.iter_mut().zip(&res.interior[k * mn..(k + 1) * mn]) {
+                        *o = -r;
                     }
                     gemm_acc(
                         out,
@@ -684,6 +674,12 @@ impl Collocation {
                         width,
                         zk,
                         -1.0,
+                    );
+                    lu_solve(
+                        &d_lu[k * mn * mn..(k + 1) * mn * mn],
+                        mn,
+                        &d_piv[k * mn..(k + 1) * mn],
+                        out,
                     );
                 });
         });
@@ -745,8 +741,11 @@ impl<'a> StageJacobians<'a> {
 
 /// Condenses interval k of width h: assembles the interior block D (into
 /// `dmat`, then factorized in place with pivots `piv`), the node row's
-/// interior coupling E (`emat`), W = D⁻¹ K_int (`kint`) and the interval's
-/// block of the global matrix (`block`). The error is D's singular column.
+/// interior coupling E (`emat`, n×mn, then overwritten by Z = E D⁻¹),
+/// the interior rows' coupling K_int (`kint`) and the
+/// interval's block of the global matrix (`block`), B − Z K_int. Z costs a
+/// triangular pair per node row, where D⁻¹ K_int would cost one per
+/// column of K_int, 2n + n_p of them. The error is D's singular column.
 #[allow(clippy::too_many_arguments)]
 fn condense(
     jacs: &StageJacobians<'_>,
@@ -806,7 +805,7 @@ fn condense(
         }
     }
     lu_factor(dmat, mn, piv)?;
-    lu_solve(dmat, mn, piv, kint, width);
+    lu_solve_right(dmat, mn, piv, emat, n);
     gemm_acc(block, n, width, emat, mn, kint, -1.0);
     Ok(())
 }

@@ -2,9 +2,6 @@
 //! into caller-owned buffers so that assembly never allocates.
 
 use faer::linalg::matmul::matmul;
-use faer::linalg::triangular_solve::{
-    solve_unit_lower_triangular_in_place, solve_upper_triangular_in_place,
-};
 use faer::{Accum, MatMut, MatRef, Par};
 
 /// LU factorization with partial pivoting in place (a = P L U, column-major
@@ -45,32 +42,13 @@ pub(crate) fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<()
     Ok(())
 }
 
-/// Solves (P L U) x = b in place for `nrhs` column-major right-hand sides.
-///
-/// One right-hand side (the Newton corrections) goes through a plain
-/// column sweep; several (the condensation's D⁻¹K) through faer's blocked
-/// triangular kernels, which sum in another order than the sweep. Those
-/// kernels leave the AVX upper state clean (a test checks it), unlike
-/// faer's matrix products ([`clear_upper_simd_state`]).
-pub(crate) fn lu_solve(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64], nrhs: usize) {
-    let b = &mut b[..n * nrhs];
-    for x in b.chunks_exact_mut(n) {
-        for (k, p) in piv.iter().enumerate().take(n) {
-            x.swap(k, *p);
-        }
+/// Solves (P L U) x = b in place for one right-hand side, by a column
+/// sweep of L, then of U.
+pub(crate) fn lu_solve(lu: &[f64], n: usize, piv: &[usize], x: &mut [f64]) {
+    let x = &mut x[..n];
+    for (k, p) in piv.iter().enumerate().take(n) {
+        x.swap(k, *p);
     }
-    if nrhs == 1 {
-        solve_one(lu, n, b);
-        return;
-    }
-    let factors = MatRef::from_column_major_slice(&lu[..n * n], n, n);
-    let mut x = MatMut::from_column_major_slice_mut(b, n, nrhs);
-    solve_unit_lower_triangular_in_place(factors, x.as_mut(), Par::Seq);
-    solve_upper_triangular_in_place(factors, x, Par::Seq);
-}
-
-/// x ← U⁻¹ L⁻¹ x for one permuted right-hand side.
-fn solve_one(lu: &[f64], n: usize, x: &mut [f64]) {
     for k in 0..n {
         eliminate(&lu[k * n + k + 1..(k + 1) * n], x[k], &mut x[k + 1..]);
     }
@@ -78,6 +56,41 @@ fn solve_one(lu: &[f64], n: usize, x: &mut [f64]) {
         x[k] /= lu[k * n + k];
         let (head, tail) = x.split_at_mut(k);
         eliminate(&lu[k * n..k * n + k], tail[0], head);
+    }
+}
+
+/// b ← b A⁻¹ in place for the `nrows`×n column-major b, with A = P L U
+/// factorized by [`lu_factor`]: b U⁻¹ column by column forward, then L⁻¹
+/// backward, then A's row swaps as column swaps in reverse order. Every
+/// update is an axpy on a contiguous column of b. For b = E it gives
+/// E A⁻¹ with one triangular pair per row of E, where A⁻¹ K costs one per
+/// column of K.
+pub(crate) fn lu_solve_right(lu: &[f64], n: usize, piv: &[usize], b: &mut [f64], nrows: usize) {
+    let b = &mut b[..n * nrows];
+    // X U = B: X[:, c] = (B[:, c] − Σ_{i<c} X[:, i] U[i, c]) / U[c, c].
+    for c in 0..n {
+        let (done, rest) = b.split_at_mut(c * nrows);
+        let col = &mut rest[..nrows];
+        for (i, xi) in done.chunks_exact(nrows).enumerate() {
+            eliminate(xi, lu[c * n + i], col);
+        }
+        let inv = 1.0 / lu[c * n + c];
+        col.iter_mut().for_each(|v| *v *= inv);
+    }
+    // Y L = X: Y[:, c] = X[:, c] − Σ_{i>c} Y[:, i] L[i, c].
+    for c in (0..n).rev() {
+        let (head, done) = b.split_at_mut((c + 1) * nrows);
+        let col = &mut head[c * nrows..];
+        for (i, yi) in done.chunks_exact(nrows).enumerate() {
+            eliminate(yi, lu[c * n + c + 1 + i], col);
+        }
+    }
+    for (k, &p) in piv.iter().enumerate().take(n).rev() {
+        if p != k {
+            for r in 0..nrows {
+                b.swap(k * nrows + r, p * nrows + r);
+            }
+        }
     }
 }
 
@@ -165,7 +178,9 @@ mod tests {
             let mut lu = a.clone();
             let mut piv = vec![0; n];
             prop_assume!(lu_factor(&mut lu, n, &mut piv).is_ok());
-            lu_solve(&lu, n, &piv, &mut b, nrhs);
+            for x in b.chunks_exact_mut(n) {
+                lu_solve(&lu, n, &piv, x);
+            }
             // Backward error: residual against ‖A‖·‖x‖, which rounding bounds.
             let norm_a = a.iter().fold(0.0f64, |m, v| m.max(v.abs())) * n as f64;
             for r in 0..nrhs {
@@ -178,6 +193,36 @@ mod tests {
                     residual = residual.max((ax - rhs).abs());
                 }
                 prop_assert!(residual <= 1e-12 * norm_a * norm_x.max(1.0), "residual {residual}");
+            }
+        }
+    }
+
+    proptest! {
+        /// x A = b through the factors of A, against the product with the
+        /// unfactorized A: the row swaps undone as column swaps.
+        #[test]
+        fn right_lu_solves_random_systems(n in 1usize..30, nrows in 1usize..8, seed in 0u64..1000) {
+            let mut state = seed.wrapping_mul(2862933555777941757).wrapping_add(3037000493);
+            let mut next = || {
+                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+            };
+            let a: Vec<f64> = (0..n * n).map(|_| next()).collect();
+            let b: Vec<f64> = (0..n * nrows).map(|_| next()).collect();
+            let mut lu = a.clone();
+            let mut piv = vec![0; n];
+            prop_assume!(lu_factor(&mut lu, n, &mut piv).is_ok());
+            let mut x = b.clone();
+            lu_solve_right(&lu, n, &piv, &mut x, nrows);
+            let norm_a = a.iter().fold(0.0f64, |m, v| m.max(v.abs())) * n as f64;
+            let norm_x = x.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for r in 0..nrows {
+                for c in 0..n {
+                    // (x A)[r, c] = Σ_j x[r, j] A[j, c].
+                    let xa: f64 = (0..n).map(|j| x[j * nrows + r] * a[c * n + j]).sum();
+                    let residual = (xa - b[c * nrows + r]).abs();
+                    prop_assert!(residual <= 1e-12 * norm_a * norm_x.max(1.0), "residual {residual}");
+                }
             }
         }
     }
@@ -199,9 +244,7 @@ mod tests {
     }
 
     /// After `gemm_acc` on blocks large enough for faer's assembly kernels,
-    /// and after `lu_solve` (faer's triangular kernels, without a
-    /// `vzeroupper` of ours), the AVX upper state is back in its initial
-    /// configuration: bits 2 (upper halves of ymm0-15) and 6 (upper halves
+    /// the AVX upper state is back in its initial configuration: bits 2 (upper halves of ymm0-15) and 6 (upper halves
     /// of zmm0-15) of XINUSE, read by `xgetbv` with ecx = 1, are clear.
     #[cfg(target_arch = "x86_64")]
     #[test]
@@ -230,24 +273,6 @@ mod tests {
             in_use & 0b100_0100,
             0,
             "after gemm_acc: XINUSE = {in_use:#b}"
-        );
-
-        let m = 128;
-        // A diagonally dominant system, so that the factors are well defined.
-        let mut lu: Vec<f64> = (0..m * m)
-            .map(|k| if k % (m + 1) == 0 { m as f64 } else { 0.5 })
-            .collect();
-        let mut piv = vec![0; m];
-        assert!(lu_factor(&mut lu, m, &mut piv).is_ok());
-        let mut x = vec![1.0; m * m];
-        lu_solve(&lu, m, &piv, &mut x, m);
-        // SAFETY: as above.
-        let in_use = unsafe { _xgetbv(1) };
-        assert!(x.iter().all(|v| v.is_finite()));
-        assert_eq!(
-            in_use & 0b100_0100,
-            0,
-            "after lu_solve: XINUSE = {in_use:#b}"
         );
     }
 }

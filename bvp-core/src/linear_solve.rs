@@ -406,7 +406,7 @@ impl LinearSystem {
             f.copy_within(n.., 0);
         }
         // The final block gives [y_N | p], the last m unknowns.
-        lu_solve(&self.last_lu, m, &self.last_piv, &mut f[..m], 1);
+        lu_solve(&self.last_lu, m, &self.last_piv, &mut f[..m]);
         rhs[big_n * n..].copy_from_slice(&f[..m]);
         // Backward: y_k = U_kk⁻¹ (z_k − U_k,border [y_N; p] − U_k,k+1 y_{k+1}).
         for k in (0..big_n).rev() {
