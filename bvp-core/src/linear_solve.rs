@@ -33,6 +33,16 @@
 //! system left in [y_N | p] is factorized densely, also with partial
 //! pivoting.
 //!
+//! Separated boundary conditions need no y_N border. When no boundary row
+//! with entries in y_0 has entries in y_N, the rows without entries in y_0
+//! (conditions at b alone, with p) are held out of the sweep and join the
+//! m×m block at its end, and the front carries only the rows with entries
+//! in y_0, over the columns y_k, p and y_{k+1}: each step's panel has fewer
+//! rows and its update n columns fewer. The held rows' entries in the
+//! eliminated columns are zero, so no pivot search would pick them and no
+//! multiplier would change them: the factors are those of the bordered
+//! sweep, on a row permutation whose sign the determinant takes in.
+//!
 //! The solve replays each step's swaps and multipliers on the right-hand
 //! side, solves the final block for [y_N | p], then back-substitutes
 //! interval by interval from k = N − 1 down to 0.
@@ -80,8 +90,17 @@ pub(crate) struct LinearSystem {
     /// LU of the final m×m block in [y_N | p].
     last_lu: Vec<f64>,
     last_piv: Vec<usize>,
+    /// The boundary rows the sweep carries from step 0 on, in order: all of
+    /// them, or with separated conditions those with entries in y_0.
+    carried: Vec<usize>,
+    /// The boundary rows held out until the final block, in order.
+    held: Vec<usize>,
+    /// Whether the front carries the y_N border (conditions not separated).
+    end_border: bool,
     /// Right-hand side of the front during the solve.
     front_rhs: Vec<f64>,
+    /// The held rows' right-hand side during the solve.
+    held_rhs: Vec<f64>,
     /// Determinant of the last factorization.
     determinant: Determinant,
     factorized: bool,
@@ -132,7 +151,11 @@ impl LinearSystem {
             piv: Vec::new(),
             last_lu: zeros(Some(m * m), "final block")?,
             last_piv: zeros(Some(m), "final pivots")?,
+            carried: zeros(Some(m), "carried rows")?,
+            held: zeros(Some(m), "held rows")?,
+            end_border: true,
             front_rhs: zeros(Some(ld), "front right-hand side")?,
+            held_rhs: zeros(Some(m), "held right-hand side")?,
             determinant: Determinant::ONE,
             factorized: false,
         };
@@ -194,55 +217,111 @@ impl LinearSystem {
         self.interval_blocks_mut()[k * len..(k + 1) * len].copy_from_slice(block);
     }
 
+    /// Per interval, the entries of its input block, of its panel and of its
+    /// pivot rows: n (2n + n_p), which every layout fits.
+    fn interval_stride(&self) -> usize {
+        self.dims.n * (2 * self.dims.n + self.dims.n_params)
+    }
+
+    /// The front's rows (the carried ones, then an interval's n) and the
+    /// width of its border, [y_N | p] or [p].
+    fn front_shape(&self) -> (usize, usize) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let border = if self.end_border { n + np } else { np };
+        (self.carried.len() + n, border)
+    }
+
+    /// Sorts the boundary rows into carried and held ones: with separated
+    /// conditions (no row with entries in y_0 has entries in y_N) the rows
+    /// without entries in y_0 are held; otherwise every row is carried
+    /// with the y_N border, as the general sweep does.
+    fn sort_boundary_rows(&mut self) {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let m = n + np;
+        let bc = &self.bc;
+        let touches = |row: usize, first: usize| (first..first + n).any(|c| bc[c * m + row] != 0.0);
+        self.carried.clear();
+        self.held.clear();
+        for row in 0..m {
+            if touches(row, 0) {
+                self.carried.push(row);
+            } else {
+                self.held.push(row);
+            }
+        }
+        self.end_border = self.carried.iter().any(|&row| touches(row, n));
+        if self.end_border {
+            self.carried.clear();
+            self.carried.extend(0..m);
+            self.held.clear();
+        }
+    }
+
     /// Sets up step k: the carried rows (the boundary rows for k = 0, else
-    /// step k − 1's non-pivot rows) in the first m rows, interval k's rows
-    /// in the last n, of the panel (y_k, stored in place in `lower`) and of
-    /// the front's other columns.
+    /// step k − 1's non-pivot rows) in the first rows, interval k's rows in
+    /// the last n, of the panel (y_k, stored in place in `lower`) and of the
+    /// front's other columns, [border | y_{k+1}] (y_{k+1} merged into the
+    /// border's y_N part on the last interval when there is one).
     fn load_step(&mut self, k: usize) {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
-        let ld = n + m;
+        let (ld, border) = self.front_shape();
+        let carried = self.carried.len();
+        let stride = self.interval_stride();
         let last = k + 1 == self.intervals;
-        let panel = &mut self.lower[k * n * ld..(k + 1) * n * ld];
+        let panel = &mut self.lower[k * stride..k * stride + n * ld];
         let front = &mut self.front;
         if k == 0 {
-            for (c, g) in self.bc.chunks_exact(m).enumerate() {
-                let dest = if c < n {
-                    &mut panel[c * ld..c * ld + m]
-                } else {
-                    &mut front[(c - n) * ld..(c - n) * ld + m]
-                };
-                dest.copy_from_slice(g);
+            for (r, &row) in self.carried.iter().enumerate() {
+                for (c, g) in self.bc.chunks_exact(m).enumerate() {
+                    let at = if c < n {
+                        &mut panel[c * ld + r]
+                    } else if c < 2 * n {
+                        if !self.end_border {
+                            continue;
+                        }
+                        &mut front[(c - n) * ld + r]
+                    } else {
+                        &mut front[(c - 2 * n + border - np) * ld + r]
+                    };
+                    *at = g[row];
+                }
             }
         } else {
             // The previous y_{k+1} columns are this panel; the border keeps
             // its columns.
             for c in 0..n {
-                let col = (m + c) * ld;
-                panel[c * ld..c * ld + m].copy_from_slice(&front[col + n..col + ld]);
+                let col = (border + c) * ld;
+                panel[c * ld..c * ld + carried].copy_from_slice(&front[col + n..col + ld]);
             }
-            for c in 0..m {
+            for c in 0..border {
                 front.copy_within(c * ld + n..(c + 1) * ld, c * ld);
             }
         }
-        for c in m..m + n {
-            front[c * ld..c * ld + m].fill(0.0);
+        for c in border..border + n {
+            front[c * ld..c * ld + carried].fill(0.0);
         }
-        let block = &self.blocks[k * n * ld..(k + 1) * n * ld];
+        let block = &self.blocks[k * stride..(k + 1) * stride];
         for (j, b) in block.chunks_exact(n).enumerate() {
             // A → y_k, B → y_{k+1} (the border's y_N part on the last
-            // interval), C → the border's p part.
+            // interval, if there is one), C → the border's p part.
             let dest = if j < n {
-                &mut panel[j * ld + m..(j + 1) * ld]
+                &mut panel[j * ld + carried..(j + 1) * ld]
             } else {
-                let c = if j < 2 * n && !last { j + m } else { j } - n;
-                &mut front[c * ld + m..(c + 1) * ld]
+                let c = if j >= 2 * n {
+                    j - 2 * n + border - np
+                } else if self.end_border && last {
+                    j - n
+                } else {
+                    j - n + border
+                };
+                &mut front[c * ld + carried..(c + 1) * ld]
             };
             dest.copy_from_slice(b);
         }
-        if !last {
+        if self.end_border && !last {
             for c in 0..n {
-                front[c * ld + m..(c + 1) * ld].fill(0.0);
+                front[c * ld + carried..(c + 1) * ld].fill(0.0);
             }
         }
     }
@@ -254,8 +333,9 @@ impl LinearSystem {
     /// left in the front's last m rows.
     fn eliminate(&mut self, k: usize, cols: usize) -> Result<(), LinearSolveError> {
         let n = self.dims.n;
-        let ld = 2 * n + self.dims.n_params;
-        let panel = &mut self.lower[k * n * ld..(k + 1) * n * ld];
+        let (ld, _) = self.front_shape();
+        let stride = self.interval_stride();
+        let panel = &mut self.lower[k * stride..k * stride + n * ld];
         let piv = &mut self.piv[k * n..(k + 1) * n];
         for j in 0..n {
             let col = &panel[j * ld..(j + 1) * ld];
@@ -299,7 +379,7 @@ impl LinearSystem {
             }
         }
         let rest = &mut self.front[..cols * ld];
-        let upper = &mut self.upper[k * n * ld..k * n * ld + cols * n];
+        let upper = &mut self.upper[k * stride..k * stride + cols * n];
         for (col, top) in rest.chunks_exact_mut(ld).zip(upper.chunks_exact_mut(n)) {
             for (j, &p) in piv.iter().enumerate() {
                 col.swap(j, p);
@@ -323,18 +403,33 @@ impl LinearSystem {
         self.determinant = Determinant::ONE;
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
-        let ld = n + m;
+        self.sort_boundary_rows();
+        let (ld, border) = self.front_shape();
         for k in 0..self.intervals {
             self.load_step(k);
             let last = k + 1 == self.intervals;
-            self.eliminate(k, if last { m } else { m + n })?;
+            self.eliminate(
+                k,
+                if last && self.end_border {
+                    m
+                } else {
+                    border + n
+                },
+            )?;
         }
-        for (lu, col) in self
-            .last_lu
-            .chunks_exact_mut(m)
-            .zip(self.front.chunks_exact(ld))
-        {
-            lu.copy_from_slice(&col[n..]);
+        // The final block in the columns [y_N | p]: the carried rows left in
+        // the front, then the held rows' G_yb and G_p.
+        let carried = self.carried.len();
+        for (j, lu) in self.last_lu.chunks_exact_mut(m).enumerate() {
+            let c = match (self.end_border, j < n) {
+                (true, _) => j,
+                (false, true) => border + j,
+                (false, false) => j - n,
+            };
+            lu[..carried].copy_from_slice(&self.front[c * ld + n..(c + 1) * ld]);
+            for (v, &row) in lu[carried..].iter_mut().zip(&self.held) {
+                *v = self.bc[(n + j) * m + row];
+            }
         }
         lu_factor(&mut self.last_lu, m, &mut self.last_piv).map_err(|col| {
             LinearSolveError::Singular(format!(
@@ -345,6 +440,17 @@ impl LinearSystem {
         // Moving the n_p parameter columns from the end to just after y_0
         // passes them over the N n columns of y_1, …, y_N.
         if (np * n * self.intervals) % 2 == 1 {
+            self.determinant.negate();
+        }
+        // The rows were eliminated in the order (carried, intervals, held):
+        // each held row passed the carried rows after it and the N n
+        // interval rows.
+        let passed: usize = self
+            .held
+            .iter()
+            .map(|&h| self.carried.iter().filter(|&&c| c > h).count() + n * self.intervals)
+            .sum();
+        if passed % 2 == 1 {
             self.determinant.negate();
         }
         self.factorized = true;
@@ -378,16 +484,23 @@ impl LinearSystem {
         }
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
-        let ld = n + m;
+        let (ld, border) = self.front_shape();
+        let carried = self.carried.len();
+        let stride = self.interval_stride();
         let big_n = self.intervals;
         let f = &mut self.front_rhs;
+        for (v, &row) in self.held_rhs.iter_mut().zip(&self.held) {
+            *v = rhs[row];
+        }
         // Forward: each step's swaps, then its multipliers (the swaps were
         // applied to whole front rows, as in LAPACK's getrf). The pivot rows'
         // entries of step k go to rhs[kn..(k+1)n], already consumed.
-        f[..m].copy_from_slice(&rhs[..m]);
+        for (v, &row) in f.iter_mut().zip(&self.carried) {
+            *v = rhs[row];
+        }
         for k in 0..big_n {
-            f[m..].copy_from_slice(&rhs[m + k * n..m + (k + 1) * n]);
-            let lower = &self.lower[k * n * ld..(k + 1) * n * ld];
+            f[carried..ld].copy_from_slice(&rhs[m + k * n..m + (k + 1) * n]);
+            let lower = &self.lower[k * stride..k * stride + n * ld];
             for (j, &p) in self.piv[k * n..(k + 1) * n].iter().enumerate() {
                 f.swap(j, p);
             }
@@ -403,26 +516,34 @@ impl LinearSystem {
                 }
             }
             rhs[k * n..(k + 1) * n].copy_from_slice(&f[..n]);
-            f.copy_within(n.., 0);
+            f.copy_within(n..ld, 0);
         }
         // The final block gives [y_N | p], the last m unknowns.
+        f[carried..m].copy_from_slice(&self.held_rhs[..self.held.len()]);
         lu_solve(&self.last_lu, m, &self.last_piv, &mut f[..m]);
         rhs[big_n * n..].copy_from_slice(&f[..m]);
-        // Backward: y_k = U_kk⁻¹ (z_k − U_k,border [y_N; p] − U_k,k+1 y_{k+1}).
+        // Backward: y_k = U_kk⁻¹ (z_k − U_k,border x_border − U_k,k+1 y_{k+1}),
+        // the border [y_N; p] or [p].
         for k in (0..big_n).rev() {
             let (head, tail) = rhs.split_at_mut((k + 1) * n);
             let z = &mut head[k * n..];
-            let upper = &self.upper[k * n * ld..(k + 1) * n * ld];
-            let border = &tail[(big_n - k - 1) * n..];
-            let next: &[f64] = if k + 1 < big_n { &tail[..n] } else { &[] };
-            for (ucol, &x) in upper.chunks_exact(n).zip(border.iter().chain(next)) {
+            let upper = &self.upper[k * stride..(k + 1) * stride];
+            let end = &tail[(big_n - k - 1) * n..];
+            let border_values = &end[end.len() - border..];
+            // y_{k+1}; on the last interval, y_N, unless the border holds it.
+            let next: &[f64] = if k + 1 < big_n || !self.end_border {
+                &tail[..n]
+            } else {
+                &[]
+            };
+            for (ucol, &x) in upper.chunks_exact(n).zip(border_values.iter().chain(next)) {
                 if x != 0.0 {
                     for (zi, u) in z.iter_mut().zip(ucol) {
                         *zi -= x * u;
                     }
                 }
             }
-            let lower = &self.lower[k * n * ld..(k + 1) * n * ld];
+            let lower = &self.lower[k * stride..k * stride + n * ld];
             for j in (0..n).rev() {
                 z[j] /= lower[j * ld + j];
                 let zj = z[j];
@@ -542,6 +663,21 @@ mod tests {
             }
         }
 
+        /// Separates the boundary conditions: the first `at_a` rows keep
+        /// their entries in y(a) and p and lose those in y(b); the others
+        /// lose those in y(a).
+        fn separate(mut self, at_a: usize) -> Self {
+            let (n, np) = (self.dims.n, self.dims.n_params);
+            let m = n + np;
+            for row in 0..m {
+                let zeroed = if row < at_a { n..2 * n } else { 0..n };
+                for c in zeroed {
+                    self.bc[c * m + row] = 0.0;
+                }
+            }
+            self
+        }
+
         fn size(&self) -> usize {
             self.dims.n * (self.intervals.len() + 1) + self.dims.n_params
         }
@@ -636,7 +772,67 @@ mod tests {
         Ok((x, backward))
     }
 
+    /// The determinant of the dense matrix by LU, with the unknowns in
+    /// [`LinearSystem::determinant`]'s order (p moved to just after y_0).
+    fn dense_determinant(blocks: &Blocks) -> Option<Determinant> {
+        let size = blocks.size();
+        let mut a = blocks.dense();
+        let mut piv = vec![0; size];
+        lu_factor(&mut a, size, &mut piv).ok()?;
+        let mut det = Determinant::ONE;
+        det.times_lu(&a, size, &piv);
+        let (n, np) = (blocks.dims.n, blocks.dims.n_params);
+        if (np * n * blocks.intervals.len()) % 2 == 1 {
+            det.negate();
+        }
+        Some(det)
+    }
+
+    /// The factorization's determinant against the dense one: the same
+    /// sign, and ln |det| to rounding relative to the sum of the pivots'
+    /// logarithms.
+    fn check_determinant(sys: &LinearSystem, blocks: &Blocks) -> Result<(), TestCaseError> {
+        let (Some(ours), Some(dense)) = (sys.determinant(), dense_determinant(blocks)) else {
+            return Err(TestCaseError::fail("no determinant"));
+        };
+        prop_assert_eq!(ours.sign, dense.sign);
+        let scale = blocks.size() as f64 * (1.0 + dense.log_abs.abs());
+        prop_assert!(
+            (ours.log_abs - dense.log_abs).abs() <= 1e-10 * scale,
+            "ln|det| {} against {}",
+            ours.log_abs,
+            dense.log_abs
+        );
+        Ok(())
+    }
+
     proptest! {
+        /// Separated boundary conditions, any number of them at a, on
+        /// general random blocks: the held rows' sweep solves with GEPP's
+        /// backward error, and its determinant, row permutation included,
+        /// is the dense matrix's.
+        #[test]
+        fn separated_conditions_solve_and_keep_the_determinant(
+            n in 1usize..6,
+            np in 0usize..3,
+            big_n in 1usize..8,
+            at_a_fraction in 0.0f64..=1.0,
+            seed in any::<u64>(),
+        ) {
+            let dims = Dims { n, n_params: np };
+            let m = n + np;
+            let at_a = ((m as f64) * at_a_fraction).round() as usize;
+            let mut rng = Lcg(seed);
+            let blocks = Blocks::random(dims, big_n, &mut rng, false, false).separate(at_a);
+            prop_assume!(dense_determinant(&blocks).is_some());
+            let x_true: Vec<f64> = (0..blocks.size()).map(|_| rng.next()).collect();
+            let mut sys = LinearSystem::new(dims, big_n).map_err(|e| TestCaseError::fail(format!("{e:?}")))?;
+            let (_, backward_error) = solve_and_check(&mut sys, &blocks, &x_true)?;
+            prop_assert!(!sys.end_border, "separated conditions swept with the y_N border");
+            prop_assert!(backward_error < 1e-13, "backward error {backward_error:e}");
+            check_determinant(&sys, &blocks)?;
+        }
+
         /// Diagonally dominant systems (condition < 3): small residual and
         /// forward error. The same `LinearSystem` is refilled with a second
         /// system, and a factorization serves two solves.
@@ -683,7 +879,9 @@ mod tests {
             let x_true: Vec<f64> = (0..blocks.size()).map(|_| rng.next()).collect();
             let mut sys = LinearSystem::new(dims, big_n).map_err(|e| TestCaseError::fail(format!("{e:?}")))?;
             let (_, backward_error) = solve_and_check(&mut sys, &blocks, &x_true)?;
+            prop_assert!(sys.end_border, "coupled conditions swept without the y_N border");
             prop_assert!(backward_error < 1e-13, "backward error {backward_error:e}");
+            check_determinant(&sys, &blocks)?;
         }
     }
 
