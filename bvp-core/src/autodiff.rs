@@ -10,7 +10,8 @@ use num_dual::{Dual64, DualNum};
 
 use crate::ad::{self, VectorFunction};
 use crate::problem::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity, OdeJacobian, ProblemError,
+    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, Linearity, OdeDirection, OdeJacobian,
+    PointError, Points, ProblemError,
 };
 
 /// The scalar type of functions written once for values and derivatives:
@@ -260,5 +261,123 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
             }
             Ok(())
         })
+    }
+
+    fn cheap_directional_derivative(&self) -> bool {
+        true
+    }
+
+    /// One dual number per point carries the direction through F.
+    fn ode_directional_batch(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        direction: OdeDirection<'_>,
+        out: &mut [f64],
+    ) -> Result<(), PointError> {
+        let n = self.problem.dims().n;
+        points.for_each_indexed(out, |i, s, y, out| {
+            SCRATCH.with(|cell| {
+                let mut scratch = cell.borrow_mut();
+                let Scratch {
+                    scalar_inputs,
+                    scalar_outputs,
+                    ..
+                } = &mut *scratch;
+                let dy = &direction.y[i * n..(i + 1) * n];
+                scalar_inputs.clear();
+                scalar_inputs.extend(
+                    y.iter()
+                        .zip(dy)
+                        .chain(p.iter().zip(direction.p))
+                        .map(|(v, d)| Dual64::new(*v, *d)),
+                );
+                scalar_outputs.resize(n, Dual64::from_re(0.0));
+                let (yd, pd) = scalar_inputs.split_at(n);
+                self.problem.ode(
+                    Dual64::from_re(s),
+                    yd,
+                    pd,
+                    Dual64::new(lambda, direction.lambda),
+                    scalar_outputs,
+                )?;
+                for (o, d) in out.iter_mut().zip(scalar_outputs.iter()) {
+                    *o = d.eps;
+                }
+                Ok(())
+            })
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::problem::Block;
+
+    /// Nonlinear in y, p and λ, with s explicit.
+    struct Mixed;
+
+    impl AdFunctions for Mixed {
+        fn dims(&self) -> Dims {
+            Dims { n: 2, n_params: 1 }
+        }
+        fn interval(&self) -> (f64, f64) {
+            (0.0, 1.0)
+        }
+        fn ode<D: Scalar>(&self, s: D, y: &[D], p: &[D], lambda: D, f: &mut [D]) -> Evaluated {
+            f[0] = y[1] * y[0].sin() + p[0] * s;
+            f[1] = lambda * y[0].exp() - p[0] * y[1] * y[1];
+            Ok(())
+        }
+        fn bc<D: Scalar>(&self, ya: &[D], yb: &[D], p: &[D], _l: D, g: &mut [D]) -> Evaluated {
+            g[0] = ya[0];
+            g[1] = yb[0] - 1.0;
+            g[2] = ya[1] - p[0];
+            Ok(())
+        }
+    }
+
+    /// The forward-mode derivative along a direction against the
+    /// Jacobians times the direction, at three points.
+    #[test]
+    fn directional_derivative_is_the_jacobians_times_the_direction() {
+        let problem = AutoDiff::new(Mixed);
+        let s = [0.1, 0.5, 0.9];
+        let y = [0.3, -0.2, 1.1, 0.4, -0.7, 0.8];
+        let (p, lambda) = ([0.6], 1.3);
+        let dy = [0.5, 1.0, -0.25, 2.0, 0.0, -1.5];
+        let direction = OdeDirection {
+            y: &dy,
+            p: &[0.75],
+            lambda: -0.4,
+        };
+        let mut along = [f64::NAN; 6];
+        assert!(problem
+            .ode_directional_batch(Points::new(&s, &y, 2), &p, lambda, direction, &mut along)
+            .is_ok());
+        for i in 0..3 {
+            let mut fy = [0.0; 4];
+            let mut fp = [0.0; 2];
+            let mut fl = [0.0; 2];
+            let jac = OdeJacobian {
+                dy: Block::new(&mut fy, 2, 2),
+                dp: Block::new(&mut fp, 2, 1),
+                dlambda: &mut fl,
+            };
+            assert!(problem
+                .ode_jacobian(s[i], &y[2 * i..2 * i + 2], &p, lambda, jac)
+                .is_ok());
+            for r in 0..2 {
+                let want =
+                    fy[r] * dy[2 * i] + fy[2 + r] * dy[2 * i + 1] + fp[r] * 0.75 - 0.4 * fl[r];
+                assert!(
+                    (along[2 * i + r] - want).abs() <= 1e-14 * want.abs().max(1.0),
+                    "point {i}, row {r}: {} against {want}",
+                    along[2 * i + r]
+                );
+            }
+        }
     }
 }

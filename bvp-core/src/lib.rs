@@ -49,8 +49,9 @@ pub use num_dual;
 pub use options::{ErrorControl, NewtonOptions, SolverOptions};
 pub use piecewise::{InvalidFunction, PiecewisePolynomial};
 pub use problem::{
-    ode_ds_central_difference, BcJacobian, Block, BvpFunctions, BvpProblem, Dims, Evaluated,
-    Linearity, OdeJacobian, PointError, Points, ProblemError,
+    ode_directional_by_jacobians, ode_ds_central_difference, BcJacobian, Block, BvpFunctions,
+    BvpProblem, Dims, Evaluated, Linearity, OdeDirection, OdeJacobian, PointError, Points,
+    ProblemError,
 };
 pub use residuals::{residuals, Residuals};
 pub use scheme::Scheme;

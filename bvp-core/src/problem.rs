@@ -370,6 +370,18 @@ pub struct BcJacobian<'a> {
     pub dlambda: &'a mut [f64],
 }
 
+/// A direction (d_y at every point, d_p, d_λ) in which
+/// [`BvpProblem::ode_directional_batch`] differentiates F.
+#[derive(Clone, Copy, Debug)]
+pub struct OdeDirection<'a> {
+    /// d_y at every point, n entries each.
+    pub y: &'a [f64],
+    /// d_p, n_p entries.
+    pub p: &'a [f64],
+    /// d_λ.
+    pub lambda: f64,
+}
+
 /// A BVP with its Jacobians F_y, F_p, F_λ, G_{y(a)}, G_{y(b)}, G_p, G_λ.
 ///
 /// Implement it by hand, or write F and G once generically and wrap them in
@@ -477,6 +489,82 @@ pub trait BvpProblem: BvpFunctions {
             })?;
         }
         Ok(())
+    }
+
+    /// Writes F_y d_y + F_p d_p + F_λ d_λ, the derivative of F along
+    /// `direction`, at every point of `points` into `out` (n per point,
+    /// with the point's own d_y). The default forms the Jacobians by
+    /// [`Self::ode_jacobian_batch`]; [`crate::AutoDiff`] takes one
+    /// forward-mode direction per point instead, at about the cost of two
+    /// evaluations of F.
+    fn ode_directional_batch(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        direction: OdeDirection<'_>,
+        out: &mut [f64],
+    ) -> Result<(), PointError> {
+        ode_directional_by_jacobians(self, points, p, lambda, direction, out)
+    }
+
+    /// Whether [`Self::ode_directional_batch`] costs about an evaluation of
+    /// F rather than the Jacobians: a caller that keeps Jacobians it has
+    /// formed takes the directional derivative instead only then. Default
+    /// false; [`crate::AutoDiff`] says true.
+    fn cheap_directional_derivative(&self) -> bool {
+        false
+    }
+}
+
+/// [`BvpProblem::ode_directional_batch`]'s default: the Jacobians by
+/// [`BvpProblem::ode_jacobian_batch`], times the direction.
+pub fn ode_directional_by_jacobians<P: BvpProblem + ?Sized>(
+    problem: &P,
+    points: Points<'_>,
+    p: &[f64],
+    lambda: f64,
+    direction: OdeDirection<'_>,
+    out: &mut [f64],
+) -> Result<(), PointError> {
+    let Dims { n, n_params: np } = problem.dims();
+    let len = n * (n + np + 1);
+    let mut jac = vec![0.0; points.len() * len];
+    problem.ode_jacobian_batch(points, p, lambda, &mut jac)?;
+    for ((o, j), dy) in out
+        .chunks_exact_mut(n)
+        .zip(jac.chunks_exact(len))
+        .zip(direction.y.chunks_exact(n))
+    {
+        jacobian_times(j, n, np, dy, direction.p, direction.lambda, o);
+    }
+    Ok(())
+}
+
+/// F_y d_y + F_p d_p + F_λ d_λ from one point's Jacobians `jac`, laid out
+/// as [`BvpProblem::ode_jacobian_batch`] writes them.
+fn jacobian_times(
+    jac: &[f64],
+    n: usize,
+    np: usize,
+    dy: &[f64],
+    dp: &[f64],
+    dl: f64,
+    out: &mut [f64],
+) {
+    let (fy, rest) = jac.split_at(n * n);
+    let (fp, fl) = rest.split_at(n * np);
+    for (o, f) in out.iter_mut().zip(fl) {
+        *o = f * dl;
+    }
+    for (column, d) in fy
+        .chunks_exact(n)
+        .chain(fp.chunks_exact(n))
+        .zip(dy.iter().chain(dp))
+    {
+        for (o, f) in out.iter_mut().zip(column) {
+            *o += f * d;
+        }
     }
 }
 
@@ -599,5 +687,18 @@ impl<T: BvpProblem + ?Sized> BvpProblem for &T {
         out: &mut [f64],
     ) -> Result<(), PointError> {
         (**self).ode_ds_batch(points, p, lambda, out)
+    }
+    fn ode_directional_batch(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        direction: OdeDirection<'_>,
+        out: &mut [f64],
+    ) -> Result<(), PointError> {
+        (**self).ode_directional_batch(points, p, lambda, direction, out)
+    }
+    fn cheap_directional_derivative(&self) -> bool {
+        (**self).cheap_directional_derivative()
     }
 }

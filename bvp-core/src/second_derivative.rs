@@ -1,10 +1,10 @@
 //! y'' = F_s + F_y y' at the nodes: the second derivatives of the quintic
 //! Hermite interpolant of [`crate::Scheme::Order6`].
 
-use crate::collocation::{check_chunks, point_error, point_jacobian_len, Collocation, Iterate};
+use crate::collocation::{check_chunks, point_error, Collocation, Iterate};
 use crate::error::{Evaluation, SolveError};
 use crate::piecewise::PiecewisePolynomial;
-use crate::problem::{BvpProblem, Points};
+use crate::problem::{BvpProblem, OdeDirection, Points};
 
 /// y'' = F_s + F_y F at every node of a converged iterate.
 pub(crate) fn second_derivatives(
@@ -36,7 +36,7 @@ pub(crate) fn second_derivatives(
 
 /// y'' = F_s + F_y y' at every node of `function`, from its values and
 /// slopes there, in one batched call each of [`BvpProblem::ode_ds_batch`]
-/// and [`BvpProblem::ode_jacobian_batch`]: the second derivatives that
+/// and [`BvpProblem::ode_directional_batch`]: the second derivatives that
 /// make the quintic interpolant of a function which solves y' = F(s, y, p,
 /// λ) at its nodes but came without them (a solution's derivative
 /// [`crate::Solution::parameter_derivative`] solves its linearization).
@@ -55,25 +55,27 @@ pub fn node_second_derivatives(
         .ode_ds_batch(points, &function.params, lambda, &mut ypp)
         .map_err(|e| point_error(Evaluation::OdeDs, mesh, e))?;
     check_chunks(&ypp, n, n, Evaluation::OdeDs, |k| mesh[k], usize::MAX)?;
-    let len = point_jacobian_len(d);
-    let mut jac = vec![0.0; mesh.len() * len];
+    // F_y y', the derivative of F along (y', 0, 0).
+    let mut along = vec![0.0; mesh.len() * n];
+    let zeros = vec![0.0; d.n_params];
+    let direction = OdeDirection {
+        y: &function.yp,
+        p: &zeros,
+        lambda: 0.0,
+    };
     problem
-        .ode_jacobian_batch(points, &function.params, lambda, &mut jac)
+        .ode_directional_batch(points, &function.params, lambda, direction, &mut along)
         .map_err(|e| point_error(Evaluation::OdeJacobian, mesh, e))?;
     check_chunks(
-        &jac,
-        len,
-        n * n,
+        &along,
+        n,
+        n,
         Evaluation::OdeJacobian,
         |k| mesh[k],
         usize::MAX,
     )?;
-    for ((out, jac), yp) in ypp
-        .chunks_exact_mut(n)
-        .zip(jac.chunks_exact(len))
-        .zip(function.yp.chunks_exact(n))
-    {
-        add_product(out, &jac[..n * n], yp);
+    for (out, a) in ypp.iter_mut().zip(&along) {
+        *out += a;
     }
     Ok(ypp)
 }

@@ -1,9 +1,10 @@
 //! Every augmented problem's Jacobians against central finite differences,
-//! and its batched evaluations against its per-point ones.
+//! its batched evaluations against its per-point ones, and its derivative
+//! along a direction against its Jacobians.
 
 use bvp_core::{
-    AdFunctions, AutoDiff, Block, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian,
-    PiecewisePolynomial, Points, Scalar, Scheme, Solution, SolveStats,
+    AdFunctions, AutoDiff, Block, BvpFunctions, BvpProblem, Dims, Evaluated, OdeDirection,
+    OdeJacobian, PiecewisePolynomial, Points, Scalar, Scheme, Solution, SolveStats,
 };
 
 use crate::augment::fd::max_jacobian_error;
@@ -153,6 +154,43 @@ fn assert_batch_matches_points<A: BvpProblem>(a: &A, q: &[f64], lambda: f64) {
             &block[..],
             "Jacobians at point {i}"
         );
+    }
+    // The derivative along a direction: the Jacobians times it.
+    let dy: Vec<f64> = y
+        .iter()
+        .enumerate()
+        .map(|(k, v)| 0.7 * v - 0.1 * k as f64)
+        .collect();
+    let dp: Vec<f64> = (0..d.n_params).map(|k| 0.4 - 0.3 * k as f64).collect();
+    let direction = OdeDirection {
+        y: &dy,
+        p: &dp,
+        lambda: -0.6,
+    };
+    let mut along = vec![f64::NAN; s.len() * d.n];
+    a.ode_directional_batch(points, q, lambda, direction, &mut along)
+        .unwrap_or_else(|e| panic!("{}", e.source));
+    for (i, (out, j)) in along
+        .chunks_exact(d.n)
+        .zip(jac.chunks_exact(len))
+        .enumerate()
+    {
+        for (r, o) in out.iter().enumerate() {
+            let mut want = j[d.n * (d.n + d.n_params) + r] * direction.lambda;
+            let mut scale = want.abs();
+            for c in 0..d.n {
+                want += j[c * d.n + r] * dy[i * d.n + c];
+                scale += (j[c * d.n + r] * dy[i * d.n + c]).abs();
+            }
+            for c in 0..d.n_params {
+                want += j[d.n * d.n + c * d.n + r] * dp[c];
+                scale += (j[d.n * d.n + c * d.n + r] * dp[c]).abs();
+            }
+            assert!(
+                (o - want).abs() <= 1e-14 * scale.max(1.0),
+                "derivative along a direction at point {i}, row {r}: {o} against {want}"
+            );
+        }
     }
 }
 

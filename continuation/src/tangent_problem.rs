@@ -17,9 +17,10 @@
 //! (one copy of τ only) holds by construction.
 
 use bvp_core::{
-    node_second_derivatives, ode_ds_central_difference, BcJacobian, BvpFunctions, BvpProblem,
-    Determinant, Dims, ErrorControl, Evaluated, Evaluation, InitialGuess, Linearity, OdeJacobian,
-    PointError, Points, Solution, SolveError, Solver, SolverOptions,
+    node_second_derivatives, ode_directional_by_jacobians, ode_ds_central_difference, BcJacobian,
+    BvpFunctions, BvpProblem, Determinant, Dims, ErrorControl, Evaluated, Evaluation, InitialGuess,
+    Linearity, OdeDirection, OdeJacobian, PointError, Points, Solution, SolveError, Solver,
+    SolverOptions,
 };
 
 use crate::augment::{
@@ -179,13 +180,63 @@ impl<'a> TangentProblem<'a> {
             f[i] = sc.jac.fl[i] * tau;
         }
         sc.jac.add_product(v, vp, f);
-        f[n] = match self.normalization {
+        f[n] = self.normalization_row(s, v, vp, sc);
+    }
+
+    /// The normalization's integrand, the last row of H^t, at s.
+    fn normalization_row(&self, s: f64, v: &[f64], vp: &[f64], sc: &mut Scratch) -> f64 {
+        match self.normalization {
             Normalization::PseudoArclength(prev) => {
                 prev.function.eval_into(s, &mut sc.u);
                 dot(&sc.u, v) + dot(&prev.function.params, vp)
             }
             Normalization::Arclength => dot(v, v) + dot(vp, vp),
-        };
+        }
+    }
+
+    /// F_y v + F_p v_p + F_λ τ of the user's problem at (s_i, y_j(s_i)) for
+    /// every s_i, with v the first n entries of point i's chunk of `x`,
+    /// into the first n entries of point i's chunk of `out` (n + 1 each):
+    /// one directional derivative per point, where the rows of H^t take
+    /// the user's whole Jacobians there.
+    fn linearization_along(
+        &self,
+        points: &Points<'_>,
+        s: &[f64],
+        x: &[f64],
+        vp: &[f64],
+        tau: f64,
+        out: &mut [f64],
+    ) -> Result<(), PointError> {
+        let lin = self.linearization;
+        let n = self.dims.n;
+        let mut y = vec![0.0; s.len() * n];
+        let mut v = vec![0.0; s.len() * n];
+        for (((yi, vi), si), xi) in y
+            .chunks_exact_mut(n)
+            .zip(v.chunks_exact_mut(n))
+            .zip(s)
+            .zip(x.chunks_exact(n + 1))
+        {
+            lin.point.eval_into(*si, yi);
+            vi.copy_from_slice(&xi[..n]);
+        }
+        let mut along = vec![0.0; s.len() * n];
+        lin.problem.ode_directional_batch(
+            points.elsewhere(s, &y, n),
+            &lin.point.function.params,
+            lin.lambda,
+            OdeDirection {
+                y: &v,
+                p: vp,
+                lambda: tau,
+            },
+            &mut along,
+        )?;
+        for (o, a) in out.chunks_exact_mut(n + 1).zip(along.chunks_exact(n)) {
+            o[..n].copy_from_slice(a);
+        }
+        Ok(())
     }
 
     /// The Jacobian (C.15)/(D.5) at s, from the user's Jacobians in
@@ -311,9 +362,25 @@ impl BvpProblem for TangentProblem<'_> {
             self.fill_jacobian(s, x, q, sc, jacobian_blocks(chunk, aug))
         })
     }
+    /// [`Self::ode_ds_batch`] at one point, so that the two agree exactly.
+    fn ode_ds(
+        &self,
+        s: f64,
+        x: &[f64],
+        q: &[f64],
+        mu: f64,
+        out: &mut [f64],
+        _scratch: &mut [f64],
+    ) -> Evaluated {
+        self.ode_ds_batch(Points::new(&[s], x, x.len()), q, mu, out)
+            .map_err(|e| e.source)
+    }
     /// The central difference of [`BvpProblem::ode_ds`]'s default, term
-    /// for term, with the user's Jacobians at the shifted points from the
-    /// linearization: every solve at the point asks for the same ones.
+    /// for term, of H^t at fixed (v, w, v_p, τ). When the user's problem
+    /// has a cheap directional derivative, its linearization at the shifted
+    /// points is taken along (v, v_p, τ); otherwise from its Jacobians
+    /// there, which the linearization keeps: every solve at the point asks
+    /// for the same ones.
     fn ode_ds_batch(
         &self,
         points: Points<'_>,
@@ -321,12 +388,59 @@ impl BvpProblem for TangentProblem<'_> {
         _mu: f64,
         out: &mut [f64],
     ) -> Result<(), PointError> {
-        let n = points.n();
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        if !self.linearization.problem.cheap_directional_derivative() {
+            return ode_ds_central_difference(&points, out, |s, f| {
+                self.each_linearized(&points.elsewhere(s, points.y(), n + 1), f, |s, x, sc, f| {
+                    self.rows(s, x, q, sc, f)
+                })
+            });
+        }
+        let (vp, tau) = (&q[..np], q[np]);
         ode_ds_central_difference(&points, out, |s, f| {
-            self.each_linearized(&points.elsewhere(s, points.y(), n), f, |s, x, sc, f| {
-                self.rows(s, x, q, sc, f)
-            })
+            self.linearization_along(&points, s, points.y(), vp, tau, f)?;
+            let sc = &mut *self.scratch.take();
+            for ((fi, xi), si) in f
+                .chunks_exact_mut(n + 1)
+                .zip(points.y().chunks_exact(n + 1))
+                .zip(s)
+            {
+                fi[n] = self.normalization_row(*si, &xi[..n], vp, sc);
+            }
+            Ok(())
         })
+    }
+    /// H^t is linear in (v, v_p, τ) and, for (C.12), in w: its derivative
+    /// along a direction is H^t of the direction, with the arclength
+    /// normalization's quadratic row differentiated.
+    fn ode_directional_batch(
+        &self,
+        points: Points<'_>,
+        q: &[f64],
+        mu: f64,
+        direction: OdeDirection<'_>,
+        out: &mut [f64],
+    ) -> Result<(), PointError> {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        if !self.linearization.problem.cheap_directional_derivative() {
+            return ode_directional_by_jacobians(self, points, q, mu, direction, out);
+        }
+        let (dvp, dtau) = (&direction.p[..np], direction.p[np]);
+        self.linearization_along(&points, points.s(), direction.y, dvp, dtau, out)?;
+        let sc = &mut *self.scratch.take();
+        for (((fi, di), xi), si) in out
+            .chunks_exact_mut(n + 1)
+            .zip(direction.y.chunks_exact(n + 1))
+            .zip(points.y().chunks_exact(n + 1))
+            .zip(points.s())
+        {
+            let dv = &di[..n];
+            fi[n] = match self.normalization {
+                Normalization::PseudoArclength(_) => self.normalization_row(*si, dv, dvp, sc),
+                Normalization::Arclength => 2.0 * (dot(&xi[..n], dv) + dot(&q[..np], dvp)),
+            };
+        }
+        Ok(())
     }
     fn bc_jacobian(
         &self,

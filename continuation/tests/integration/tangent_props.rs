@@ -194,7 +194,8 @@ impl<P: BvpProblem> BvpProblem for Counted<P> {
 /// every solve of a tangent there: (D.2) from (C.12), Newton's method over
 /// several passes each, evaluates them in three batched calls, at the
 /// collocation points and at the nodes shifted either way for the sixth
-/// order's F_s, and never point by point.
+/// order's F_s, and never point by point, when the problem's directional
+/// derivative is not cheap (the wrapper here does not say it is).
 #[test]
 fn a_unit_tangent_evaluates_the_jacobians_at_each_point_once() {
     let p = AutoDiff::new(Random {
@@ -220,8 +221,13 @@ fn a_unit_tangent_evaluates_the_jacobians_at_each_point_once() {
     assert_eq!(counted.points.load(Ordering::Relaxed), 0);
     // Newton on (D.2) ran, and its answer is a unit tangent.
     assert!((t.norm().unwrap_or(f64::NAN) - 1.0).abs() < 1e-8);
+    // AutoDiff's own problem takes F_s's linearization along the tangent
+    // instead of from the Jacobians at the shifted nodes: the same tangent
+    // to rounding.
     let direct = unit_tangent(&counted.inner, &y1, Some(&previous), &mut solver)
         .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(direct.function.y, t.function.y);
-    assert_eq!(direct.tau, t.tau);
+    for (a, b) in direct.function.y.iter().zip(&t.function.y) {
+        assert!((a - b).abs() < 1e-13, "{a} against {b}");
+    }
+    assert!((direct.tau - t.tau).abs() < 1e-13);
 }
