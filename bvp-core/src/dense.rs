@@ -7,13 +7,13 @@ use faer::{Accum, MatMut, MatRef, Par};
 /// LU factorization with partial pivoting in place (a = P L U, column-major
 /// n×n). Returns the first column whose pivot is zero or non-finite.
 pub(crate) fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), usize> {
+    let a = &mut a[..n * n];
     for k in 0..n {
         let mut p = k;
         let mut best = a[k * n + k].abs();
-        for i in k + 1..n {
-            let v = a[k * n + i].abs();
-            if v > best {
-                best = v;
+        for (i, v) in a[k * n..(k + 1) * n].iter().enumerate().skip(k + 1) {
+            if v.abs() > best {
+                best = v.abs();
                 p = i;
             }
         }
@@ -22,19 +22,24 @@ pub(crate) fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<()
             return Err(k);
         }
         if p != k {
-            for j in 0..n {
-                a.swap(j * n + k, j * n + p);
+            for column in a.chunks_exact_mut(n) {
+                column.swap(k, p);
             }
         }
-        let inv = 1.0 / a[k * n + k];
-        for i in k + 1..n {
-            a[k * n + i] *= inv;
+        // Columns as slices, so that the updates are bounds-check free and
+        // vectorize; each entry is computed as in the indexed loop.
+        let (done, rest) = a.split_at_mut((k + 1) * n);
+        let pivot_column = &mut done[k * n..];
+        let inv = 1.0 / pivot_column[k];
+        for v in &mut pivot_column[k + 1..] {
+            *v *= inv;
         }
-        for j in k + 1..n {
-            let akj = a[j * n + k];
+        let multipliers = &pivot_column[k + 1..];
+        for column in rest.chunks_exact_mut(n) {
+            let akj = column[k];
             if akj != 0.0 {
-                for i in k + 1..n {
-                    a[j * n + i] -= a[k * n + i] * akj;
+                for (v, l) in column[k + 1..].iter_mut().zip(multipliers) {
+                    *v -= l * akj;
                 }
             }
         }
