@@ -121,6 +121,17 @@ pub(crate) fn gemm_acc(
     if m == 0 || nc == 0 || k == 0 {
         return;
     }
+    if nc == 1 {
+        // A matrix-vector product: column axpys, which for the per-interval
+        // sizes here cost less than faer's dispatch.
+        for (column, bc) in a[..m * k].chunks_exact(m).zip(b) {
+            let scaled = alpha * bc;
+            for (ci, ai) in c[..m].iter_mut().zip(column) {
+                *ci += ai * scaled;
+            }
+        }
+        return;
+    }
     matmul(
         MatMut::from_column_major_slice_mut(c, m, nc),
         Accum::Add,
