@@ -21,9 +21,48 @@ pub const GAUSS6_WEIGHTS: [f64; 6] = [
     0.5 * 0.171_324_492_379_170_4,
 ];
 
+/// Four-point Gauss–Legendre nodes on [0, 1]; exact for degree 7, enough
+/// for products of two cubic interpolants.
+pub const GAUSS4_NODES: [f64; 4] = [
+    0.5 - 0.5 * 0.861_136_311_594_052_6,
+    0.5 - 0.5 * 0.339_981_043_584_856_3,
+    0.5 + 0.5 * 0.339_981_043_584_856_3,
+    0.5 + 0.5 * 0.861_136_311_594_052_6,
+];
+
+/// Weights matching [`GAUSS4_NODES`]; they sum to 1.
+pub const GAUSS4_WEIGHTS: [f64; 4] = [
+    0.5 * 0.347_854_845_137_453_9,
+    0.5 * 0.652_145_154_862_546_1,
+    0.5 * 0.652_145_154_862_546_1,
+    0.5 * 0.347_854_845_137_453_9,
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn gauss4_is_exact_to_degree_7() {
+        let moment = |k: i32| -> f64 {
+            GAUSS4_NODES
+                .iter()
+                .zip(GAUSS4_WEIGHTS)
+                .map(|(x, w)| w * x.powi(k))
+                .sum()
+        };
+        for k in 0..=7 {
+            let q = moment(k);
+            assert!(
+                (q - 1.0 / (k as f64 + 1.0)).abs() < 1e-15,
+                "degree {k}: {q}"
+            );
+        }
+        assert!(
+            (moment(8) - 1.0 / 9.0).abs() > 1e-7,
+            "degree 8 must not be exact"
+        );
+    }
 
     #[test]
     fn gauss6_is_exact_to_degree_11() {

@@ -15,7 +15,7 @@
 
 use bvp_core::{PiecewisePolynomial, SolveError};
 
-use bvp_core::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
+use bvp_core::quadrature::{GAUSS4_NODES, GAUSS4_WEIGHTS, GAUSS6_NODES, GAUSS6_WEIGHTS};
 
 /// A point (y, p, λ) or a tangent (v, v_p, τ) as a view into a solution-like
 /// function: its first `n` components and first `n_params` parameters,
@@ -110,10 +110,18 @@ pub(crate) fn gram<const K: usize>(
         .collect();
     nodes.sort_by(f64::total_cmp);
     nodes.dedup();
+    // Products of cubic interpolants (no y'') have degree 6, which four
+    // Gauss points integrate exactly; of quintic ones, degree 10: six.
+    let (quadrature_nodes, quadrature_weights): (&[f64], &[f64]) =
+        if functions.iter().all(|f| f.ypp.is_empty()) {
+            (&GAUSS4_NODES, &GAUSS4_WEIGHTS)
+        } else {
+            (&GAUSS6_NODES, &GAUSS6_WEIGHTS)
+        };
     // The quadrature points in increasing order, a block of union
     // intervals at a time, so that each function is sampled by walking its
     // mesh into a buffer of bounded size.
-    let mut points = Vec::with_capacity(GAUSS6_NODES.len() * QUADRATURE_BLOCK);
+    let mut points = Vec::with_capacity(quadrature_nodes.len() * QUADRATURE_BLOCK);
     let mut weights = Vec::with_capacity(points.capacity());
     let mut values: Vec<Vec<f64>> = functions
         .iter()
@@ -129,7 +137,7 @@ pub(crate) fn gram<const K: usize>(
             if h <= 0.0 {
                 continue;
             }
-            for (x, wq) in GAUSS6_NODES.iter().zip(GAUSS6_WEIGHTS) {
+            for (x, wq) in quadrature_nodes.iter().zip(quadrature_weights) {
                 points.push(pair[0] + x * h);
                 weights.push(wq * h);
             }
@@ -240,6 +248,69 @@ mod tests {
         // ∫₀² 3 s² ds + 2 · (2 · 0.5) + λλ̃ = 8 + 2 + 0.7 · 2.
         let d = point_dot(&u, 0.7, &v, 2.0).unwrap_or(f64::NAN);
         assert!((d - 11.4).abs() < 1e-13, "{d}");
+    }
+
+    /// y = s^k on `mesh`, with y'' (quintic interpolant) or without
+    /// (cubic): either reproduces s^k exactly up to its degree.
+    fn power(mesh: Vec<f64>, k: i32, second: bool) -> PiecewisePolynomial {
+        let kf = f64::from(k);
+        PiecewisePolynomial {
+            dims: Dims { n: 1, n_params: 1 },
+            y: mesh.iter().map(|s| s.powi(k)).collect(),
+            yp: mesh.iter().map(|s| kf * s.powi(k - 1)).collect(),
+            ypp: if second {
+                mesh.iter()
+                    .map(|s| kf * (kf - 1.0) * s.powi(k - 2))
+                    .collect()
+            } else {
+                vec![]
+            },
+            mesh,
+            params: vec![0.0],
+        }
+    }
+
+    /// Products of cubic interpolants (degree 6) and of quintic ones
+    /// (degree 10) on different meshes, integrated exactly: the quadrature
+    /// follows the interpolants' degree.
+    #[test]
+    fn dot_is_exact_for_cubic_and_quintic_interpolants() {
+        let a = vec![0.0, 0.3, 1.1, 2.0];
+        let b = vec![0.0, 0.5, 0.7, 1.6, 2.0];
+        let cubic = point_dot(
+            &power(a.clone(), 3, false),
+            0.0,
+            &power(b.clone(), 3, false),
+            0.0,
+        )
+        .unwrap_or(f64::NAN);
+        // ∫₀² s⁶ ds.
+        let want = 128.0 / 7.0;
+        assert!(
+            (cubic - want).abs() < 1e-13 * want,
+            "{cubic} against {want}"
+        );
+        let quintic = point_dot(
+            &power(a.clone(), 5, true),
+            0.0,
+            &power(b.clone(), 5, true),
+            0.0,
+        )
+        .unwrap_or(f64::NAN);
+        // ∫₀² s¹⁰ ds.
+        let want = 2048.0 / 11.0;
+        assert!(
+            (quintic - want).abs() < 1e-13 * want,
+            "{quintic} against {want}"
+        );
+        let mixed =
+            point_dot(&power(a, 5, true), 0.0, &power(b, 3, false), 0.0).unwrap_or(f64::NAN);
+        // ∫₀² s⁸ ds.
+        let want = 512.0 / 9.0;
+        assert!(
+            (mixed - want).abs() < 1e-13 * want,
+            "{mixed} against {want}"
+        );
     }
 
     /// The distance between two points 1e-9 apart keeps its digits, which
