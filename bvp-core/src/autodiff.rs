@@ -159,6 +159,51 @@ impl<P: AdFunctions> BvpFunctions for AutoDiff<P> {
     }
 }
 
+impl<P: AdFunctions> AutoDiff<P> {
+    /// d/dε F(s + ε d_s, y + ε d_y, p + ε d_p, λ + ε d_λ) at ε = 0 into
+    /// `out`, one dual number carrying the direction (absent d_y or d_p:
+    /// zero), with each argument given as (value, derivative).
+    #[allow(clippy::too_many_arguments)]
+    fn derivative_along(
+        &self,
+        (s, ds): (f64, f64),
+        y: &[f64],
+        dy: Option<&[f64]>,
+        p: &[f64],
+        dp: Option<&[f64]>,
+        (lambda, dl): (f64, f64),
+        out: &mut [f64],
+    ) -> Evaluated {
+        let n = self.problem.dims().n;
+        let dual =
+            |v: &[f64], d: Option<&[f64]>, k: usize| Dual64::new(v[k], d.map_or(0.0, |d| d[k]));
+        SCRATCH.with(|cell| {
+            let mut scratch = cell.borrow_mut();
+            let Scratch {
+                scalar_inputs,
+                scalar_outputs,
+                ..
+            } = &mut *scratch;
+            scalar_inputs.clear();
+            scalar_inputs.extend((0..y.len()).map(|k| dual(y, dy, k)));
+            scalar_inputs.extend((0..p.len()).map(|k| dual(p, dp, k)));
+            scalar_outputs.resize(n, Dual64::from_re(0.0));
+            let (yd, pd) = scalar_inputs.split_at(n);
+            self.problem.ode(
+                Dual64::new(s, ds),
+                yd,
+                pd,
+                Dual64::new(lambda, dl),
+                scalar_outputs,
+            )?;
+            for (o, d) in out.iter_mut().zip(scalar_outputs.iter()) {
+                *o = d.eps;
+            }
+            Ok(())
+        })
+    }
+}
+
 impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
     fn ode_jacobian(
         &self,
@@ -236,31 +281,7 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
         out: &mut [f64],
         _scratch: &mut [f64],
     ) -> Evaluated {
-        let Dims { n, n_params: np } = self.problem.dims();
-        SCRATCH.with(|cell| {
-            let mut scratch = cell.borrow_mut();
-            let Scratch {
-                scalar_inputs,
-                scalar_outputs,
-                ..
-            } = &mut *scratch;
-            scalar_inputs.clear();
-            scalar_inputs.extend(y.iter().chain(p).map(|v| Dual64::from_re(*v)));
-            scalar_outputs.resize(n, Dual64::from_re(0.0));
-            let (yd, pd) = scalar_inputs.split_at(n);
-            debug_assert_eq!(pd.len(), np);
-            self.problem.ode(
-                Dual64::from_re(s).derivative(),
-                yd,
-                pd,
-                Dual64::from_re(lambda),
-                scalar_outputs,
-            )?;
-            for (o, d) in out.iter_mut().zip(scalar_outputs.iter()) {
-                *o = d.eps;
-            }
-            Ok(())
-        })
+        self.derivative_along((s, 1.0), y, None, p, None, (lambda, 0.0), out)
     }
 
     fn cheap_directional_derivative(&self) -> bool {
@@ -278,35 +299,16 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
     ) -> Result<(), PointError> {
         let n = self.problem.dims().n;
         points.for_each_indexed(out, |i, s, y, out| {
-            SCRATCH.with(|cell| {
-                let mut scratch = cell.borrow_mut();
-                let Scratch {
-                    scalar_inputs,
-                    scalar_outputs,
-                    ..
-                } = &mut *scratch;
-                let dy = &direction.y[i * n..(i + 1) * n];
-                scalar_inputs.clear();
-                scalar_inputs.extend(
-                    y.iter()
-                        .zip(dy)
-                        .chain(p.iter().zip(direction.p))
-                        .map(|(v, d)| Dual64::new(*v, *d)),
-                );
-                scalar_outputs.resize(n, Dual64::from_re(0.0));
-                let (yd, pd) = scalar_inputs.split_at(n);
-                self.problem.ode(
-                    Dual64::from_re(s),
-                    yd,
-                    pd,
-                    Dual64::new(lambda, direction.lambda),
-                    scalar_outputs,
-                )?;
-                for (o, d) in out.iter_mut().zip(scalar_outputs.iter()) {
-                    *o = d.eps;
-                }
-                Ok(())
-            })
+            let dy = &direction.y[i * n..(i + 1) * n];
+            self.derivative_along(
+                (s, 0.0),
+                y,
+                Some(dy),
+                p,
+                Some(direction.p),
+                (lambda, direction.lambda),
+                out,
+            )
         })
     }
 }

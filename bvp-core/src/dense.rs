@@ -7,35 +7,52 @@ use faer::{Accum, MatMut, MatRef, Par};
 /// LU factorization with partial pivoting in place (a = P L U, column-major
 /// n×n). Returns the first column whose pivot is zero or non-finite.
 pub(crate) fn lu_factor(a: &mut [f64], n: usize, piv: &mut [usize]) -> Result<(), usize> {
-    let a = &mut a[..n * n];
-    for k in 0..n {
+    panel_lu(a, n, n, piv, |_, _| ()).map_err(|(k, _)| k)
+}
+
+/// LU with partial pivoting in place of the column-major `rows`×`cols`
+/// panel (rows ≥ cols), as LAPACK's unblocked getrf: per column k the
+/// pivot among rows k.., that row swapped with row k across the panel,
+/// the multipliers below the pivot, the update of the columns after it.
+/// `on_pivot(swapped, pivot)` sees every pivot after its swap. The error
+/// is the first column whose pivot is zero or non-finite, with that pivot.
+pub(crate) fn panel_lu(
+    a: &mut [f64],
+    rows: usize,
+    cols: usize,
+    piv: &mut [usize],
+    mut on_pivot: impl FnMut(bool, f64),
+) -> Result<(), (usize, f64)> {
+    let a = &mut a[..rows * cols];
+    for k in 0..cols {
         let mut p = k;
-        let mut best = a[k * n + k].abs();
-        for (i, v) in a[k * n..(k + 1) * n].iter().enumerate().skip(k + 1) {
+        let mut best = a[k * rows + k].abs();
+        for (i, v) in a[k * rows..(k + 1) * rows].iter().enumerate().skip(k + 1) {
             if v.abs() > best {
                 best = v.abs();
                 p = i;
             }
         }
-        piv[k] = p;
         if best == 0.0 || !best.is_finite() {
-            return Err(k);
+            return Err((k, best));
         }
+        piv[k] = p;
         if p != k {
-            for column in a.chunks_exact_mut(n) {
+            for column in a.chunks_exact_mut(rows) {
                 column.swap(k, p);
             }
         }
+        on_pivot(p != k, a[k * rows + k]);
         // Columns as slices, so that the updates are bounds-check free and
-        // vectorize; each entry is computed as in the indexed loop.
-        let (done, rest) = a.split_at_mut((k + 1) * n);
-        let pivot_column = &mut done[k * n..];
+        // vectorize.
+        let (done, rest) = a.split_at_mut((k + 1) * rows);
+        let pivot_column = &mut done[k * rows..];
         let inv = 1.0 / pivot_column[k];
         for v in &mut pivot_column[k + 1..] {
             *v *= inv;
         }
         let multipliers = &pivot_column[k + 1..];
-        for column in rest.chunks_exact_mut(n) {
+        for column in rest.chunks_exact_mut(rows) {
             let akj = column[k];
             if akj != 0.0 {
                 for (v, l) in column[k + 1..].iter_mut().zip(multipliers) {
@@ -173,14 +190,21 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    /// Uniform numbers in [-1, 1) from a 64-bit LCG seeded by `seed`.
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+        move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+    }
+
     proptest! {
         #[test]
         fn lu_solves_random_systems(n in 1usize..40, nrhs in 1usize..12, seed in 0u64..1000) {
-            let mut state = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
-            let mut next = || {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-            };
+            let mut next = uniform(seed);
             let a: Vec<f64> = (0..n * n).map(|_| next()).collect();
             let x: Vec<f64> = (0..n * nrhs).map(|_| next()).collect();
             let mut b = vec![0.0; n * nrhs];
@@ -218,11 +242,7 @@ mod tests {
         /// unfactorized A: the row swaps undone as column swaps.
         #[test]
         fn right_lu_solves_random_systems(n in 1usize..30, nrows in 1usize..8, seed in 0u64..1000) {
-            let mut state = seed.wrapping_mul(2862933555777941757).wrapping_add(3037000493);
-            let mut next = || {
-                state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-                ((state >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-            };
+            let mut next = uniform(seed);
             let a: Vec<f64> = (0..n * n).map(|_| next()).collect();
             let b: Vec<f64> = (0..n * nrows).map(|_| next()).collect();
             let mut lu = a.clone();

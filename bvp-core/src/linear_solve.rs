@@ -55,7 +55,7 @@ use faer::linalg::matmul::matmul;
 use faer::linalg::triangular_solve::solve_unit_lower_triangular_in_place;
 use faer::{Accum, MatMut, MatRef, Par};
 
-use crate::dense::{clear_upper_simd_state, lu_factor, lu_solve};
+use crate::dense::{clear_upper_simd_state, lu_factor, lu_solve, panel_lu};
 use crate::determinant::Determinant;
 use crate::problem::Dims;
 
@@ -116,7 +116,10 @@ fn zeros<T: Clone + Default>(len: Option<usize>, what: &str) -> Result<Vec<T>, L
 
 /// Resizes `v` to `len` entries (`None`: the size overflowed), zero-filling
 /// any new ones and reserving exactly, or errs if the growth cannot be
-/// allocated.
+/// allocated. Inlined, so that growing an empty vector can become one
+/// zeroed allocation (calloc, whose fresh pages need no writing) rather
+/// than an allocation and a fill.
+#[inline]
 pub(crate) fn resize_zeroed<T: Clone + Default>(
     v: &mut Vec<T>,
     len: Option<usize>,
@@ -127,11 +130,6 @@ pub(crate) fn resize_zeroed<T: Clone + Default>(
         .map_err(|e| LinearSolveError::Internal(format!("{what}: {e}")))?;
     v.resize(len, T::default());
     Ok(())
-}
-
-/// A failed pivot: zero or non-finite.
-fn bad_pivot(value: f64) -> bool {
-    value == 0.0 || !value.is_finite()
 }
 
 impl LinearSystem {
@@ -337,47 +335,20 @@ impl LinearSystem {
         let stride = self.interval_stride();
         let panel = &mut self.lower[k * stride..k * stride + n * ld];
         let piv = &mut self.piv[k * n..(k + 1) * n];
-        for j in 0..n {
-            let col = &panel[j * ld..(j + 1) * ld];
-            let mut p = j;
-            let mut best = col[j].abs();
-            for (i, v) in col.iter().enumerate().skip(j + 1) {
-                if v.abs() > best {
-                    best = v.abs();
-                    p = i;
-                }
+        let determinant = &mut self.determinant;
+        panel_lu(panel, ld, n, piv, |swapped, pivot| {
+            if swapped {
+                determinant.negate();
             }
-            if bad_pivot(best) {
-                return Err(LinearSolveError::Singular(format!(
-                    "{} pivot eliminating component {j} of y_{k} (interval {k} of {})",
-                    if best == 0.0 { "zero" } else { "non-finite" },
-                    self.intervals
-                )));
-            }
-            piv[j] = p;
-            if p != j {
-                self.determinant.negate();
-                for col in panel.chunks_exact_mut(ld) {
-                    col.swap(j, p);
-                }
-            }
-            self.determinant.times(panel[j * ld + j]);
-            let (head, tail) = panel.split_at_mut((j + 1) * ld);
-            let lcol = &mut head[j * ld..];
-            let inv = 1.0 / lcol[j];
-            for v in &mut lcol[j + 1..] {
-                *v *= inv;
-            }
-            let l = &lcol[j + 1..];
-            for col in tail.chunks_exact_mut(ld) {
-                let u = col[j];
-                if u != 0.0 {
-                    for (v, li) in col[j + 1..].iter_mut().zip(l) {
-                        *v -= u * li;
-                    }
-                }
-            }
-        }
+            determinant.times(pivot);
+        })
+        .map_err(|(j, best)| {
+            LinearSolveError::Singular(format!(
+                "{} pivot eliminating component {j} of y_{k} (interval {k} of {})",
+                if best == 0.0 { "zero" } else { "non-finite" },
+                self.intervals
+            ))
+        })?;
         let rest = &mut self.front[..cols * ld];
         let upper = &mut self.upper[k * stride..k * stride + cols * n];
         for (col, top) in rest.chunks_exact_mut(ld).zip(upper.chunks_exact_mut(n)) {

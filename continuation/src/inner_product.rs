@@ -277,40 +277,22 @@ mod tests {
     fn dot_is_exact_for_cubic_and_quintic_interpolants() {
         let a = vec![0.0, 0.3, 1.1, 2.0];
         let b = vec![0.0, 0.5, 0.7, 1.6, 2.0];
-        let cubic = point_dot(
-            &power(a.clone(), 3, false),
-            0.0,
-            &power(b.clone(), 3, false),
-            0.0,
-        )
-        .unwrap_or(f64::NAN);
-        // ∫₀² s⁶ ds.
-        let want = 128.0 / 7.0;
-        assert!(
-            (cubic - want).abs() < 1e-13 * want,
-            "{cubic} against {want}"
-        );
-        let quintic = point_dot(
-            &power(a.clone(), 5, true),
-            0.0,
-            &power(b.clone(), 5, true),
-            0.0,
-        )
-        .unwrap_or(f64::NAN);
-        // ∫₀² s¹⁰ ds.
-        let want = 2048.0 / 11.0;
-        assert!(
-            (quintic - want).abs() < 1e-13 * want,
-            "{quintic} against {want}"
-        );
-        let mixed =
-            point_dot(&power(a, 5, true), 0.0, &power(b, 3, false), 0.0).unwrap_or(f64::NAN);
-        // ∫₀² s⁸ ds.
-        let want = 512.0 / 9.0;
-        assert!(
-            (mixed - want).abs() < 1e-13 * want,
-            "{mixed} against {want}"
-        );
+        // (k, quintic) on each mesh, and ∫₀² s^(k_a + k_b) ds.
+        for (ua, ub, want) in [
+            ((3, false), (3, false), 128.0 / 7.0),
+            ((5, true), (5, true), 2048.0 / 11.0),
+            ((5, true), (3, false), 512.0 / 9.0),
+        ] {
+            let u = power(a.clone(), ua.0, ua.1);
+            let v = power(b.clone(), ub.0, ub.1);
+            let dot = point_dot(&u, 0.0, &v, 0.0).unwrap_or(f64::NAN);
+            assert!(
+                (dot - want).abs() < 1e-13 * want,
+                "s^{} · s^{}: {dot} against {want}",
+                ua.0,
+                ub.0
+            );
+        }
     }
 
     /// The distance between two points 1e-9 apart keeps its digits, which
