@@ -22,7 +22,7 @@ use crate::augment::strip;
 use crate::branch_point::test_function;
 use crate::continuity::StepGeometry;
 use crate::inner_product::{combination_norm, PointView};
-use crate::rules::{predicting, StepFailure, StepRules};
+use crate::rules::{predicting, scaled, StepFailure, StepRules};
 use crate::sweep::{solve_at, sweep_solve_options, Sample};
 use crate::tangent::Tangent;
 use crate::tangent_problem::{bordered_determinant, pseudo_arclength_tangent};
@@ -142,10 +142,24 @@ pub struct LocationOptions {
     /// verified solve at λ_u. Default 64.
     #[serde(default = "default_bracket_tolerance_factor")]
     pub bracket_tolerance_factor: f64,
+    /// A turning point (or cusp) located at the solver's tolerances is
+    /// located again, by secant steps in σ from there, with the solves'
+    /// rtol and atol scaled by this factor: the fold's λ is what a user
+    /// wants of it, and at the branch's tolerances it is only as accurate
+    /// as every other point. Costs a few solves on a finer mesh per fold;
+    /// when the refinement cannot finish (a solve fails, a step leaves the
+    /// bracket) the point located at the solver's tolerances is kept.
+    /// In (0, 1]; 1 turns the refinement off. Default 1e-3.
+    #[serde(default = "default_refinement_factor")]
+    pub refinement_factor: f64,
 }
 
 fn default_bracket_tolerance_factor() -> f64 {
     64.0
+}
+
+fn default_refinement_factor() -> f64 {
+    1e-3
 }
 
 impl Default for LocationOptions {
@@ -157,6 +171,7 @@ impl Default for LocationOptions {
             max_iterations: 80,
             approach_attempts: 16,
             bracket_tolerance_factor: default_bracket_tolerance_factor(),
+            refinement_factor: default_refinement_factor(),
         }
     }
 }
@@ -186,6 +201,8 @@ pub(crate) struct Located {
     pub null_direction: Option<Tangent>,
     pub newton_iterations: usize,
     pub evaluations: usize,
+    /// What the location noticed: a fold whose refinement stopped.
+    pub notes: Vec<String>,
 }
 
 struct Ctx<'a, 'r, 'g> {
@@ -196,7 +213,11 @@ struct Ctx<'a, 'r, 'g> {
     options: &'a LocationOptions,
     solver: &'a mut Solver,
     samples: Vec<Sample>,
+    /// The factor on the solver's rtol and atol of each verified solve.
+    tolerance_factor: f64,
     iterations: usize,
+    /// Successful solves.
+    solves: usize,
     /// Whether each solve along σ is verified with the solver's own error
     /// control. A λ event's bracket is not: its point is the start of a
     /// verified solve at λ_u, and its samples only predict.
@@ -290,6 +311,8 @@ impl Ctx<'_, '_, '_> {
             sweep_solve_options(self.solver.options(), self.rules, self.base.n_intervals());
         if !self.verified && options.error_control == ErrorControl::GlobalError {
             options = predicting(&options, self.options.bracket_tolerance_factor);
+        } else if self.tolerance_factor != 1.0 {
+            options = scaled(&options, self.tolerance_factor);
         }
         let (sol, _) = solve_at(
             self.problem,
@@ -302,6 +325,7 @@ impl Ctx<'_, '_, '_> {
             &options,
         )?;
         self.iterations += sol.stats.newton_iterations;
+        self.solves += 1;
         let pos = self.samples.partition_point(|s| s.sigma < sigma);
         self.samples.insert(
             pos,
@@ -348,7 +372,9 @@ pub(crate) fn locate(
         options,
         solver,
         samples: samples.to_vec(),
+        tolerance_factor: 1.0,
         iterations: 0,
+        solves: 0,
         verified: !matches!(target, Target::Lambda(_)),
         determinant_mesh: None,
     };
@@ -396,12 +422,19 @@ pub(crate) fn locate(
         let (gb, lb) = ctx
             .value(target, &samples[hi].solution)
             .map_err(solve_error)?;
+        let at_sample = |k: usize, sigma: f64, lambda: f64| Root {
+            sigma,
+            solution: samples[k].solution.clone(),
+            lambda,
+            bracket: (sa, sb),
+            slope: (gb - ga) / (sb - sa),
+        };
         if ga == 0.0 {
-            found = Some((sa, samples[lo].solution.clone(), la));
+            found = Some(at_sample(lo, sa, la));
             break;
         }
         if gb == 0.0 {
-            found = Some((sb, samples[hi].solution.clone(), lb));
+            found = Some(at_sample(hi, sb, lb));
             break;
         }
         if ga * gb > 0.0 {
@@ -421,11 +454,26 @@ pub(crate) fn locate(
         )?);
         break;
     }
-    let mut evaluations = ctx.samples.len() - samples.len();
-    let mut iterations = ctx.iterations;
-    let Some((sigma, sol, lambda)) = found else {
+    let Some(mut root) = found else {
         return Ok(None);
     };
+    let mut notes = Vec::new();
+    if matches!(target, Target::Fold) && options.refinement_factor < 1.0 {
+        match refine(&mut ctx, samples, &root, sigma_tol, value_tol) {
+            Ok(refined) => root = refined,
+            Err(reason) => notes.push(format!(
+                "turning point kept at the solver's tolerances: its refinement at {:e} times them {reason}",
+                options.refinement_factor
+            )),
+        }
+    }
+    let mut iterations = ctx.iterations;
+    let Root {
+        sigma,
+        solution: sol,
+        lambda,
+        ..
+    } = root;
     let (mut point, _) = strip(&sol, problem.dims(), None);
     let mut lambda = lambda;
     if let Target::Lambda(l) = target {
@@ -473,11 +521,11 @@ pub(crate) fn locate(
             let before = ctx.iterations;
             let verified = ctx.solve(sigma)?;
             iterations += ctx.iterations - before;
-            evaluations += 1;
             (point, lambda) = strip(&verified, problem.dims(), None);
         }
     }
     point.lambda = lambda;
+    let evaluations = ctx.solves;
     if let Target::Bifurcation = target {
         // [H_x; t_jᵀ] is singular here, so the tangent problem bordered by
         // t_j is too: the step's tangent stands in, and the test function's
@@ -497,6 +545,7 @@ pub(crate) fn locate(
             null_direction: Some(null),
             newton_iterations: iterations,
             evaluations,
+            notes,
         }));
     }
     // The unit tangent at the located point, oriented along the step's: its
@@ -514,6 +563,7 @@ pub(crate) fn locate(
         null_direction: None,
         newton_iterations: iterations,
         evaluations,
+        notes,
     }))
 }
 
@@ -606,6 +656,88 @@ fn march(
     Some(at)
 }
 
+/// A root of the target's function g(σ) on a step.
+struct Root {
+    sigma: f64,
+    solution: Solution,
+    lambda: f64,
+    /// The bracket it was found in.
+    bracket: (f64, f64),
+    /// dg/dσ, from the last two evaluations.
+    slope: f64,
+}
+
+/// Most secant steps of [`refine`]: it starts within the accuracy of the
+/// solver's tolerances of the root, where the secant converges
+/// superlinearly, so more means it has lost the root.
+const REFINEMENT_STEPS: usize = 8;
+
+/// Locates `root` (a fold, found with the solver's tolerances) again with
+/// the tolerances scaled by [`LocationOptions::refinement_factor`]: secant
+/// steps in σ from it, within its bracket. The first solve is predicted
+/// from the step's own samples, since the bracket's lie at the root itself;
+/// each next one from the refined solves too, whose meshes it starts from.
+/// Fails, saying why, when a solve fails or a step leaves the bracket or
+/// the budget.
+fn refine(
+    ctx: &mut Ctx<'_, '_, '_>,
+    samples: &[Sample],
+    root: &Root,
+    sigma_tol: f64,
+    value_tol: f64,
+) -> Result<Root, String> {
+    ctx.samples = samples.to_vec();
+    ctx.tolerance_factor = ctx.options.refinement_factor;
+    let (lo, hi) = root.bracket;
+    let mut sigma = root.sigma;
+    let mut slope = root.slope;
+    let mut previous: Option<(f64, f64)> = None;
+    let mut refined = Err(format!("took {REFINEMENT_STEPS} steps"));
+    for _ in 0..REFINEMENT_STEPS {
+        let solution = match ctx.solve_once(sigma) {
+            Ok(solution) => solution,
+            Err(e) => {
+                refined = Err(format!("failed at σ = {sigma:e}: {e}"));
+                break;
+            }
+        };
+        let (g, lambda) = match ctx.value(Target::Fold, &solution) {
+            Ok(value) => value,
+            Err(e) => {
+                refined = Err(format!("found no τ at σ = {sigma:e}: {e}"));
+                break;
+            }
+        };
+        if let Some((s, gs)) = previous {
+            if g != gs {
+                slope = (g - gs) / (sigma - s);
+            }
+        }
+        let next = sigma - g / slope;
+        let converged = g.abs() <= value_tol || (next - sigma).abs() <= sigma_tol;
+        if converged {
+            refined = Ok(Root {
+                sigma,
+                solution,
+                lambda,
+                bracket: root.bracket,
+                slope,
+            });
+            break;
+        }
+        if !(next > lo && next < hi) {
+            refined = Err(format!(
+                "left the bracket [{lo:e}, {hi:e}] for σ = {next:e}"
+            ));
+            break;
+        }
+        previous = Some((sigma, g));
+        sigma = next;
+    }
+    ctx.tolerance_factor = 1.0;
+    refined
+}
+
 /// Illinois regula falsi on g(σ) with g(a)·g(b) < 0.
 fn illinois(
     ctx: &mut Ctx<'_, '_, '_>,
@@ -614,9 +746,12 @@ fn illinois(
     (mut b, mut gb): (f64, f64),
     sigma_tol: f64,
     value_tol: f64,
-) -> Result<(f64, Solution, f64), StepFailure> {
+) -> Result<Root, StepFailure> {
+    let bracket = (a, b);
     let mut side = 0i8;
-    let mut best: Option<(f64, Solution, f64)> = None;
+    // The last two evaluations, for the slope at the root.
+    let mut last = [(a, ga), (b, gb)];
+    let mut best: Option<Root> = None;
     for _ in 0..ctx.options.max_iterations.max(1) {
         let mut c = (a * gb - b * ga) / (gb - ga);
         if !(c > a && c < b) {
@@ -625,7 +760,14 @@ fn illinois(
         let sol = ctx.solve(c)?;
         let (g, lambda) = ctx.value(target, &sol).map_err(StepFailure::Solve)?;
         let done = g.abs() <= value_tol || (b - a) <= sigma_tol;
-        best = Some((c, sol, lambda));
+        last = [last[1], (c, g)];
+        best = Some(Root {
+            sigma: c,
+            solution: sol,
+            lambda,
+            bracket,
+            slope: (last[1].1 - last[0].1) / (last[1].0 - last[0].0),
+        });
         if done {
             break;
         }
@@ -657,10 +799,11 @@ mod tests {
     use super::{approach, LocationOptions};
 
     #[test]
-    fn options_saved_before_the_bracket_factor_read_back_with_its_default() {
+    fn options_saved_before_the_later_factors_read_back_with_their_defaults() {
         let mut saved = serde_json::to_value(LocationOptions::default()).unwrap_or_default();
         if let Some(fields) = saved.as_object_mut() {
             assert!(fields.remove("bracket_tolerance_factor").is_some());
+            assert!(fields.remove("refinement_factor").is_some());
         }
         let read: LocationOptions = serde_json::from_value(saved).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(read, LocationOptions::default());

@@ -121,7 +121,8 @@ pub(crate) fn gram<const K: usize>(
     // The quadrature points in increasing order, a block of union
     // intervals at a time, so that each function is sampled by walking its
     // mesh into a buffer of bounded size.
-    let mut points = Vec::with_capacity(quadrature_nodes.len() * QUADRATURE_BLOCK);
+    let block_intervals = QUADRATURE_BLOCK.min(nodes.len().saturating_sub(1));
+    let mut points = Vec::with_capacity(quadrature_nodes.len() * block_intervals);
     let mut weights = Vec::with_capacity(points.capacity());
     let mut values: Vec<Vec<f64>> = functions
         .iter()

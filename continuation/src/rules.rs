@@ -69,6 +69,13 @@ pub(crate) fn path_solver(options: SolverOptions) -> Solver {
 pub(crate) fn predicting(options: &SolverOptions, factor: f64) -> SolverOptions {
     SolverOptions {
         error_control: ErrorControl::Residual,
+        ..scaled(options, factor)
+    }
+}
+
+/// `options` with rtol and atol scaled by `factor`.
+pub(crate) fn scaled(options: &SolverOptions, factor: f64) -> SolverOptions {
+    SolverOptions {
         rtol: options.rtol * factor,
         atol: options.atol * factor,
         ..options.clone()

@@ -176,6 +176,13 @@ impl Settings {
             "location.bracket_tolerance_factor",
             l.bracket_tolerance_factor,
         )?;
+        if !(l.refinement_factor > 0.0 && l.refinement_factor <= 1.0) {
+            return invalid(
+                "location.refinement_factor",
+                l.refinement_factor,
+                "must lie in (0, 1]",
+            );
+        }
         Ok(())
     }
 }
@@ -695,6 +702,7 @@ impl Iterator for Stepper<'_, '_> {
             };
             let diagnostics = StepDiagnostics {
                 determinant_sign: loc.tangent.determinant_sign,
+                notes: loc.notes.clone(),
                 ..StepDiagnostics::default()
             };
             let mut bp = self.make_point(
@@ -737,10 +745,11 @@ impl Iterator for Stepper<'_, '_> {
                         lambda: loc.lambda,
                     }
                 });
-                let diagnostics = StepDiagnostics {
+                let mut diagnostics = StepDiagnostics {
                     determinant_sign: loc.tangent.determinant_sign,
                     ..step.diagnostics.clone()
                 };
+                diagnostics.notes.extend(loc.notes);
                 let tau = loc.tangent.tau;
                 self.method.set_tangent(loc.tangent);
                 self.make_point(

@@ -211,6 +211,25 @@ fn bad_bounds_are_refused_at_the_start() {
             "{factor}: {r:?}"
         );
     }
+    for factor in [0.0, -1e-3, 2.0, f64::NAN] {
+        let r = Continuation::new(&p, options(Scheme::Order6))
+            .quiet(true)
+            .location(LocationOptions {
+                refinement_factor: factor,
+                ..LocationOptions::default()
+            })
+            .run(&start, predictor_corrector(3));
+        assert!(
+            matches!(
+                r,
+                Err(ContinuationError::InvalidOption {
+                    name: "location.refinement_factor",
+                    ..
+                })
+            ),
+            "{factor}: {r:?}"
+        );
+    }
 }
 
 #[test]

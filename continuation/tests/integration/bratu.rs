@@ -371,3 +371,58 @@ fn no_corrections_need_the_polish() {
         Ok(r) => panic!("K = 0 without the polish ran: {}", r.stop),
     }
 }
+
+/// At the library's default tolerance 1e-6 the fold is located again at
+/// the tolerances scaled by `LocationOptions::refinement_factor` (1e-3):
+/// its λ then meets the verified bound at those tolerances, for both
+/// schemes, and at least ten times more accurately than the same run with
+/// the refinement off, whose fold meets only the branch's bound.
+#[test]
+fn a_located_fold_is_refined_to_the_tighter_tolerances() {
+    let p = bratu();
+    for scheme in [Scheme::Order4, Scheme::Order6] {
+        let solver = SolverOptions::with_tolerance(scheme, 1e-6);
+        let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
+        let start = solve_from_ten_intervals(&p, 0.0, &zero, &solver)
+            .unwrap_or_else(|e| panic!("{scheme:?} start: {e}"));
+        let fold = |factor: f64| {
+            let location = LocationOptions {
+                refinement_factor: factor,
+                ..LocationOptions::default()
+            };
+            let branch = completed(
+                Continuation::new(&p, solver.clone())
+                    .quiet(true)
+                    .location(location)
+                    .run(&start, predictor_corrector(30)),
+            );
+            let folds: Vec<_> = branch.folds().collect();
+            assert_eq!(folds.len(), 1, "{scheme:?}, factor {factor}");
+            let error = (folds[0].lambda - LAMBDA_C).abs();
+            (error, folds[0].diagnostics.notes.clone())
+        };
+        let default_factor = LocationOptions::default().refinement_factor;
+        let branch_bound = solver.atol + solver.rtol * LAMBDA_C;
+        let refined_bound = default_factor * branch_bound;
+        let ((refined, notes), (unrefined, _)) = (fold(default_factor), fold(1.0));
+        eprintln!("{scheme:?}: fold error {refined:.2e} refined, {unrefined:.2e} not");
+        assert!(notes.is_empty(), "{scheme:?}: {notes:?}");
+        assert!(refined < refined_bound, "{scheme:?}: {refined:e}");
+        assert!(unrefined < branch_bound, "{scheme:?}: {unrefined:e}");
+        assert!(
+            10.0 * refined < unrefined,
+            "{scheme:?}: {refined:e}, {unrefined:e}"
+        );
+        // Tolerances beyond double precision, which the refinement's solves
+        // refuse: the fold located at the solver's tolerances is kept, with
+        // a note that says so.
+        let (kept, notes) = fold(1e-12);
+        assert_eq!(kept, unrefined, "{scheme:?}");
+        assert!(
+            notes
+                .iter()
+                .any(|n| n.contains("kept at the solver's tolerances")),
+            "{scheme:?}: {notes:?}"
+        );
+    }
+}
