@@ -28,6 +28,13 @@ pub struct Solution {
     /// [`crate::ErrorControl::GlobalError`], the largest residual indicator
     /// under [`crate::ErrorControl::Residual`].
     pub max_error: f64,
+    /// Estimated absolute error of each parameter p_i: the mesh-halving
+    /// Richardson estimate |p_h − p_{h/2}| / (2^order − 1) of the last
+    /// verification ([`crate::ErrorControl::GlobalError`]); empty when no
+    /// verification estimated it (residual control, a guess, a solution
+    /// read from an older file).
+    #[serde(default)]
+    pub parameter_errors: Vec<f64>,
     /// Max norm of the boundary residual G.
     pub bc_residual: f64,
     /// The tolerances at which a mesh-halving verification
@@ -75,6 +82,25 @@ impl Solution {
                 what: "interval errors",
                 expected: intervals,
                 got: self.interval_errors.len(),
+            });
+        }
+        if !self.parameter_errors.is_empty() && self.parameter_errors.len() != dims.n_params {
+            return Err(InvalidFunction::Length {
+                what: "parameter errors",
+                expected: dims.n_params,
+                got: self.parameter_errors.len(),
+            });
+        }
+        if let Some((index, &value)) = self
+            .parameter_errors
+            .iter()
+            .enumerate()
+            .find(|(_, e)| !(e.is_finite() && **e >= 0.0))
+        {
+            return Err(InvalidFunction::NonFinite {
+                what: "parameter error",
+                index,
+                value,
             });
         }
         if !self.lambda.is_finite() {
@@ -143,5 +169,60 @@ impl Solution {
     /// The interpolant at each of `points`, node-major.
     pub fn sample(&self, points: &[f64]) -> Vec<f64> {
         self.function.sample(points)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line_solution(parameter_errors: Vec<f64>) -> Solution {
+        let mesh = vec![0.0, 0.5, 1.0];
+        Solution {
+            scheme: Scheme::Order4,
+            lambda: 0.0,
+            function: PiecewisePolynomial {
+                dims: Dims { n: 1, n_params: 1 },
+                y: mesh.iter().map(|s| 2.0 * s).collect(),
+                yp: vec![2.0; 3],
+                ypp: vec![],
+                params: vec![0.5],
+                mesh,
+            },
+            interval_errors: vec![0.1; 2],
+            max_error: 0.1,
+            parameter_errors,
+            bc_residual: 0.0,
+            verified: None,
+            newton_determinant: None,
+            parameter_derivative: None,
+            stats: SolveStats::default(),
+        }
+    }
+
+    #[test]
+    fn parameter_errors_are_absent_or_one_finite_estimate_per_parameter() {
+        let dims = Dims { n: 1, n_params: 1 };
+        assert_eq!(line_solution(vec![]).validate(dims), Ok(()));
+        assert_eq!(line_solution(vec![1e-9]).validate(dims), Ok(()));
+        assert!(matches!(
+            line_solution(vec![1e-9, 1e-9]).validate(dims),
+            Err(InvalidFunction::Length {
+                what: "parameter errors",
+                ..
+            })
+        ));
+        for bad in [f64::NAN, f64::INFINITY, -1e-9] {
+            assert!(
+                matches!(
+                    line_solution(vec![bad]).validate(dims),
+                    Err(InvalidFunction::NonFinite {
+                        what: "parameter error",
+                        ..
+                    })
+                ),
+                "{bad}"
+            );
+        }
     }
 }

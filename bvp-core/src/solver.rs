@@ -376,6 +376,7 @@ impl Solver {
                 }
             }
         }
+        let mut parameter_errors = Vec::with_capacity(coarse.function.params.len());
         for (c, f) in coarse
             .function
             .params
@@ -383,9 +384,11 @@ impl Solver {
             .zip(&fine.solution.function.params)
         {
             global = global.max(scaled(c - f, *f));
+            parameter_errors.push(((c - f).abs() - noise).max(0.0) * factor);
         }
         let mut solution = fine.solution;
         solution.max_error = global;
+        solution.parameter_errors = parameter_errors;
         solution.verified = (global <= 1.0).then_some(Verification {
             rtol: opts.rtol,
             atol: opts.atol,
@@ -507,6 +510,7 @@ impl Solver {
             },
             interval_errors: est.local,
             max_error: est.max_local,
+            parameter_errors: Vec::new(),
             bc_residual,
             verified: None,
             newton_determinant: colloc.determinant(),

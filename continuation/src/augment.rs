@@ -323,6 +323,10 @@ pub(crate) fn strip(aug: &Solution, d: Dims, lambda: Option<f64>) -> (Solution, 
         function,
         interval_errors: aug.interval_errors.clone(),
         max_error: aug.max_error,
+        parameter_errors: aug
+            .parameter_errors
+            .get(..d.n_params)
+            .map_or_else(Vec::new, <[f64]>::to_vec),
         bc_residual: aug.bc_residual,
         verified: aug.verified,
         newton_determinant: aug.newton_determinant,
@@ -382,6 +386,8 @@ pub(crate) fn lift(sol: &Solution, extra: f64) -> Solution {
         },
         interval_errors: sol.interval_errors.clone(),
         max_error: sol.max_error,
+        // λ's error is not known, so neither is the augmented set.
+        parameter_errors: Vec::new(),
         bc_residual: sol.bc_residual,
         verified: sol.verified,
         newton_determinant: None,

@@ -15,7 +15,7 @@
 //! Illinois variant of regula falsi on a bracket from the step's samples,
 //! every evaluation a solve of (D.14) checked for continuity.
 
-use bvp_core::{BvpProblem, ErrorControl, InitialGuess, Solution, SolveError, Solver};
+use bvp_core::{BvpProblem, Dims, ErrorControl, InitialGuess, Solution, SolveError, Solver};
 use serde::{Deserialize, Serialize};
 
 use crate::augment::strip;
@@ -146,10 +146,13 @@ pub struct LocationOptions {
     /// located again, by secant steps in σ from there, with the solves'
     /// rtol and atol scaled by this factor: the fold's λ is what a user
     /// wants of it, and at the branch's tolerances it is only as accurate
-    /// as every other point. Costs a few solves on a finer mesh per fold;
-    /// when the refinement cannot finish (a solve fails, a step leaves the
-    /// bracket) the point located at the solver's tolerances is kept.
-    /// In (0, 1]; 1 turns the refinement off. Default 1e-3.
+    /// as every other point. Skipped when the verification's estimate of
+    /// λ's error at the located point ([`bvp_core::Solution::parameter_errors`])
+    /// is already within the scaled tolerances. Costs a few solves on a
+    /// finer mesh per fold; when the refinement cannot finish (a solve
+    /// fails, a step leaves the bracket) the point located at the solver's
+    /// tolerances is kept, with a note. In (0, 1]; 1 turns the refinement
+    /// off. Default 1e-3.
     #[serde(default = "default_refinement_factor")]
     pub refinement_factor: f64,
 }
@@ -458,7 +461,7 @@ pub(crate) fn locate(
         return Ok(None);
     };
     let mut notes = Vec::new();
-    if matches!(target, Target::Fold) && options.refinement_factor < 1.0 {
+    if matches!(target, Target::Fold) && needs_refinement(&root, problem.dims(), &ctx) {
         match refine(&mut ctx, samples, &root, sigma_tol, value_tol) {
             Ok(refined) => root = refined,
             Err(reason) => notes.push(format!(
@@ -665,6 +668,22 @@ struct Root {
     bracket: (f64, f64),
     /// dg/dσ, from the last two evaluations.
     slope: f64,
+}
+
+/// Whether the fold `root` is to be refined: its λ's estimated error,
+/// where the solve that found it verified one, exceeds the refined
+/// tolerances.
+fn needs_refinement(root: &Root, d: Dims, ctx: &Ctx<'_, '_, '_>) -> bool {
+    let factor = ctx.options.refinement_factor;
+    if factor >= 1.0 {
+        return false;
+    }
+    let o = ctx.solver.options();
+    let target = factor * (o.atol + o.rtol * root.lambda.abs());
+    root.solution
+        .parameter_errors
+        .get(d.n_params)
+        .is_none_or(|&e| e > target)
 }
 
 /// Most secant steps of [`refine`]: it starts within the accuracy of the

@@ -268,6 +268,10 @@ impl<'a, P: TwoParameterFunctions> FoldCurve<'a, P> {
             },
             interval_errors: extended.interval_errors.clone(),
             max_error: extended.max_error,
+            parameter_errors: extended
+                .parameter_errors
+                .get(..d.n_params)
+                .map_or_else(Vec::new, <[f64]>::to_vec),
             bc_residual: extended.bc_residual,
             verified: extended.verified,
             newton_determinant: None,

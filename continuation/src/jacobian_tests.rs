@@ -50,6 +50,7 @@ fn function(
         scheme: Scheme::Order4,
         lambda: 0.7,
         interval_errors: vec![0.0; mesh.len() - 1],
+        parameter_errors: Vec::new(),
         function: PiecewisePolynomial {
             dims: d,
             mesh,

@@ -126,6 +126,7 @@ impl Combination {
                 params: self.params(),
             },
             interval_errors: vec![0.0; mesh.len().saturating_sub(1)],
+            parameter_errors: Vec::new(),
             max_error: 0.0,
             bc_residual: 0.0,
             verified: None,

@@ -403,6 +403,7 @@ fn traversed_twice(orbit: &Solution) -> Result<Solution, PeriodicError> {
         function,
         interval_errors,
         max_error: orbit.max_error,
+        parameter_errors: Vec::new(),
         bc_residual: orbit.bc_residual,
         verified: None,
         newton_determinant: None,

@@ -97,6 +97,7 @@ impl Interpolant {
                 lambda: 0.0,
                 function,
                 interval_errors: vec![f64::NAN; intervals],
+                parameter_errors: Vec::new(),
                 max_error: f64::NAN,
                 bc_residual: f64::NAN,
                 verified: None,

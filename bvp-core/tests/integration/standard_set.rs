@@ -153,6 +153,55 @@ fn eigenvalue_is_found_as_unknown_parameter() {
     }
 }
 
+/// The verification's estimate of the eigenvalue's error is the error
+/// itself to within 25 %, at tolerances where that error lies far
+/// above rounding, and a residual-controlled solve carries none.
+#[test]
+fn the_eigenvalues_error_is_estimated() {
+    let pi2 = std::f64::consts::PI.powi(2);
+    for scheme in SCHEMES {
+        for tol in [1e-3, 1e-4, 1e-5] {
+            let guess = |s: f64, y: &mut [f64]| {
+                y[0] = s * (1.0 - s);
+                y[1] = 1.0 - 2.0 * s;
+            };
+            let solve = |opts: &SolverOptions| {
+                bvp_core::solve(
+                    &AutoDiff::new(Eigenvalue),
+                    0.0,
+                    bvp_core::InitialGuess::Function {
+                        mesh: bvp_core::uniform_mesh(0.0, 1.0, 4),
+                        y: &guess,
+                        params: vec![8.0],
+                    },
+                    opts,
+                )
+                .unwrap_or_else(|e| panic!("{scheme:?} {tol}: {e}"))
+            };
+            let sol = solve(&SolverOptions::with_tolerance(scheme, tol));
+            let error = (sol.function.params[0] - pi2).abs();
+            let estimate = sol.parameter_errors.first().copied().unwrap_or(f64::NAN);
+            eprintln!(
+                "{scheme:?} {tol:e}: {} intervals, error {error:.3e}, estimate {estimate:.3e}",
+                sol.n_intervals()
+            );
+            assert!(
+                error > 1e3 * f64::EPSILON * pi2,
+                "{scheme:?} {tol}: {error:e}"
+            );
+            assert!(
+                estimate > 0.8 * error && estimate < 1.25 * error,
+                "{scheme:?} {tol}: error {error:e}, estimate {estimate:e}"
+            );
+            let residual = solve(&SolverOptions {
+                error_control: bvp_core::ErrorControl::Residual,
+                ..SolverOptions::with_tolerance(scheme, tol)
+            });
+            assert!(residual.parameter_errors.is_empty(), "{scheme:?} {tol}");
+        }
+    }
+}
+
 #[test]
 fn periodic_non_separated_conditions() {
     for scheme in SCHEMES {

@@ -376,7 +376,8 @@ fn no_corrections_need_the_polish() {
 /// the tolerances scaled by `LocationOptions::refinement_factor` (1e-3):
 /// its λ then meets the verified bound at those tolerances, for both
 /// schemes, and at least ten times more accurately than the same run with
-/// the refinement off, whose fold meets only the branch's bound.
+/// the refinement off, whose fold meets only the branch's bound. A factor
+/// the fold already meets, and one no solve can, leave the fold as located.
 #[test]
 fn a_located_fold_is_refined_to_the_tighter_tolerances() {
     let p = bratu();
@@ -413,6 +414,10 @@ fn a_located_fold_is_refined_to_the_tighter_tolerances() {
             10.0 * refined < unrefined,
             "{scheme:?}: {refined:e}, {unrefined:e}"
         );
+        // At 0.5 times the tolerances the verification's estimate of the
+        // fold's λ error already meets them, so the fold is not located
+        // again.
+        assert_eq!(fold(0.5), (unrefined, vec![]), "{scheme:?}");
         // Tolerances beyond double precision, which the refinement's solves
         // refuse: the fold located at the solver's tolerances is kept, with
         // a note that says so.
