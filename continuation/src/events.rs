@@ -13,7 +13,11 @@
 //! mesh [`crate::branch_point`]'s test function adapts), a λ event a root
 //! of λ(σ) − λ_u and a monitor event one of m(x(σ)) − m_u. Each is found by the
 //! Illinois variant of regula falsi on a bracket from the step's samples,
-//! every evaluation a solve of (D.14) checked for continuity.
+//! every evaluation a solve of (D.14) checked for continuity. A fold
+//! whose λ the verification estimates to be less accurate than a fraction
+//! of the tolerances ([`LocationOptions::refinement_factor`]) is then
+//! located again by secant steps in σ with the solves held to that
+//! fraction.
 
 use bvp_core::{BvpProblem, Dims, ErrorControl, InitialGuess, Solution, SolveError, Solver};
 use serde::{Deserialize, Serialize};

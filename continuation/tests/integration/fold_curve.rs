@@ -151,6 +151,7 @@ fn the_arrhenius_fold_curve_ends_in_a_cusp() {
     folds.sort_by(f64::total_cmp);
     curve.sort_by(f64::total_cmp);
     assert_eq!(folds.len(), 2, "{folds:?}");
+    eprintln!("cusp {fine:?} (rtol 1e-10), {coarse:?} (rtol 1e-8); at ε = 0.2 turning points {folds:?}, fold curve {curve:?}");
     for (a, b) in folds.iter().zip(&curve) {
         assert!((a - b).abs() < 1e-7 * b, "{a} against {b}");
     }
