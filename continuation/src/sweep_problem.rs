@@ -30,6 +30,9 @@ use crate::tangent::Tangent;
 struct Scratch {
     yj: Vec<f64>,
     v: Vec<f64>,
+    /// Slopes of y_j and v_j.
+    yjd: Vec<f64>,
+    vd: Vec<f64>,
     jac: OdeJac,
     bc: BcJac,
 }
@@ -62,6 +65,8 @@ impl<'a> SweepProblem<'a> {
             scratch: Pool::new(Scratch {
                 yj: vec![0.0; dims.n],
                 v: vec![0.0; dims.n],
+                yjd: vec![0.0; dims.n],
+                vd: vec![0.0; dims.n],
                 jac: OdeJac::new(dims),
                 bc: BcJac::new(dims),
             }),
@@ -96,6 +101,21 @@ impl<'a> SweepProblem<'a> {
         let vp = &self.tangent.function.params;
         for l in 0..np {
             w += vp[l] * (q[l] - (self.base.function.params[l] + sigma * vp[l]));
+        }
+        w
+    }
+
+    /// ∂/∂s of the w row at fixed x, through y_j(s) and v_j(s):
+    /// v_j'·(y − y_j − 2σ v_j) − v_j·y_j', from the base and tangent at `s`
+    /// (values into `yj` and `v`, slopes into `yjd` and `vd`).
+    fn w_row_ds(&self, s: f64, x: &[f64], sigma: f64, sc: &mut Scratch) -> f64 {
+        self.base.eval_into(s, &mut sc.yj);
+        self.base.eval_derivative_into(s, &mut sc.yjd);
+        self.tangent.function.eval_into(s, &mut sc.v);
+        self.tangent.function.eval_derivative_into(s, &mut sc.vd);
+        let mut w = 0.0;
+        for i in 0..self.dims.n {
+            w += sc.vd[i] * (x[i] - sc.yj[i] - 2.0 * sigma * sc.v[i]) - sc.v[i] * sc.yjd[i];
         }
         w
     }
@@ -172,6 +192,49 @@ impl BvpFunctions for SweepProblem<'_> {
 }
 
 impl BvpProblem for SweepProblem<'_> {
+    /// Exact: the user's F_s, and the w row's ∂/∂s ([`Self::w_row_ds`]).
+    fn ode_ds(
+        &self,
+        s: f64,
+        x: &[f64],
+        q: &[f64],
+        sigma: f64,
+        out: &mut [f64],
+        scratch: &mut [f64],
+    ) -> Evaluated {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        self.problem.ode_ds(
+            s,
+            &x[..n],
+            &q[..np],
+            q[np],
+            &mut out[..n],
+            &mut scratch[..n],
+        )?;
+        out[n] = self.w_row_ds(s, x, sigma, &mut self.scratch.take());
+        Ok(())
+    }
+    fn ode_ds_batch(
+        &self,
+        points: Points<'_>,
+        q: &[f64],
+        sigma: f64,
+        out: &mut [f64],
+    ) -> Result<(), PointError> {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let batch = &mut *self.batch.take();
+        let na = n + 1;
+        batch.gather(&points, n, |i, _, out| {
+            out.copy_from_slice(&points.y()[i * na..i * na + n]);
+        })?;
+        batch.eval_ds(self.problem, &points, &q[..np], q[np])?;
+        let batch = &*batch;
+        points.for_each_indexed(out, |i, s, x, chunk| {
+            chunk[..n].copy_from_slice(&batch.f[i * n..(i + 1) * n]);
+            chunk[n] = self.w_row_ds(s, x, sigma, &mut self.scratch.take());
+            Ok(())
+        })
+    }
     fn ode_jacobian(
         &self,
         s: f64,
