@@ -14,8 +14,9 @@
 //! H^c of (C.29) with Jacobian (C.30); K^c of (C.32) with (C.33)-(C.34).
 
 use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, ErrorControl, Evaluated, Evaluation, InitialGuess,
-    Linearity, OdeJacobian, PointError, Points, Solution, SolveError, Solver, SolverOptions,
+    ode_ds_central_difference, BcJacobian, BvpFunctions, BvpProblem, Dims, ErrorControl, Evaluated,
+    Evaluation, InitialGuess, Linearity, OdeJacobian, PointError, Points, Solution, SolveError,
+    Solver, SolverOptions,
 };
 
 use crate::augment::dot;
@@ -243,6 +244,35 @@ impl BvpFunctions for CorrectorProblem<'_> {
 }
 
 impl BvpProblem for CorrectorProblem<'_> {
+    /// The central difference of F in s, from two batched linearizations at
+    /// the shifted points (the default would linearize point by point).
+    fn ode_ds_batch(
+        &self,
+        points: Points<'_>,
+        q: &[f64],
+        _mu: f64,
+        out: &mut [f64],
+    ) -> Result<(), PointError> {
+        let na = self.dims.n + 1;
+        ode_ds_central_difference(&points, out, |s, f| {
+            let shifted = Points::new(s, points.y(), na);
+            let data = self.linearize_at(&shifted)?;
+            let width = linearization_width(self.dims);
+            shifted.for_each_indexed(f, |i, _, x, chunk| {
+                let sc = &mut *self.scratch.take();
+                let (f, jac, yd, v) = self.split(&data[i * width..(i + 1) * width]);
+                sc.jac.load(jac);
+                let at = AtPoint {
+                    f,
+                    jac: &sc.jac,
+                    yd,
+                    v,
+                };
+                self.rows(x, q, at, chunk);
+                Ok(())
+            })
+        })
+    }
     fn ode_jacobian(
         &self,
         s: f64,
