@@ -19,7 +19,9 @@
 //! located again by secant steps in σ with the solves held to that
 //! fraction.
 
-use bvp_core::{BvpProblem, Dims, ErrorControl, InitialGuess, Solution, SolveError, Solver};
+use bvp_core::{
+    BvpProblem, Dims, ErrorControl, InitialGuess, Solution, SolveError, Solver, SolverOptions,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::augment::strip;
@@ -153,7 +155,9 @@ pub struct LocationOptions {
     /// as every other point. Skipped when the verification's estimate of
     /// λ's error at the located point ([`bvp_core::Solution::parameter_errors`])
     /// is already within the scaled tolerances. Costs a few solves on a
-    /// finer mesh per fold; when the refinement cannot finish (a solve
+    /// finer mesh per fold, which may grow to the solver's `max_intervals`
+    /// (past [`crate::WorkBudget::mesh_growth`], the cap on a step's
+    /// solves); when the refinement cannot finish (a solve
     /// fails, a step leaves the bracket) the point located at the solver's
     /// tolerances is kept, with a note. In (0, 1]; 1 turns the refinement
     /// off. Default 1e-3.
@@ -319,7 +323,13 @@ impl Ctx<'_, '_, '_> {
         if !self.verified && options.error_control == ErrorControl::GlobalError {
             options = predicting(&options, self.options.bracket_tolerance_factor);
         } else if self.tolerance_factor != 1.0 {
-            options = scaled(&options, self.tolerance_factor);
+            // A refinement is a few solves, not a chain of sub-steps whose
+            // meshes could compound, so it may use the solver's whole
+            // mesh limit.
+            options = SolverOptions {
+                max_intervals: self.solver.options().max_intervals,
+                ..scaled(&options, self.tolerance_factor)
+            };
         }
         let (sol, _) = solve_at(
             self.problem,

@@ -431,3 +431,44 @@ fn a_located_fold_is_refined_to_the_tighter_tolerances() {
         );
     }
 }
+
+/// Under residual control no verification estimates the fold's λ error, so
+/// every fold is refined; the refined solves may grow the mesh past the
+/// continuation's cap on a step's solves (the order-4 scheme needs 5–6
+/// times the branch's mesh at 1e-3 times the tolerances). The refined fold
+/// is at least ten times more accurate than the unrefined one.
+#[test]
+fn a_residual_controlled_fold_is_refined() {
+    let p = bratu();
+    for scheme in [Scheme::Order4, Scheme::Order6] {
+        let solver = SolverOptions {
+            error_control: bvp_core::ErrorControl::Residual,
+            ..SolverOptions::with_tolerance(scheme, 1e-6)
+        };
+        let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
+        let start = solve_from_ten_intervals(&p, 0.0, &zero, &solver)
+            .unwrap_or_else(|e| panic!("{scheme:?} start: {e}"));
+        let fold = |factor: f64| {
+            let location = LocationOptions {
+                refinement_factor: factor,
+                ..LocationOptions::default()
+            };
+            let branch = completed(
+                Continuation::new(&p, solver.clone())
+                    .quiet(true)
+                    .location(location)
+                    .run(&start, predictor_corrector(30)),
+            );
+            let fold = branch.folds().next().cloned();
+            let fold = fold.unwrap_or_else(|| panic!("{scheme:?}: no fold"));
+            ((fold.lambda - LAMBDA_C).abs(), fold.diagnostics.notes)
+        };
+        let ((refined, notes), (unrefined, _)) = (fold(1e-3), fold(1.0));
+        eprintln!("{scheme:?} residual: fold error {refined:.2e} refined, {unrefined:.2e} not");
+        assert!(notes.is_empty(), "{scheme:?}: {notes:?}");
+        assert!(
+            10.0 * refined < unrefined,
+            "{scheme:?}: {refined:e}, {unrefined:e}"
+        );
+    }
+}
