@@ -134,20 +134,6 @@ impl Batch {
         problem.ode_batch(points.with_values(&self.y, n), p, lambda, &mut self.f)
     }
 
-    /// ∂F/∂s at the gathered values, in one batched call (into `f`).
-    pub fn eval_ds(
-        &mut self,
-        problem: &dyn BvpProblem,
-        points: &Points<'_>,
-        p: &[f64],
-        lambda: f64,
-    ) -> Result<(), PointError> {
-        let n = problem.dims().n;
-        self.f.clear();
-        self.f.resize(points.len() * n, f64::NAN);
-        problem.ode_ds_batch(points.with_values(&self.y, n), p, lambda, &mut self.f)
-    }
-
     /// The Jacobians of F at the gathered values, in one batched call.
     pub fn eval_jacobians(
         &mut self,

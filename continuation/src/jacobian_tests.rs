@@ -237,27 +237,6 @@ fn sweep_problem_matches_finite_differences() {
         let e =
             max_jacobian_error(&sp, s, &x, &xa, &xb, &q, 0.45).unwrap_or_else(|e| panic!("{e}"));
         assert!(e < 1e-7, "{e:e}");
-        // F_s, exact, against a central difference of F in s (the points
-        // lie inside mesh intervals of the base and the tangent, where
-        // their interpolants are smooth).
-        let mut fs = [0.0; 3];
-        let mut scratch = [0.0; 3];
-        sp.ode_ds(s, &x, &q, 0.45, &mut fs, &mut scratch)
-            .unwrap_or_else(|e| panic!("{e}"));
-        let h = 1e-5;
-        let (mut up, mut down) = ([0.0; 3], [0.0; 3]);
-        sp.ode(s + h, &x, &q, 0.45, &mut up)
-            .unwrap_or_else(|e| panic!("{e}"));
-        sp.ode(s - h, &x, &q, 0.45, &mut down)
-            .unwrap_or_else(|e| panic!("{e}"));
-        for r in 0..3 {
-            let fd = (up[r] - down[r]) / (2.0 * h);
-            assert!(
-                (fs[r] - fd).abs() < 1e-7 * fd.abs().max(1.0),
-                "F_s row {r} at s = {s}: {} against {fd}",
-                fs[r]
-            );
-        }
     }
     assert_batch_matches_points(&sp, &[0.3, 1.2], 0.45);
 }

@@ -14,8 +14,8 @@
 //! (C.22), since y_1^c = y_j + σ v_j.
 
 use bvp_core::{
-    BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian, PointError, Points,
-    Solution,
+    ode_ds_central_difference, BcJacobian, BvpFunctions, BvpProblem, Dims, Evaluated, OdeJacobian,
+    PointError, Points, Solution,
 };
 
 use crate::augment::dot;
@@ -30,9 +30,6 @@ use crate::tangent::Tangent;
 struct Scratch {
     yj: Vec<f64>,
     v: Vec<f64>,
-    /// Slopes of y_j and v_j.
-    yjd: Vec<f64>,
-    vd: Vec<f64>,
     jac: OdeJac,
     bc: BcJac,
 }
@@ -65,8 +62,6 @@ impl<'a> SweepProblem<'a> {
             scratch: Pool::new(Scratch {
                 yj: vec![0.0; dims.n],
                 v: vec![0.0; dims.n],
-                yjd: vec![0.0; dims.n],
-                vd: vec![0.0; dims.n],
                 jac: OdeJac::new(dims),
                 bc: BcJac::new(dims),
             }),
@@ -101,21 +96,6 @@ impl<'a> SweepProblem<'a> {
         let vp = &self.tangent.function.params;
         for l in 0..np {
             w += vp[l] * (q[l] - (self.base.function.params[l] + sigma * vp[l]));
-        }
-        w
-    }
-
-    /// ∂/∂s of the w row at fixed x, through y_j(s) and v_j(s):
-    /// v_j'·(y − y_j − 2σ v_j) − v_j·y_j', from the base and tangent at `s`
-    /// (values into `yj` and `v`, slopes into `yjd` and `vd`).
-    fn w_row_ds(&self, s: f64, x: &[f64], sigma: f64, sc: &mut Scratch) -> f64 {
-        self.base.eval_into(s, &mut sc.yj);
-        self.base.eval_derivative_into(s, &mut sc.yjd);
-        self.tangent.function.eval_into(s, &mut sc.v);
-        self.tangent.function.eval_derivative_into(s, &mut sc.vd);
-        let mut w = 0.0;
-        for i in 0..self.dims.n {
-            w += sc.vd[i] * (x[i] - sc.yj[i] - 2.0 * sigma * sc.v[i]) - sc.v[i] * sc.yjd[i];
         }
         w
     }
@@ -192,28 +172,10 @@ impl BvpFunctions for SweepProblem<'_> {
 }
 
 impl BvpProblem for SweepProblem<'_> {
-    /// Exact: the user's F_s, and the w row's ∂/∂s ([`Self::w_row_ds`]).
-    fn ode_ds(
-        &self,
-        s: f64,
-        x: &[f64],
-        q: &[f64],
-        sigma: f64,
-        out: &mut [f64],
-        scratch: &mut [f64],
-    ) -> Evaluated {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        self.problem.ode_ds(
-            s,
-            &x[..n],
-            &q[..np],
-            q[np],
-            &mut out[..n],
-            &mut scratch[..n],
-        )?;
-        out[n] = self.w_row_ds(s, x, sigma, &mut self.scratch.take());
-        Ok(())
-    }
+    /// The central difference of F in s, from two batched evaluations at
+    /// the shifted points, term for term the per-point default (which
+    /// would call the user's F point by point); past the point cache,
+    /// whose sets the shifted points would push out.
     fn ode_ds_batch(
         &self,
         points: Points<'_>,
@@ -222,17 +184,23 @@ impl BvpProblem for SweepProblem<'_> {
         out: &mut [f64],
     ) -> Result<(), PointError> {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let batch = &mut *self.batch.take();
         let na = n + 1;
-        batch.gather(&points, n, |i, _, out| {
-            out.copy_from_slice(&points.y()[i * na..i * na + n]);
-        })?;
-        batch.eval_ds(self.problem, &points, &q[..np], q[np])?;
-        let batch = &*batch;
-        points.for_each_indexed(out, |i, s, x, chunk| {
-            chunk[..n].copy_from_slice(&batch.f[i * n..(i + 1) * n]);
-            chunk[n] = self.w_row_ds(s, x, sigma, &mut self.scratch.take());
-            Ok(())
+        ode_ds_central_difference(&points, out, |s, f| {
+            let shifted = Points::new(s, points.y(), na);
+            let batch = &mut *self.batch.take();
+            batch.gather(&shifted, n, |i, _, out| {
+                out.copy_from_slice(&points.y()[i * na..i * na + n]);
+            })?;
+            batch.eval_f(self.problem, &shifted, &q[..np], q[np])?;
+            let batch = &*batch;
+            shifted.for_each_indexed(f, |i, s, x, chunk| {
+                let sc = &mut *self.scratch.take();
+                self.base.eval_into(s, &mut sc.yj);
+                self.tangent.function.eval_into(s, &mut sc.v);
+                chunk[..n].copy_from_slice(&batch.f[i * n..(i + 1) * n]);
+                chunk[n] = self.w_row(x, q, sigma, &sc.yj, &sc.v);
+                Ok(())
+            })
         })
     }
     fn ode_jacobian(
