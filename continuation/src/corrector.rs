@@ -152,6 +152,20 @@ impl<'a> CorrectorProblem<'a> {
         Ok(data)
     }
 
+    /// The rows (C.29) at one point from its [`Self::linearize_at`] data.
+    fn rows_from(&self, x: &[f64], q: &[f64], data: &[f64], out: &mut [f64]) {
+        let sc = &mut *self.scratch.take();
+        let (f, jac, yd, v) = self.split(data);
+        sc.jac.load(jac);
+        let at = AtPoint {
+            f,
+            jac: &sc.jac,
+            yd,
+            v,
+        };
+        self.rows(x, q, at, out);
+    }
+
     /// One point's [`Self::linearize_at`] data as (F, Jacobians, (y_k^c)', v_j).
     fn split<'d>(&self, data: &'d [f64]) -> (&'d [f64], &'d [f64], &'d [f64], &'d [f64]) {
         let n = self.dims.n;
@@ -218,18 +232,7 @@ impl BvpFunctions for CorrectorProblem<'_> {
             &points,
             out,
             |points| self.linearize_at(points),
-            |_, _, x, data, chunk| {
-                let sc = &mut *self.scratch.take();
-                let (f, jac, yd, v) = self.split(data);
-                sc.jac.load(jac);
-                let at = AtPoint {
-                    f,
-                    jac: &sc.jac,
-                    yd,
-                    v,
-                };
-                self.rows(x, q, at, chunk);
-            },
+            |_, _, x, data, chunk| self.rows_from(x, q, data, chunk),
         )
     }
     fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], _mu: f64, r: &mut [f64]) -> Evaluated {
@@ -259,16 +262,7 @@ impl BvpProblem for CorrectorProblem<'_> {
             let data = self.linearize_at(&shifted)?;
             let width = linearization_width(self.dims);
             shifted.for_each_indexed(f, |i, _, x, chunk| {
-                let sc = &mut *self.scratch.take();
-                let (f, jac, yd, v) = self.split(&data[i * width..(i + 1) * width]);
-                sc.jac.load(jac);
-                let at = AtPoint {
-                    f,
-                    jac: &sc.jac,
-                    yd,
-                    v,
-                };
-                self.rows(x, q, at, chunk);
+                self.rows_from(x, q, &data[i * width..(i + 1) * width], chunk);
                 Ok(())
             })
         })

@@ -23,7 +23,7 @@ use crate::augment::{
     augmented_dims, jacobian_blocks, user_component_controlled, Batch, BcJac, OdeJac,
 };
 use crate::point_cache::PointCache;
-use crate::scratch::Pool;
+use crate::scratch::{Pool, Taken};
 use crate::tangent::Tangent;
 
 #[derive(Clone, Default)]
@@ -85,6 +85,17 @@ impl<'a> SweepProblem<'a> {
         Ok(data)
     }
 
+    /// A pooled batch holding the user's y at `points` (the first n of
+    /// each point's n + 1 unknowns).
+    fn gathered(&self, points: &Points<'_>) -> Result<Taken<'_, Batch>, PointError> {
+        let n = self.dims.n;
+        let mut batch = self.batch.take();
+        batch.gather(points, n, |i, _, out| {
+            out.copy_from_slice(&points.y()[i * (n + 1)..i * (n + 1) + n]);
+        })?;
+        Ok(batch)
+    }
+
     /// The w row of (D.16) at a point where the base is `yj` and the
     /// tangent `v`: v_j·(y − (y_j + σ v_j)) + v_p·(p − (p_j + σ v_p)).
     fn w_row(&self, x: &[f64], q: &[f64], sigma: f64, yj: &[f64], v: &[f64]) -> f64 {
@@ -142,11 +153,7 @@ impl BvpFunctions for SweepProblem<'_> {
         f: &mut [f64],
     ) -> Result<(), PointError> {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let batch = &mut *self.batch.take();
-        let na = n + 1;
-        batch.gather(&points, n, |i, _, out| {
-            out.copy_from_slice(&points.y()[i * na..i * na + n]);
-        })?;
+        let mut batch = self.gathered(&points)?;
         batch.eval_f(self.problem, &points, &q[..np], q[np])?;
         let batch = &*batch;
         self.along.each_point(
@@ -187,10 +194,7 @@ impl BvpProblem for SweepProblem<'_> {
         let na = n + 1;
         ode_ds_central_difference(&points, out, |s, f| {
             let shifted = Points::new(s, points.y(), na);
-            let batch = &mut *self.batch.take();
-            batch.gather(&shifted, n, |i, _, out| {
-                out.copy_from_slice(&points.y()[i * na..i * na + n]);
-            })?;
+            let mut batch = self.gathered(&shifted)?;
             batch.eval_f(self.problem, &shifted, &q[..np], q[np])?;
             let batch = &*batch;
             shifted.for_each_indexed(f, |i, s, x, chunk| {
@@ -227,11 +231,7 @@ impl BvpProblem for SweepProblem<'_> {
         jac: &mut [f64],
     ) -> Result<(), PointError> {
         let (n, np) = (self.dims.n, self.dims.n_params);
-        let batch = &mut *self.batch.take();
-        let na = n + 1;
-        batch.gather(&points, n, |i, _, out| {
-            out.copy_from_slice(&points.y()[i * na..i * na + n]);
-        })?;
+        let mut batch = self.gathered(&points)?;
         batch.eval_jacobians(self.problem, &points, &q[..np], q[np])?;
         let batch = &*batch;
         let aug = augmented_dims(self.dims);

@@ -372,6 +372,30 @@ fn no_corrections_need_the_polish() {
     }
 }
 
+/// The located fold's error against λ_c and its notes, from a run of
+/// Algorithm 1 (30 steps) with `solver` from u = 0 and the turning points
+/// refined at `factor` times the tolerances.
+fn refined_fold(solver: &SolverOptions, factor: f64) -> (f64, Vec<String>) {
+    let p = bratu();
+    let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
+    let start = solve_from_ten_intervals(&p, 0.0, &zero, solver)
+        .unwrap_or_else(|e| panic!("{:?} start: {e}", solver.scheme));
+    let location = LocationOptions {
+        refinement_factor: factor,
+        ..LocationOptions::default()
+    };
+    let branch = completed(
+        Continuation::new(&p, solver.clone())
+            .quiet(true)
+            .location(location)
+            .run(&start, predictor_corrector(30)),
+    );
+    let folds: Vec<_> = branch.folds().collect();
+    assert_eq!(folds.len(), 1, "{:?}, factor {factor}", solver.scheme);
+    let error = (folds[0].lambda - LAMBDA_C).abs();
+    (error, folds[0].diagnostics.notes.clone())
+}
+
 /// At the library's default tolerance 1e-6 the fold is located again at
 /// the tolerances scaled by `LocationOptions::refinement_factor` (1e-3):
 /// its λ then meets the verified bound at those tolerances, for both
@@ -380,28 +404,9 @@ fn no_corrections_need_the_polish() {
 /// the fold already meets, and one no solve can, leave the fold as located.
 #[test]
 fn a_located_fold_is_refined_to_the_tighter_tolerances() {
-    let p = bratu();
     for scheme in [Scheme::Order4, Scheme::Order6] {
         let solver = SolverOptions::with_tolerance(scheme, 1e-6);
-        let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
-        let start = solve_from_ten_intervals(&p, 0.0, &zero, &solver)
-            .unwrap_or_else(|e| panic!("{scheme:?} start: {e}"));
-        let fold = |factor: f64| {
-            let location = LocationOptions {
-                refinement_factor: factor,
-                ..LocationOptions::default()
-            };
-            let branch = completed(
-                Continuation::new(&p, solver.clone())
-                    .quiet(true)
-                    .location(location)
-                    .run(&start, predictor_corrector(30)),
-            );
-            let folds: Vec<_> = branch.folds().collect();
-            assert_eq!(folds.len(), 1, "{scheme:?}, factor {factor}");
-            let error = (folds[0].lambda - LAMBDA_C).abs();
-            (error, folds[0].diagnostics.notes.clone())
-        };
+        let fold = |factor: f64| refined_fold(&solver, factor);
         let default_factor = LocationOptions::default().refinement_factor;
         let branch_bound = solver.atol + solver.rtol * LAMBDA_C;
         let refined_bound = default_factor * branch_bound;
@@ -439,30 +444,12 @@ fn a_located_fold_is_refined_to_the_tighter_tolerances() {
 /// is at least ten times more accurate than the unrefined one.
 #[test]
 fn a_residual_controlled_fold_is_refined() {
-    let p = bratu();
     for scheme in [Scheme::Order4, Scheme::Order6] {
         let solver = SolverOptions {
             error_control: bvp_core::ErrorControl::Residual,
             ..SolverOptions::with_tolerance(scheme, 1e-6)
         };
-        let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
-        let start = solve_from_ten_intervals(&p, 0.0, &zero, &solver)
-            .unwrap_or_else(|e| panic!("{scheme:?} start: {e}"));
-        let fold = |factor: f64| {
-            let location = LocationOptions {
-                refinement_factor: factor,
-                ..LocationOptions::default()
-            };
-            let branch = completed(
-                Continuation::new(&p, solver.clone())
-                    .quiet(true)
-                    .location(location)
-                    .run(&start, predictor_corrector(30)),
-            );
-            let fold = branch.folds().next().cloned();
-            let fold = fold.unwrap_or_else(|| panic!("{scheme:?}: no fold"));
-            ((fold.lambda - LAMBDA_C).abs(), fold.diagnostics.notes)
-        };
+        let fold = |factor: f64| refined_fold(&solver, factor);
         let ((refined, notes), (unrefined, _)) = (fold(1e-3), fold(1.0));
         eprintln!("{scheme:?} residual: fold error {refined:.2e} refined, {unrefined:.2e} not");
         assert!(notes.is_empty(), "{scheme:?}: {notes:?}");
