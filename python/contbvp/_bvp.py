@@ -55,6 +55,10 @@ class BVPResult(dict):
         The solver's own scaled error estimate (1 = the tolerance): the
         verified global error under ``error_control="error"``, the largest
         residual indicator under ``"residual"``.
+    parameter_errors : ndarray, shape (k,) or None
+        The estimated absolute error of each unknown parameter, from the
+        verification's mesh halving (``error_control="error"``); None
+        without parameters or without a verification.
     bc_residual : float
         The max norm of the boundary residual.
     stats : dict
@@ -181,7 +185,8 @@ def solve_bvp(
     BVPResult
         With the fields of scipy's result: ``sol``, ``p``, ``x``, ``y``,
         ``yp``, ``rms_residuals``, ``niter``, ``status``, ``message``,
-        ``success``; and ``max_error``, ``bc_residual``, ``stats``.
+        ``success``; and ``max_error``, ``parameter_errors``, ``bc_residual``,
+        ``stats``.
 
     Raises
     ------
@@ -334,6 +339,7 @@ def solve_bvp(
         message=message,
         success=status == 0,
         max_error=sol.max_error,
+        parameter_errors=sol.parameter_errors if with_params and sol.parameter_errors.size else None,
         bc_residual=sol.bc_residual,
         stats=sol.stats,
     )

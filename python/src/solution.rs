@@ -185,6 +185,14 @@ impl Interpolant {
         self.solution.max_error
     }
 
+    /// The estimated absolute error of each unknown parameter, shape
+    /// (k,): the mesh-halving estimate of the verification (error control
+    /// "error"); empty when none ran.
+    #[getter]
+    fn parameter_errors<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.solution.parameter_errors)
+    }
+
     /// The max norm of the boundary residual.
     #[getter]
     fn bc_residual(&self) -> f64 {

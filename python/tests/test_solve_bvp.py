@@ -63,9 +63,28 @@ def test_result_fields_have_scipy_shapes():
     assert res["status"] == res.status
 
 
+def test_the_parameters_error_is_estimated():
+    # Sturm-Liouville's eigenvalue p = pi: the verification's estimate of
+    # its error is the error itself to within 25 % on meshes of 4 or more
+    # intervals, where Richardson's estimate is asymptotic (on the 2
+    # intervals that order 6 takes at tol 1e-3 it is 0.76 times the error);
+    # residual control (the default) estimates none.
+    problem = problems.sturm_liouville()
+    for order in (4, 6):
+        for tol in (1e-4, 1e-5, 1e-6):
+            res = solve(problem, tol=tol, error_control="error", order=order)
+            error = abs(res.p[0] - np.pi)
+            assert res.x.size - 1 >= 4
+            assert res.parameter_errors.shape == (1,)
+            assert error > 1e3 * np.finfo(float).eps * np.pi
+            assert 0.8 * error < res.parameter_errors[0] < 1.25 * error, (order, tol, error, res.parameter_errors)
+    assert solve(problem, tol=1e-4).parameter_errors is None
+
+
 def test_without_parameters_p_is_none():
     res = solve(problems.exponential())
     assert res.p is None
+    assert res.parameter_errors is None
 
 
 def test_max_nodes_exceeded_is_status_1():
