@@ -373,9 +373,9 @@ fn no_corrections_need_the_polish() {
 }
 
 /// The located fold's error against λ_c and its notes, from a run of
-/// Algorithm 1 (30 steps) with `solver` from u = 0 and the turning points
-/// refined at `factor` times the tolerances.
-fn refined_fold(solver: &SolverOptions, factor: f64) -> (f64, Vec<String>) {
+/// `algorithm` with `solver` from u = 0 and the turning points refined at
+/// `factor` times the tolerances.
+fn refined_fold(solver: &SolverOptions, algorithm: Algorithm, factor: f64) -> (f64, Vec<String>) {
     let p = bratu();
     let zero = |_s: f64, y: &mut [f64]| y.fill(0.0);
     let start = solve_from_ten_intervals(&p, 0.0, &zero, solver)
@@ -388,7 +388,7 @@ fn refined_fold(solver: &SolverOptions, factor: f64) -> (f64, Vec<String>) {
         Continuation::new(&p, solver.clone())
             .quiet(true)
             .location(location)
-            .run(&start, predictor_corrector(30)),
+            .run(&start, algorithm),
     );
     let folds: Vec<_> = branch.folds().collect();
     assert_eq!(folds.len(), 1, "{:?}, factor {factor}", solver.scheme);
@@ -406,7 +406,7 @@ fn refined_fold(solver: &SolverOptions, factor: f64) -> (f64, Vec<String>) {
 fn a_located_fold_is_refined_to_the_tighter_tolerances() {
     for scheme in [Scheme::Order4, Scheme::Order6] {
         let solver = SolverOptions::with_tolerance(scheme, 1e-6);
-        let fold = |factor: f64| refined_fold(&solver, factor);
+        let fold = |factor: f64| refined_fold(&solver, predictor_corrector(30), factor);
         let default_factor = LocationOptions::default().refinement_factor;
         let branch_bound = solver.atol + solver.rtol * LAMBDA_C;
         let refined_bound = default_factor * branch_bound;
@@ -440,8 +440,9 @@ fn a_located_fold_is_refined_to_the_tighter_tolerances() {
 /// Under residual control no verification estimates the fold's λ error, so
 /// every fold is refined; the refined solves may grow the mesh past the
 /// continuation's cap on a step's solves (the order-4 scheme needs 5–6
-/// times the branch's mesh at 1e-3 times the tolerances). The refined fold
-/// is at least ten times more accurate than the unrefined one.
+/// times the branch's mesh at 1e-3 times the tolerances). With either
+/// algorithm the refined fold is at least ten times more accurate than the
+/// unrefined one.
 #[test]
 fn a_residual_controlled_fold_is_refined() {
     for scheme in [Scheme::Order4, Scheme::Order6] {
@@ -449,13 +450,21 @@ fn a_residual_controlled_fold_is_refined() {
             error_control: bvp_core::ErrorControl::Residual,
             ..SolverOptions::with_tolerance(scheme, 1e-6)
         };
-        let fold = |factor: f64| refined_fold(&solver, factor);
-        let ((refined, notes), (unrefined, _)) = (fold(1e-3), fold(1.0));
-        eprintln!("{scheme:?} residual: fold error {refined:.2e} refined, {unrefined:.2e} not");
-        assert!(notes.is_empty(), "{scheme:?}: {notes:?}");
-        assert!(
-            10.0 * refined < unrefined,
-            "{scheme:?}: {refined:e}, {unrefined:e}"
-        );
+        for (name, algorithm) in [
+            ("Algorithm 1", predictor_corrector(30)),
+            (
+                "Algorithm 2",
+                sweep(vec![1.5; 8], Direction::IncreasingLambda),
+            ),
+        ] {
+            let fold = |factor: f64| refined_fold(&solver, algorithm.clone(), factor);
+            let ((refined, notes), (unrefined, _)) = (fold(1e-3), fold(1.0));
+            eprintln!("{scheme:?} {name}: fold error {refined:.2e} refined, {unrefined:.2e} not");
+            assert!(notes.is_empty(), "{scheme:?} {name}: {notes:?}");
+            assert!(
+                10.0 * refined < unrefined,
+                "{scheme:?} {name}: {refined:e}, {unrefined:e}"
+            );
+        }
     }
 }
