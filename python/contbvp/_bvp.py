@@ -327,6 +327,7 @@ def solve_bvp(
             f"Maximum relative residual: {residuals.max():.2e}\n"
             f"Maximum boundary residual: {sol.bc_residual:.2e}"
         )
+    errors = sol.parameter_errors
     return BVPResult(
         sol=sol,
         p=sol.p if with_params else None,
@@ -339,7 +340,7 @@ def solve_bvp(
         message=message,
         success=status == 0,
         max_error=sol.max_error,
-        parameter_errors=sol.parameter_errors if with_params and sol.parameter_errors.size else None,
+        parameter_errors=errors if with_params and errors.size else None,
         bc_residual=sol.bc_residual,
         stats=sol.stats,
     )

@@ -192,43 +192,29 @@ fn bad_bounds_are_refused_at_the_start() {
         })
         .run(&start, predictor_corrector(3));
     assert!(matches!(r, Err(ContinuationError::InvalidOption { .. })));
-    for factor in [0.5, f64::NAN, f64::INFINITY] {
+    let refused = |location: LocationOptions, name: &str, value: f64| {
         let r = Continuation::new(&p, options(Scheme::Order6))
             .quiet(true)
-            .location(LocationOptions {
-                bracket_tolerance_factor: factor,
-                ..LocationOptions::default()
-            })
+            .location(location)
             .run(&start, predictor_corrector(3));
         assert!(
-            matches!(
-                r,
-                Err(ContinuationError::InvalidOption {
-                    name: "location.bracket_tolerance_factor",
-                    ..
-                })
-            ),
-            "{factor}: {r:?}"
+            matches!(&r, Err(ContinuationError::InvalidOption { name: n, .. }) if *n == name),
+            "{name} = {value}: {r:?}"
         );
+    };
+    for factor in [0.5, f64::NAN, f64::INFINITY] {
+        let location = LocationOptions {
+            bracket_tolerance_factor: factor,
+            ..LocationOptions::default()
+        };
+        refused(location, "location.bracket_tolerance_factor", factor);
     }
     for factor in [0.0, -1e-3, 2.0, f64::NAN] {
-        let r = Continuation::new(&p, options(Scheme::Order6))
-            .quiet(true)
-            .location(LocationOptions {
-                refinement_factor: factor,
-                ..LocationOptions::default()
-            })
-            .run(&start, predictor_corrector(3));
-        assert!(
-            matches!(
-                r,
-                Err(ContinuationError::InvalidOption {
-                    name: "location.refinement_factor",
-                    ..
-                })
-            ),
-            "{factor}: {r:?}"
-        );
+        let location = LocationOptions {
+            refinement_factor: factor,
+            ..LocationOptions::default()
+        };
+        refused(location, "location.refinement_factor", factor);
     }
 }
 
