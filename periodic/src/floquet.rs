@@ -18,10 +18,11 @@ use crate::vector_field::VectorField;
 pub struct Floquet {
     /// M, n × n column-major.
     pub monodromy: Vec<f64>,
-    /// The eigenvalues of M by decreasing modulus.
+    /// The multipliers by decreasing modulus: the trivial one, q·M q
+    /// along the orbit's direction q = f(x(0), λ)/|f|, and the others from
+    /// M with q deflated (see [`floquet`]).
     pub multipliers: Vec<Complex>,
-    /// Index in `multipliers` of the trivial multiplier (the one closest
-    /// to 1, the direction along the orbit).
+    /// Index in `multipliers` of the trivial multiplier.
     pub trivial: usize,
 }
 
@@ -122,6 +123,17 @@ pub(crate) fn transfer(
 
 /// The monodromy matrix and Floquet multipliers of `orbit`, a solution of
 /// `problem`, from its condensed collocation system.
+///
+/// In an orthonormal basis (q, W) whose first vector is the flow's exact
+/// trivial eigenvector q = f(x(0), λ)/|f|, M = [a bᵀ; c D], where c is
+/// only the discretization's error. The trivial multiplier is a = q·M q,
+/// and the others are the eigenvalues of the Schur complement
+/// S = D − c bᵀ / a. M's own eigenvalues would do where the trivial
+/// multiplier is isolated, but as a nontrivial multiplier μ approaches 1
+/// (a fold of cycles) the two coalesce, and μ's sensitivity to the
+/// discretization error grows like 1/|μ − 1|. S has no such coupling, and
+/// det S = det M / a keeps the product of the nontrivial multipliers at
+/// Liouville's exp(∮ tr f_x) as M's determinant does.
 pub fn floquet<F: VectorField>(
     problem: &AutoDiff<PeriodicOrbit<F>>,
     orbit: &Solution,
@@ -141,24 +153,69 @@ pub fn floquet<F: VectorField>(
             )));
         }
     }
-    let values = monodromy.as_ref().eigenvalues().map_err(|e| {
-        PeriodicError::Floquet(format!("eigenvalues of the monodromy matrix: {e:?}"))
+    let (trivial_multiplier, complement) = deflate(problem.inner(), orbit, &monodromy)?;
+    let values = complement.as_ref().eigenvalues().map_err(|e| {
+        PeriodicError::Floquet(format!(
+            "eigenvalues of the deflated monodromy matrix: {e:?}"
+        ))
     })?;
     let mut multipliers: Vec<Complex> = values.iter().map(|&z| Complex::from(z)).collect();
+    multipliers.push(Complex {
+        re: trivial_multiplier,
+        im: 0.0,
+    });
     multipliers.sort_by(|a, b| b.modulus().total_cmp(&a.modulus()));
     let trivial = multipliers
         .iter()
-        .enumerate()
-        .min_by(|(_, a), (_, b)| {
-            (a.re - 1.0)
-                .hypot(a.im)
-                .total_cmp(&(b.re - 1.0).hypot(b.im))
-        })
-        .map(|(i, _)| i)
-        .ok_or_else(|| PeriodicError::Floquet("no multipliers".into()))?;
+        .position(|m| m.im == 0.0 && m.re.to_bits() == trivial_multiplier.to_bits())
+        .ok_or_else(|| PeriodicError::Floquet("no trivial multiplier".into()))?;
     Ok(Floquet {
         monodromy: (0..n * n).map(|e| monodromy[(e % n, e / n)]).collect(),
         multipliers,
         trivial,
     })
+}
+
+/// The trivial multiplier a = q·M q and the Schur complement
+/// S = D − c bᵀ / a of M = [a bᵀ; c D] in the basis of the reflection
+/// H = I − 2 v vᵀ / vᵀv, v = q + sign(q₁) e₁, whose first column is ∓q
+/// (H M H, with the sign squared away).
+fn deflate<F: VectorField>(
+    problem: &PeriodicOrbit<F>,
+    orbit: &Solution,
+    monodromy: &Mat<f64>,
+) -> Result<(f64, Mat<f64>), PeriodicError> {
+    let n = monodromy.nrows();
+    let mut v = vec![0.0; n];
+    problem
+        .field()
+        .eval(&orbit.node(0)[..n], orbit.lambda, &mut v)
+        .map_err(|e| PeriodicError::Floquet(format!("the vector field at x(0): {e}")))?;
+    let norm = v.iter().map(|c| c * c).sum::<f64>().sqrt();
+    if !(norm > 0.0 && norm.is_finite()) {
+        return Err(PeriodicError::Floquet(format!(
+            "the orbit's direction f(x(0), λ) has norm {norm:e}: no trivial direction to deflate"
+        )));
+    }
+    for c in &mut v {
+        *c /= norm;
+    }
+    v[0] += if v[0] < 0.0 { -1.0 } else { 1.0 };
+    let vv: f64 = v.iter().map(|c| c * c).sum();
+    let reflection = Mat::<f64>::from_fn(n, n, |i, j| {
+        f64::from(u8::from(i == j)) - 2.0 * v[i] * v[j] / vv
+    });
+    let m = &reflection * monodromy * &reflection;
+    let trivial = m[(0, 0)];
+    if !(trivial.abs() > 0.0 && trivial.is_finite()) {
+        return Err(PeriodicError::Floquet(format!(
+            "the trivial multiplier q·M q is {trivial:e}"
+        )));
+    }
+    Ok((
+        trivial,
+        Mat::from_fn(n - 1, n - 1, |i, j| {
+            m[(i + 1, j + 1)] - m[(i + 1, 0)] * m[(0, j + 1)] / trivial
+        }),
+    ))
 }

@@ -45,6 +45,37 @@ fn stuart_landau_orbit_period_and_multipliers_are_the_closed_forms() {
     assert!((det - exact).abs() < 1e-8);
 }
 
+/// The two orbits 10⁻³ in r² either side of the fold of cycles, where the
+/// nontrivial multiplier is within 10⁻² of the trivial one and M's own
+/// eigenvalues would amplify the discretization error by 1/|1 − 2r²| =
+/// 500: both multipliers are as accurate as far from the fold, and on
+/// the right side of 1.
+#[test]
+fn next_to_the_fold_of_cycles_the_multipliers_keep_their_accuracy() {
+    let options = SolverOptions::with_tolerance(Scheme::Order6, 1e-8);
+    for side in [-1.0, 1.0] {
+        let r2 = 0.5 + side * 1e-3;
+        let lambda = r2 * r2 - r2;
+        let guess = circle(f64::sqrt(r2), FoldOfCycles::period(r2), 200);
+        let problem = AutoDiff::new(PeriodicOrbit::new(FoldOfCycles, &guess).unwrap());
+        let start = problem.inner().initial_guess(&guess).unwrap();
+        let orbit = solve(&problem, lambda, start, &options).unwrap();
+        let x = orbit.node(0);
+        let radius2 = x[0] * x[0] + x[1] * x[1];
+        assert!((radius2 - r2).abs() < 1e-8, "r² = {radius2} against {r2}");
+        let fl = floquet(&problem, &orbit, &options).unwrap();
+        assert!(fl.trivial_error() < 1e-8, "{:?}", fl.multipliers);
+        let mu = fl.nontrivial().next().unwrap();
+        let exact = FoldOfCycles::multiplier(radius2);
+        // The branch test's bound, met there at every orbit.
+        assert!(
+            mu.im == 0.0 && (mu.re - exact).abs() < 1e-7 * exact.max(1.0),
+            "r² = {r2}: μ = {mu:?}, exact {exact}"
+        );
+        assert_eq!(fl.is_stable(), r2 > 0.5);
+    }
+}
+
 /// From the stable orbit at λ = −0.01, down through the fold of cycles
 /// at λ = −1/4 and up the unstable branch: every orbit, period and
 /// multiplier on the closed-form curve, the fold located, stability lost
