@@ -41,14 +41,16 @@ pub struct PredictorCorrectorOptions {
     /// σ_i, the steplength's increase after fast convergence (C.27).
     /// Default 2.
     pub step_increase: f64,
-    /// K, the most Newton corrections (C.24) per predictor. Default 5.
+    /// K, the most Newton corrections (C.24) per predictor. Default 0.
     ///
     /// K = 0 (with `polish`) makes no corrections: the polish (C.35), Newton
     /// on the sweep problem from the predictor itself, corrects the point,
     /// as AUTO-07p's pseudo-arclength Newton does, and its Newton iterations
     /// on its first mesh count as the corrections for `fast_corrections`.
     /// A step then factors about once where the corrector and the polish
-    /// factor once each.
+    /// factor once each; the polish's point is the same. The paper's K = 5
+    /// runs the corrector first, and without the polish K must be at least
+    /// 1.
     pub max_corrections: usize,
     /// k_fast: convergence in at most this many corrections increases the
     /// steplength. Default 3.
@@ -76,7 +78,7 @@ impl Default for PredictorCorrectorOptions {
             max_step: 0.5,
             step_reduction: 0.25,
             step_increase: 2.0,
-            max_corrections: 5,
+            max_corrections: 0,
             fast_corrections: 3,
             correction_tolerance: 1e-3,
             direction: Direction::Forward,
@@ -113,7 +115,7 @@ impl PredictorCorrectorOptions {
             return bad(
                 "max_corrections",
                 0.0,
-                "K = 0 corrects by the polish alone, so it needs polish = true",
+                "K = 0 (the default) corrects by the polish alone: with polish = false set K ≥ 1 (the paper's K = 5)",
             );
         }
         if self.fast_corrections == 0

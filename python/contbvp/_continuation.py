@@ -322,7 +322,8 @@ def continuation(
     options : dict, optional
         Further options of the algorithm by their Rust names
         (``PredictorCorrectorOptions`` or ``SweepOptions``), e.g.
-        ``{"polish": False}``; an unknown name is a ValueError.
+        ``{"polish": False, "max_corrections": 5}``; an unknown name is a
+        ValueError.
     verbose : bool
         Progress lines on stderr.
 

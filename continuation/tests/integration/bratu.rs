@@ -227,6 +227,7 @@ fn unpolished_points_lie_on_the_branch() {
             Algorithm::PredictorCorrector(PredictorCorrectorOptions {
                 max_steps: 30,
                 polish: false,
+                max_corrections: 5,
                 correction_tolerance: 1e-5,
                 ..PredictorCorrectorOptions::default()
             }),
@@ -332,9 +333,10 @@ fn a_users_uncounted_component_stays_uncounted_along_the_branch() {
     assert!(counted > 2.0, "counted: up to {counted:.2}× Bratu's mesh");
 }
 
-/// Algorithm 1 without corrections (K = 0): the polish corrects each
-/// predictor itself. Both schemes find the fold within the tolerance and
-/// the user points at λ = 2 on both branches, as with the corrector.
+/// Algorithm 1 without corrections (K = 0, the default): the polish
+/// corrects each predictor itself. Both schemes find the fold within the
+/// tolerance and the user points at λ = 2 on both branches, as with the
+/// paper's K = 5 corrections before the polish.
 #[test]
 fn the_polish_alone_corrects_the_predictor() {
     for scheme in [Scheme::Order4, Scheme::Order6] {
@@ -348,7 +350,15 @@ fn the_polish_alone_corrects_the_predictor() {
         );
         let label = format!("K = 0 {scheme:?}");
         let (lo, hi) = check_branch(&polish_only, &label);
-        let (lo_c, hi_c) = check_branch(&run_pac(scheme), &format!("K = 5 {scheme:?}"));
+        let corrected = run(
+            scheme,
+            Algorithm::PredictorCorrector(PredictorCorrectorOptions {
+                max_steps: 30,
+                max_corrections: 5,
+                ..PredictorCorrectorOptions::default()
+            }),
+        );
+        let (lo_c, hi_c) = check_branch(&corrected, &format!("K = 5 {scheme:?}"));
         assert!((lo - lo_c).abs() < 1e-6 * lo_c, "{label}: lower u'(0)");
         assert!((hi - hi_c).abs() < 1e-6 * hi_c, "{label}: upper u'(0)");
     }
