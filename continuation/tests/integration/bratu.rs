@@ -340,27 +340,21 @@ fn a_users_uncounted_component_stays_uncounted_along_the_branch() {
 #[test]
 fn the_polish_alone_corrects_the_predictor() {
     for scheme in [Scheme::Order4, Scheme::Order6] {
-        let polish_only = run(
-            scheme,
-            Algorithm::PredictorCorrector(PredictorCorrectorOptions {
-                max_steps: 30,
-                max_corrections: 0,
-                ..PredictorCorrectorOptions::default()
-            }),
-        );
-        let label = format!("K = 0 {scheme:?}");
-        let (lo, hi) = check_branch(&polish_only, &label);
-        let corrected = run(
-            scheme,
-            Algorithm::PredictorCorrector(PredictorCorrectorOptions {
-                max_steps: 30,
-                max_corrections: 5,
-                ..PredictorCorrectorOptions::default()
-            }),
-        );
-        let (lo_c, hi_c) = check_branch(&corrected, &format!("K = 5 {scheme:?}"));
-        assert!((lo - lo_c).abs() < 1e-6 * lo_c, "{label}: lower u'(0)");
-        assert!((hi - hi_c).abs() < 1e-6 * hi_c, "{label}: upper u'(0)");
+        let corrections = |k: usize| {
+            let branch = run(
+                scheme,
+                Algorithm::PredictorCorrector(PredictorCorrectorOptions {
+                    max_steps: 30,
+                    max_corrections: k,
+                    ..PredictorCorrectorOptions::default()
+                }),
+            );
+            check_branch(&branch, &format!("K = {k} {scheme:?}"))
+        };
+        let (lo, hi) = corrections(0);
+        let (lo_c, hi_c) = corrections(5);
+        assert!((lo - lo_c).abs() < 1e-6 * lo_c, "{scheme:?}: lower u'(0)");
+        assert!((hi - hi_c).abs() < 1e-6 * hi_c, "{scheme:?}: upper u'(0)");
     }
 }
 
