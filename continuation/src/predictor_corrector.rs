@@ -56,12 +56,13 @@ pub struct PredictorCorrectorOptions {
     /// steplength. Default 3.
     pub fast_corrections: usize,
     /// γ of the convergence test (C.25): the correction relative to the
-    /// predictor. Default 1e-3.
+    /// predictor. Default 1e-3; unused at K = 0.
     pub correction_tolerance: f64,
     /// d, the direction of the first tangent (lines 8-10). Default
     /// [`Direction::Forward`], λ increasing.
     pub direction: Direction,
-    /// Polish the converged corrector by solving (C.35) (lines 20-21).
+    /// Polish the converged corrector (at K = 0 the predictor itself) by
+    /// solving (C.35) (lines 20-21).
     /// Default true: the stored point is then a collocation solution with
     /// its own error estimate and adapted mesh; without polishing it is the
     /// Newton iterate y_{k+1}^c on the finest mesh of its terms with a cubic
