@@ -318,7 +318,11 @@ fn attempt(
     };
     // Line 14, the tangent predictor (C.22).
     let mut iterate = Combination::predictor(base, base.lambda, t, sigma);
-    let norm1 = match iterate.norm() {
+    // (C.25)'s reference size, which K = 0 never reads.
+    let norm1 = match (options.max_corrections > 0)
+        .then(|| iterate.norm())
+        .transpose()
+    {
         Ok(v) => v,
         Err(e) => return work.failed(e),
     };
@@ -336,7 +340,7 @@ fn attempt(
                 };
                 iterate.push(1.0, dy.function, dl);
                 // (C.25).
-                if dn / norm1 < options.correction_tolerance {
+                if norm1.is_some_and(|size| dn / size < options.correction_tolerance) {
                     converged = Some(k);
                     break;
                 }
