@@ -336,9 +336,10 @@ def continuation(
     Notes
     -----
     Jacobians are central finite differences. The continuation's augmented
-    problems evaluate ``fun`` one point at a time (one call with ``m = 1``
-    per collocation point), so a continuation costs more Python calls than
-    a solve does.
+    problems pass ``fun``'s batched calls through (one call per pass over a
+    mesh, as a solve makes), and the rest of a step (tangents, inner
+    products, event values) makes calls of its own: a step costs a few
+    solves' worth of calls.
     """
     x, y = check_mesh_and_guess(x, y)
     p, with_params = check_params(p)
