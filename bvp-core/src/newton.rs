@@ -3,8 +3,9 @@
 //!
 //! A trial step x + t·Δx is accepted when the simplified Newton correction
 //! at the trial point, computed with the current factorization, contracts:
-//! ‖Δx̄‖ ≤ (1 − t/4)‖Δx‖. Entries are scaled by atol + rtol·|x| so that 1 is
-//! the error tolerance. The contraction factor θ = ‖Δx̄‖/‖Δx‖ of full steps
+//! ‖Δx̄‖ ≤ (1 − t/4)‖Δx‖. Entries are scaled by atol + rtol·|x| (|x| the
+//! component's magnitude around the node, see [`Scale`]) so that 1 is the
+//! error tolerance. The contraction factor θ = ‖Δx̄‖/‖Δx‖ of full steps
 //! decides Jacobian reuse (θ small) and stagnation (θ near 1 repeatedly).
 //!
 //! θ and the damping predictions use the scaled root-mean-square norm, as
@@ -32,20 +33,31 @@ pub(crate) struct NewtonReport {
 /// tiny atol) cannot be resolved below it, however many iterations run.
 pub(crate) const NOISE_ULPS: f64 = 1e3;
 
-/// Weights of the scaled norms: 1/(atol + rtol·max(|x|, |x + Δx|)) per
-/// entry, as Deuflhard's NLEQ codes scale by the larger of the old and new
-/// iterate, so that a component starting at zero (a costate, a multiplier)
-/// is measured against the size it is moving to rather than against atol.
-/// Entries are reduced by the rounding-noise level NOISE_ULPS·ε·max|x|.
+/// Weights of the scaled norms: per nodal entry 1/(atol + rtol·m), m the
+/// largest magnitude of the entry's component at the node and its two
+/// neighbours, in the iterate x and in the step's end x + Δx; per
+/// parameter the same with its own two values. The error control holds a
+/// component to atol + rtol·(its largest magnitude on the interval), and
+/// Newton measures its corrections on that scale: with the pointwise |x|,
+/// a component crossing zero at a node weighs that entry by nearly
+/// 1/atol, and its corrections there decide the damping and the
+/// convergence test (the periodic Duffing case from y = 0 took damped
+/// step after damped step). The larger of the old and new iterate, as
+/// Deuflhard's NLEQ codes scale, measures a component starting at zero (a
+/// costate, a multiplier) against the size it is moving to. Entries are
+/// reduced by the rounding-noise level NOISE_ULPS·ε·max|x|.
 pub(crate) struct Scale {
+    /// Components per node.
+    n: usize,
     y: Vec<f64>,
     params: Vec<f64>,
     noise: f64,
 }
 
 impl Scale {
-    pub fn new(x: &Iterate) -> Self {
+    pub fn new(x: &Iterate, n: usize) -> Self {
         Self {
+            n,
             y: vec![0.0; x.y.len()],
             params: vec![0.0; x.params.len()],
             noise: 0.0,
@@ -54,13 +66,26 @@ impl Scale {
 
     /// Weights for the step from `x` along `dx`.
     pub fn update(&mut self, x: &Iterate, dx: &Iterate, opts: &SolverOptions) {
-        let fill = |w: &mut [f64], x: &[f64], d: &[f64]| {
-            for ((w, x), d) in w.iter_mut().zip(x).zip(d) {
-                *w = 1.0 / (opts.atol + opts.rtol * x.abs().max((x + d).abs()));
+        let weight = |m: f64| 1.0 / (opts.atol + opts.rtol * m);
+        let n = self.n;
+        let nodes = if n == 0 { 0 } else { x.y.len() / n };
+        let size = |i: usize| x.y[i].abs().max((x.y[i] + dx.y[i]).abs());
+        for c in 0..n {
+            // A window over nodes k − 1, k, k + 1 of component c.
+            let (mut before, mut here) = (0.0f64, if nodes > 0 { size(c) } else { 0.0 });
+            for k in 0..nodes {
+                let after = if k + 1 < nodes {
+                    size((k + 1) * n + c)
+                } else {
+                    0.0
+                };
+                self.y[k * n + c] = weight(before.max(here).max(after));
+                (before, here) = (here, after);
             }
-        };
-        fill(&mut self.y, &x.y, &dx.y);
-        fill(&mut self.params, &x.params, &dx.params);
+        }
+        for ((w, v), d) in self.params.iter_mut().zip(&x.params).zip(&dx.params) {
+            *w = weight(v.abs().max((v + d).abs()));
+        }
         let max =
             x.y.iter()
                 .chain(&x.params)
@@ -132,7 +157,7 @@ pub(crate) fn newton(
     colloc.solve(res, &mut dx)?;
 
     if problem.linearity() == Linearity::Linear {
-        let mut scale = Scale::new(x);
+        let mut scale = Scale::new(x, colloc.dims.n);
         scale.update(x, &dx, opts);
         let correction = scale.norm(&dx);
         history.push(NewtonRecord {
@@ -152,7 +177,7 @@ pub(crate) fn newton(
         });
     }
 
-    let mut scale = Scale::new(x);
+    let mut scale = Scale::new(x, colloc.dims.n);
     let mut damping = 1.0f64;
     let mut stagnant = 0usize;
     let mut damped = 0usize;
@@ -303,4 +328,36 @@ pub(crate) fn newton(
         history,
         failure: Some(NewtonFailure::IterationLimit),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scheme::Scheme;
+
+    /// A component crossing zero at a node is weighed there by its size
+    /// around the node, as the error control weighs it over the interval:
+    /// not by 1/atol. Each component has its own window, and a parameter
+    /// is weighed by its own two values.
+    #[test]
+    fn a_zero_crossing_is_weighed_by_its_neighbours() {
+        let opts = SolverOptions::with_tolerance(Scheme::Order6, 1e-8);
+        // Two components at four nodes: y₁ = 1, 0, −1, 0.5 and y₂ = 1e-3
+        // throughout; one parameter 0 moving to 2.
+        let x = Iterate {
+            y: vec![1.0, 1e-3, 0.0, 1e-3, -1.0, 1e-3, 0.5, 1e-3],
+            stages: Vec::new(),
+            params: vec![0.0],
+        };
+        let mut dx = x.zeros_like();
+        dx.params[0] = 2.0;
+        let mut scale = Scale::new(&x, 2);
+        scale.update(&x, &dx, &opts);
+        let weight = |m: f64| 1.0 / (opts.atol + opts.rtol * m);
+        let expected = [1.0, 1e-3, 1.0, 1e-3, 1.0, 1e-3, 1.0, 1e-3].map(weight);
+        for (k, (w, e)) in scale.y.iter().zip(expected).enumerate() {
+            assert!((w / e - 1.0).abs() < 1e-15, "entry {k}: {w} against {e}");
+        }
+        assert!((scale.params[0] / weight(2.0) - 1.0).abs() < 1e-15);
+    }
 }
