@@ -68,7 +68,7 @@ impl Scale {
     pub fn update(&mut self, x: &Iterate, dx: &Iterate, opts: &SolverOptions) {
         let weight = |m: f64| 1.0 / (opts.atol + opts.rtol * m);
         let n = self.n;
-        let nodes = if n == 0 { 0 } else { x.y.len() / n };
+        let nodes = x.y.len().checked_div(n).unwrap_or(0);
         let size = |i: usize| x.y[i].abs().max((x.y[i] + dx.y[i]).abs());
         for c in 0..n {
             // A window over nodes k − 1, k, k + 1 of component c.
