@@ -174,6 +174,14 @@ impl<F: VectorField> PeriodicOrbit<F> {
     /// The problem of `field`'s periodic orbits with `guess` as the phase
     /// reference.
     pub fn new(field: F, guess: &OrbitGuess) -> Result<Self, PeriodicError> {
+        // A scalar autonomous ODE has no periodic orbits but equilibria, and
+        // the Floquet multipliers need a direction besides the orbit's.
+        if field.dim() < 2 {
+            return Err(PeriodicError::InvalidOrbit(format!(
+                "a periodic orbit needs a field of dimension at least 2, not {}",
+                field.dim()
+            )));
+        }
         let reference = Reference::of_guess(guess, field.dim())?;
         Ok(Self {
             field,
@@ -288,5 +296,40 @@ impl<F: VectorField> AdFunctions for PeriodicOrbit<F> {
         g[n] = ya[n] * weight.recip();
         g[n + 1] = yb[n] * weight.recip();
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use bvp_core::{Evaluated, Scalar};
+
+    use super::*;
+
+    /// x' = 1 + 0·x: a scalar field.
+    struct Scalar1;
+
+    impl VectorField for Scalar1 {
+        fn dim(&self) -> usize {
+            1
+        }
+        fn eval<D: Scalar>(&self, x: &[D], _lambda: D, f: &mut [D]) -> Evaluated {
+            f[0] = x[0] * 0.0 + 1.0;
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_scalar_field_is_refused() {
+        let guess = OrbitGuess {
+            mesh: vec![0.0, 0.5, 1.0],
+            x: vec![0.0, 0.5, 0.0],
+            period: 1.0,
+        };
+        match PeriodicOrbit::new(Scalar1, &guess) {
+            Err(PeriodicError::InvalidOrbit(message)) => {
+                assert!(message.contains("dimension at least 2"), "{message}")
+            }
+            other => panic!("{:?}", other.map(|_| "an orbit problem")),
+        }
     }
 }
