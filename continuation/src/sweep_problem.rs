@@ -74,13 +74,20 @@ impl<'a> SweepProblem<'a> {
     /// in every evaluation on one mesh.
     fn along(&self, points: &Points<'_>) -> Result<Vec<f64>, PointError> {
         let n = self.dims.n;
+        // Sampled: the values that evaluating each point gives, with points
+        // in increasing order (as a pass's are) walking the meshes instead
+        // of searching them.
+        let base = self.base.sample(points.s());
+        let tangent = self.tangent.function.sample(points.s());
         let mut data = vec![0.0; points.len() * (2 * n + 1)];
-        for (&s, d) in points.s().iter().zip(data.chunks_exact_mut(2 * n + 1)) {
-            let (yj, rest) = d.split_at_mut(n);
-            let (v, vv) = rest.split_at_mut(n);
-            self.base.eval_into(s, yj);
-            self.tangent.function.eval_into(s, v);
-            vv[0] = dot(v, v);
+        for ((d, yj), v) in data
+            .chunks_exact_mut(2 * n + 1)
+            .zip(base.chunks_exact(n))
+            .zip(tangent.chunks_exact(n))
+        {
+            d[..n].copy_from_slice(yj);
+            d[n..2 * n].copy_from_slice(v);
+            d[2 * n] = dot(v, v);
         }
         Ok(data)
     }
