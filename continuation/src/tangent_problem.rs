@@ -210,15 +210,10 @@ impl<'a> TangentProblem<'a> {
     ) -> Result<(), PointError> {
         let lin = self.linearization;
         let n = self.dims.n;
-        let mut y = vec![0.0; s.len() * n];
+        // Sampled, as the sweep problem's base is (the same values).
+        let y = lin.point.sample(s);
         let mut v = vec![0.0; s.len() * n];
-        for (((yi, vi), si), xi) in y
-            .chunks_exact_mut(n)
-            .zip(v.chunks_exact_mut(n))
-            .zip(s)
-            .zip(x.chunks_exact(n + 1))
-        {
-            lin.point.eval_into(*si, yi);
+        for (vi, xi) in v.chunks_exact_mut(n).zip(x.chunks_exact(n + 1)) {
             vi.copy_from_slice(&xi[..n]);
         }
         let mut along = vec![0.0; s.len() * n];
