@@ -30,7 +30,7 @@ pub(crate) struct ErrorEstimate {
 /// Local indicators of the converged iterate `x`, over the components the
 /// problem's error control counts ([`crate::BvpFunctions::error_controlled`]);
 /// `ypp` is empty for the order-4 scheme. F at all quadrature points is
-/// one batch ([`crate::BvpFunctions::ode_batch`]).
+/// one batch ([`crate::BvpFunctions::ode_batch_controlled`]).
 pub(crate) fn estimate(
     problem: &dyn BvpProblem,
     colloc: &mut Collocation,
@@ -89,7 +89,7 @@ pub(crate) fn estimate(
         quad_f.fill(f64::NAN);
         let points = Points::with_min_len(quad_s, quad_y, n, min_len);
         problem
-            .ode_batch(points, &x.params, lambda, quad_f)
+            .ode_batch_controlled(points, &x.params, lambda, quad_f)
             .map_err(|e| point_error(Evaluation::Ode, quad_s, e))?;
         check_chunks(quad_f, n, n, Evaluation::Ode, |i| quad_s[i], min_len)?;
         let (quad_slope, quad_f) = (&*quad_slope, &*quad_f);

@@ -75,6 +75,15 @@ impl<P: BvpFunctions> BvpFunctions for FiniteDiff<P> {
     ) -> Result<(), PointError> {
         self.problem.ode_batch(points, p, lambda, f)
     }
+    fn ode_batch_controlled(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        f: &mut [f64],
+    ) -> Result<(), PointError> {
+        self.problem.ode_batch_controlled(points, p, lambda, f)
+    }
     fn linearity(&self) -> Linearity {
         self.problem.linearity()
     }

@@ -98,6 +98,22 @@ pub trait BvpFunctions: Sync {
         points.for_each(f, |s, y, out| self.ode(s, y, p, lambda, out))
     }
 
+    /// [`Self::ode_batch`] for the error indicators' pass, which reads only
+    /// the components that [`Self::error_controlled`] counts: the others
+    /// may be written as 0 instead of evaluated. The default evaluates
+    /// them all; a problem whose uncontrolled rows cost more than the rest
+    /// (continuation's accumulators, which evaluate the reference point
+    /// and tangent at every point) overrides it.
+    fn ode_batch_controlled(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        f: &mut [f64],
+    ) -> Result<(), PointError> {
+        self.ode_batch(points, p, lambda, f)
+    }
+
     /// Declares the problem linear; the default is nonlinear.
     fn linearity(&self) -> Linearity {
         Linearity::Nonlinear
@@ -629,6 +645,15 @@ impl<T: BvpFunctions + ?Sized> BvpFunctions for &T {
         f: &mut [f64],
     ) -> Result<(), PointError> {
         (**self).ode_batch(points, p, lambda, f)
+    }
+    fn ode_batch_controlled(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        f: &mut [f64],
+    ) -> Result<(), PointError> {
+        (**self).ode_batch_controlled(points, p, lambda, f)
     }
     fn linearity(&self) -> Linearity {
         (**self).linearity()

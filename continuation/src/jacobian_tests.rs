@@ -126,6 +126,23 @@ fn assert_batch_matches_points<A: BvpProblem>(a: &A, q: &[f64], lambda: f64) {
     let mut fs = vec![f64::NAN; s.len() * d.n];
     a.ode_ds_batch(points, q, lambda, &mut fs)
         .unwrap_or_else(|e| panic!("{}", e.source));
+    let mut controlled = vec![f64::NAN; s.len() * d.n];
+    a.ode_batch_controlled(points, q, lambda, &mut controlled)
+        .unwrap_or_else(|e| panic!("{}", e.source));
+    for (i, (full, part)) in f
+        .chunks_exact(d.n)
+        .zip(controlled.chunks_exact(d.n))
+        .enumerate()
+    {
+        for c in (0..d.n).filter(|&c| a.error_controlled(c)) {
+            assert_eq!(
+                full[c].to_bits(),
+                part[c].to_bits(),
+                "point {i}, component {c}"
+            );
+        }
+        assert!(part.iter().all(|v| v.is_finite()), "point {i}: {part:?}");
+    }
     for (i, (si, x)) in s.iter().zip(y.chunks_exact(d.n)).enumerate() {
         let mut one = vec![f64::NAN; d.n];
         a.ode(*si, x, q, lambda, &mut one)

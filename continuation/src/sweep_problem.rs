@@ -173,6 +173,25 @@ impl BvpFunctions for SweepProblem<'_> {
             },
         )
     }
+    /// The user's F; the accumulator's w row, outside the error control,
+    /// as 0 (it would evaluate the base and the tangent at every
+    /// quadrature point).
+    fn ode_batch_controlled(
+        &self,
+        points: Points<'_>,
+        q: &[f64],
+        _sigma: f64,
+        f: &mut [f64],
+    ) -> Result<(), PointError> {
+        let (n, np) = (self.dims.n, self.dims.n_params);
+        let mut batch = self.gathered(&points)?;
+        batch.eval_f(self.problem, &points, &q[..np], q[np])?;
+        for (out, user) in f.chunks_exact_mut(n + 1).zip(batch.f.chunks_exact(n)) {
+            out[..n].copy_from_slice(user);
+            out[n] = 0.0;
+        }
+        Ok(())
+    }
     fn bc(&self, xa: &[f64], xb: &[f64], q: &[f64], sigma: f64, r: &mut [f64]) -> Evaluated {
         let (n, np) = (self.dims.n, self.dims.n_params);
         let m = n + np;
