@@ -92,6 +92,15 @@ impl<'a> SweepProblem<'a> {
         Ok(data)
     }
 
+    /// A pooled batch holding the user's F at `points` (the user's y
+    /// there, see [`Self::gathered`]), with p and λ from q.
+    fn user_f(&self, points: &Points<'_>, q: &[f64]) -> Result<Taken<'_, Batch>, PointError> {
+        let np = self.dims.n_params;
+        let mut batch = self.gathered(points)?;
+        batch.eval_f(self.problem, points, &q[..np], q[np])?;
+        Ok(batch)
+    }
+
     /// A pooled batch holding the user's y at `points` (the first n of
     /// each point's n + 1 unknowns).
     fn gathered(&self, points: &Points<'_>) -> Result<Taken<'_, Batch>, PointError> {
@@ -159,10 +168,8 @@ impl BvpFunctions for SweepProblem<'_> {
         sigma: f64,
         f: &mut [f64],
     ) -> Result<(), PointError> {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let mut batch = self.gathered(&points)?;
-        batch.eval_f(self.problem, &points, &q[..np], q[np])?;
-        let batch = &*batch;
+        let n = self.dims.n;
+        let batch = &*self.user_f(&points, q)?;
         self.along.each_point(
             &points,
             f,
@@ -183,9 +190,8 @@ impl BvpFunctions for SweepProblem<'_> {
         _sigma: f64,
         f: &mut [f64],
     ) -> Result<(), PointError> {
-        let (n, np) = (self.dims.n, self.dims.n_params);
-        let mut batch = self.gathered(&points)?;
-        batch.eval_f(self.problem, &points, &q[..np], q[np])?;
+        let n = self.dims.n;
+        let batch = self.user_f(&points, q)?;
         for (out, user) in f.chunks_exact_mut(n + 1).zip(batch.f.chunks_exact(n)) {
             out[..n].copy_from_slice(user);
             out[n] = 0.0;
@@ -216,13 +222,11 @@ impl BvpProblem for SweepProblem<'_> {
         sigma: f64,
         out: &mut [f64],
     ) -> Result<(), PointError> {
-        let (n, np) = (self.dims.n, self.dims.n_params);
+        let n = self.dims.n;
         let na = n + 1;
         ode_ds_central_difference(&points, out, |s, f| {
             let shifted = Points::new(s, points.y(), na);
-            let mut batch = self.gathered(&shifted)?;
-            batch.eval_f(self.problem, &shifted, &q[..np], q[np])?;
-            let batch = &*batch;
+            let batch = &*self.user_f(&shifted, q)?;
             shifted.for_each_indexed(f, |i, s, x, chunk| {
                 let sc = &mut *self.scratch.take();
                 self.base.eval_into(s, &mut sc.yj);
