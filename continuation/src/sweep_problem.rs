@@ -212,9 +212,10 @@ impl BvpFunctions for SweepProblem<'_> {
 
 impl BvpProblem for SweepProblem<'_> {
     /// The central difference of F in s, from two batched evaluations at
-    /// the shifted points, term for term the per-point default (which
-    /// would call the user's F point by point); past the point cache,
-    /// whose sets the shifted points would push out.
+    /// the shifted points (the user's F, and the base and the tangent
+    /// sampled there for the w row), term for term the per-point default
+    /// (which would call the user's F point by point); past the point
+    /// cache, whose sets the shifted points would push out.
     fn ode_ds_batch(
         &self,
         points: Points<'_>,
@@ -227,12 +228,11 @@ impl BvpProblem for SweepProblem<'_> {
         ode_ds_central_difference(&points, out, |s, f| {
             let shifted = Points::new(s, points.y(), na);
             let batch = &*self.user_f(&shifted, q)?;
-            shifted.for_each_indexed(f, |i, s, x, chunk| {
-                let sc = &mut *self.scratch.take();
-                self.base.eval_into(s, &mut sc.yj);
-                self.tangent.function.eval_into(s, &mut sc.v);
+            let along = self.along(&shifted)?;
+            shifted.for_each_indexed(f, |i, _, x, chunk| {
+                let at = &along[i * (2 * n + 1)..(i + 1) * (2 * n + 1)];
                 chunk[..n].copy_from_slice(&batch.f[i * n..(i + 1) * n]);
-                chunk[n] = self.w_row(x, q, sigma, &sc.yj, &sc.v);
+                chunk[n] = self.w_row(x, q, sigma, &at[..n], &at[n..2 * n]);
                 Ok(())
             })
         })
