@@ -5,7 +5,7 @@
 //! log-log fit are in the driver binary `scaling`.
 //!
 //! ```text
-//! cargo bench -p contbvp-benches --features criterion --bench scaling
+//! cargo bench -p contbvp-benches --bench scaling
 //! ```
 
 use std::hint::black_box;

@@ -8,7 +8,7 @@
 //! benchmark, outside the timing loop.
 //!
 //! ```text
-//! cargo bench -p contbvp-benches --features criterion --bench standard_set
+//! cargo bench -p contbvp-benches --bench standard_set
 //! ```
 
 use std::hint::black_box;
