@@ -101,19 +101,27 @@ pub(crate) fn check_chunks(
     s: impl Fn(usize) -> f64,
     min_len: usize,
 ) -> Result<(), SolveError> {
-    let bad = |chunk: &[f64]| chunk[..checked].iter().position(|v| !v.is_finite());
     let first = values
         .par_chunks(len.max(1))
         .with_min_len(min_len)
-        .position_first(|chunk| bad(chunk).is_some());
+        .position_first(|chunk| !all_finite(&chunk[..checked]));
     match first {
         Some(k) => Err(SolveError::NonFinite {
             evaluation,
             s: s(k),
-            component: bad(&values[k * len..]).unwrap_or_default(),
+            component: values[k * len..k * len + checked]
+                .iter()
+                .position(|v| !v.is_finite())
+                .unwrap_or_default(),
         }),
         None => Ok(()),
     }
+}
+
+/// Whether every value is finite. The values almost always are, and a
+/// scan without an early exit vectorizes.
+fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(true, |ok, v| ok & v.is_finite())
 }
 
 fn check_finite(values: &[f64], evaluation: Evaluation, s: f64) -> Result<(), SolveError> {
@@ -858,5 +866,41 @@ pub(crate) fn linear_error(e: LinearSolveError, intervals: usize) -> SolveError 
             last: None,
         },
         LinearSolveError::Internal(detail) => SolveError::LinearAlgebra { intervals, detail },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The first non-finite checked entry, in chunk order, gives its chunk's
+    /// point and its component; entries past `checked` are not looked at,
+    /// on the calling thread or in pool tasks.
+    #[test]
+    fn the_first_non_finite_entry_is_reported_with_its_point() {
+        let mut values = vec![1.0; 12];
+        values[3] = f64::NAN;
+        values[4 + 2] = f64::INFINITY;
+        values[8] = f64::NAN;
+        let at = |k: usize| 0.5 * k as f64;
+        for min_len in [usize::MAX, 1] {
+            match check_chunks(&values, 4, 3, Evaluation::Ode, at, min_len) {
+                Err(SolveError::NonFinite {
+                    evaluation: Evaluation::Ode,
+                    s,
+                    component: 2,
+                }) => assert_eq!(s, 0.5),
+                other => panic!("expected chunk 1's component 2, got {other:?}"),
+            }
+        }
+        values[4 + 2] = 1.0;
+        match check_chunks(&values, 4, 3, Evaluation::Ode, at, 1) {
+            Err(SolveError::NonFinite { s, component, .. }) => {
+                assert_eq!((s, component), (1.0, 0));
+            }
+            other => panic!("expected chunk 2's component 0, got {other:?}"),
+        }
+        values[8] = 0.0;
+        assert!(check_chunks(&values, 4, 3, Evaluation::Ode, at, usize::MAX).is_ok());
     }
 }
