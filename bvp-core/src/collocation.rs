@@ -376,7 +376,48 @@ impl Collocation {
                 }
             }
         }
-        let last = big_n * n;
+        self.boundary_residual(problem, it, lambda, res)
+    }
+
+    /// F at the nodes and the boundary residual: what the solution of a
+    /// converged iterate needs (its slopes at the nodes, the boundary
+    /// check), without F at the interior stages. The collocation parts of
+    /// `res` are set to NaN, since they would not be those of `it`.
+    pub fn node_residual(
+        &mut self,
+        problem: &dyn BvpProblem,
+        it: &Iterate,
+        lambda: f64,
+        res: &mut Residual,
+    ) -> Result<(), SolveError> {
+        let n = self.dims.n;
+        let nodes = self.gather(it, true);
+        let (point_s, point_y) = (&self.point_s[..nodes], &self.point_y[..nodes * n]);
+        let node_f = &mut self.point_f[..nodes * n];
+        node_f.fill(f64::NAN);
+        let failed = self.gates.run(Pass::Residual, |min_len| {
+            let points = Points::with_min_len(point_s, point_y, n, min_len);
+            problem.ode_batch(points, &it.params, lambda, node_f).err()
+        });
+        if let Some(e) = failed {
+            return Err(point_error(Evaluation::Ode, point_s, e));
+        }
+        check_chunks(node_f, n, n, Evaluation::Ode, |k| point_s[k], usize::MAX)?;
+        res.node.fill(f64::NAN);
+        res.interior.fill(f64::NAN);
+        self.boundary_residual(problem, it, lambda, res)
+    }
+
+    /// G(y(a), y(b), p, λ) into `res.bc`.
+    fn boundary_residual(
+        &self,
+        problem: &dyn BvpProblem,
+        it: &Iterate,
+        lambda: f64,
+        res: &mut Residual,
+    ) -> Result<(), SolveError> {
+        let n = self.dims.n;
+        let last = self.intervals() * n;
         res.bc.fill(f64::NAN);
         problem
             .bc(
@@ -872,6 +913,59 @@ pub(crate) fn linear_error(e: LinearSolveError, intervals: usize) -> SolveError 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::closures::from_closures;
+    use crate::threading::Threading;
+
+    /// The nodes' F and the boundary residual of `node_residual` are the
+    /// full residual's, bit for bit, and the collocation parts it does not
+    /// compute are NaN rather than stale.
+    #[test]
+    fn the_node_residual_is_the_residual_at_the_nodes() {
+        let dims = Dims { n: 2, n_params: 0 };
+        let problem = from_closures(
+            dims,
+            (0.0, 1.0),
+            |s: f64, y: &[f64], _p: &[f64], l: f64, f: &mut [f64]| {
+                f[0] = y[1];
+                f[1] = -l * y[0].exp() + s;
+            },
+            |ya: &[f64], yb: &[f64], _p: &[f64], _l: f64, g: &mut [f64]| {
+                g[0] = ya[0] - 0.1;
+                g[1] = yb[0] + 0.2;
+            },
+        );
+        for scheme in [Scheme::Order4, Scheme::Order6] {
+            let mesh = vec![0.0, 0.3, 0.5, 1.0];
+            let mut colloc = Collocation::new(
+                dims,
+                scheme,
+                mesh.clone(),
+                Gates::new(Threading::Sequential),
+            )
+            .expect("a workspace");
+            let value = |k: usize| 0.1 + 0.05 * k as f64;
+            let it = Iterate {
+                y: (0..2 * mesh.len()).map(value).collect(),
+                stages: (0..2 * 3 * scheme.interior_stages())
+                    .map(|k| value(k + 7))
+                    .collect(),
+                params: vec![],
+            };
+            let mut full = Residual::new(dims, 3, scheme);
+            colloc
+                .residual(&problem, &it, 1.5, &mut full)
+                .expect("the residual");
+            let node_f = colloc.node_f().to_vec();
+            colloc.point_f.fill(0.0);
+            let mut nodes = Residual::new(dims, 3, scheme);
+            colloc
+                .node_residual(&problem, &it, 1.5, &mut nodes)
+                .expect("the node residual");
+            assert_eq!(colloc.node_f(), &node_f[..]);
+            assert_eq!(nodes.bc, full.bc);
+            assert!(nodes.node.iter().chain(&nodes.interior).all(|v| v.is_nan()));
+        }
+    }
 
     /// The first non-finite checked entry, in chunk order, gives its chunk's
     /// point and its component; entries past `checked` are not looked at,

@@ -167,7 +167,7 @@ pub(crate) fn newton(
         });
         trial.set_combination(x, 1.0, &dx);
         std::mem::swap(x, &mut trial);
-        colloc.residual(problem, x, lambda, res)?;
+        colloc.node_residual(problem, x, lambda, res)?;
         stats.residual_evaluations += 1;
         stats.newton_iterations += 1;
         return Ok(NewtonReport {
@@ -200,7 +200,7 @@ pub(crate) fn newton(
         if norm_dx <= tol {
             trial.set_combination(x, 1.0, &dx);
             std::mem::swap(x, &mut trial);
-            colloc.residual(problem, x, lambda, res)?;
+            colloc.node_residual(problem, x, lambda, res)?;
             stats.residual_evaluations += 1;
             if res.bc_norm() <= opts.bc_tol {
                 return Ok(NewtonReport {
@@ -216,6 +216,8 @@ pub(crate) fn newton(
                     failure: Some(NewtonFailure::JacobianLimit),
                 });
             }
+            colloc.residual(problem, x, lambda, res)?;
+            stats.residual_evaluations += 1;
             colloc.linearize(problem, x, lambda)?;
             jacobians += 1;
             stats.jacobian_evaluations += 1;
@@ -271,7 +273,7 @@ pub(crate) fn newton(
         if damping >= 1.0 && norm_bar <= tol {
             trial.set_combination(x, 1.0, &dx_bar);
             std::mem::swap(x, &mut trial);
-            colloc.residual(problem, x, lambda, res)?;
+            colloc.node_residual(problem, x, lambda, res)?;
             stats.residual_evaluations += 1;
             if res.bc_norm() <= opts.bc_tol {
                 return Ok(NewtonReport {
@@ -280,6 +282,10 @@ pub(crate) fn newton(
                     failure: None,
                 });
             }
+            // The boundary conditions are not met yet: Newton goes on
+            // from x, with its whole residual.
+            colloc.residual(problem, x, lambda, res)?;
+            stats.residual_evaluations += 1;
         }
         if damping >= 1.0 && theta >= 0.9 {
             stagnant += 1;

@@ -6,10 +6,12 @@
 //! scipy JSON written by `benches/scipy/run.sh` and prints the table.
 //!
 //! ```text
-//! cargo run --release -p contbvp-benches --bin compare [-- SCIPY_JSON [OUT_JSON]]
+//! cargo run --release -p contbvp-benches --bin compare [-- [--reps K] SCIPY_JSON [OUT_JSON]]
 //! ```
 //!
-//! Without a scipy file only our side is printed.
+//! Without a scipy file only our side is printed. `--reps K` times exactly
+//! K calls of every case instead of as many as half a second allows, so
+//! that instruction counts (callgrind) of two builds compare the same work.
 
 use std::error::Error;
 use std::path::PathBuf;
@@ -19,7 +21,21 @@ use contbvp_benches::{best_of, scheme_name, Case, Message, RustRow, ScipyReport,
 
 fn main() -> Result<(), Box<dyn Error>> {
     let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let mut args = std::env::args().skip(1);
+    let mut args: Vec<String> = std::env::args().skip(1).collect();
+    let fixed_reps = match args.iter().position(|a| a == "--reps") {
+        Some(i) => {
+            let k = args
+                .get(i + 1)
+                .and_then(|k| k.parse::<usize>().ok())
+                .filter(|&k| k > 0)
+                .ok_or_else(|| Message("--reps needs a positive count".into()))?;
+            args.drain(i..i + 2);
+            Some(k)
+        }
+        None => None,
+    };
+    let (min_reps, max_reps) = fixed_reps.map_or((3, 50), |k| (k, k));
+    let mut args = args.into_iter();
     let scipy_path = args
         .next()
         .map(PathBuf::from)
@@ -34,7 +50,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         for tol in TOLERANCES {
             for scheme in [Scheme::Order4, Scheme::Order6] {
                 let (time, reps, sol) =
-                    best_of(0.5, 3, 50, || case.solve(scheme, tol)).map_err(|e| {
+                    best_of(0.5, min_reps, max_reps, || case.solve(scheme, tol)).map_err(|e| {
                         Message(format!(
                             "{} {} rtol {tol:e}: {e}",
                             case.name(),
