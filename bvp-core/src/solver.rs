@@ -271,9 +271,11 @@ impl Solver {
             // only while its verified successor (twice `next`) would save
             // more than a quarter of the accepted fallback: each further try
             // costs a pass and a verification, more than a slightly larger
-            // mesh does.
+            // mesh does. A coarsened mesh with an interval far from
+            // asymptotic shows that the indicators which proposed it did not
+            // extrapolate, and refining it back would take several passes.
             if let Some(accepted) = fallback.take() {
-                if 8 * next >= 3 * accepted.n_intervals() {
+                if bound || 8 * next >= 3 * accepted.n_intervals() {
                     return Ok(finish(accepted, stats, start));
                 }
                 fallback = Some(accepted);

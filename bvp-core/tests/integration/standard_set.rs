@@ -119,6 +119,45 @@ fn boundary_layer_is_found_without_refining_everywhere() {
     }
 }
 
+/// After its answer is verified, a solve may try a coarser mesh. When that
+/// mesh has an interval far from asymptotic (here above 10⁶ times the
+/// tolerance), the indicators that proposed it did not extrapolate, and the
+/// solve returns the verified answer instead of refining the coarse mesh
+/// back through several passes.
+#[test]
+fn a_coarsening_attempt_far_from_asymptotic_is_abandoned() {
+    let eps = 1e-4;
+    let mut abandoned = 0;
+    for scheme in SCHEMES {
+        for rtol in [1e-6, 1e-8] {
+            let (sol, err) = layer_solution(scheme, eps, rtol);
+            let records = &sol.stats.mesh_history;
+            let sizes: Vec<usize> = records.iter().map(|m| m.intervals).collect();
+            let Some(first) = records.iter().position(|m| m.accepted) else {
+                panic!("{scheme:?} rtol {rtol}: no verified mesh in {sizes:?}");
+            };
+            for (k, m) in records.iter().enumerate().skip(first + 1) {
+                if m.max_local_error.is_some_and(|e| e > 1e6) {
+                    assert_eq!(
+                        k + 1,
+                        records.len(),
+                        "{scheme:?} rtol {rtol}: refined on from a coarsened mesh far from asymptotic, meshes {sizes:?}"
+                    );
+                    abandoned += 1;
+                }
+            }
+            assert!(
+                err < 10.0 * rtol,
+                "{scheme:?} rtol {rtol}: max error {err:.2e}, meshes {sizes:?}"
+            );
+        }
+    }
+    assert!(
+        abandoned > 0,
+        "no coarsening attempt was far from asymptotic"
+    );
+}
+
 #[test]
 fn eigenvalue_is_found_as_unknown_parameter() {
     let pi = std::f64::consts::PI;
