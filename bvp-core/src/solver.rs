@@ -158,9 +158,20 @@ impl Solver {
         // verification. Before the first, assume the halving divides the
         // error by 2^p and the indicator is sharp.
         let mut amplification = 0.5f64.powi(order as i32);
-        for _pass in 0..opts.max_mesh_passes {
+        // A failed verification's fine solution, when it is to be verified
+        // itself instead of a pass on a new mesh (below).
+        let mut pending: Option<Pass> = None;
+        let mut passes = 0;
+        while passes < opts.max_mesh_passes {
             let intervals = mesh.len() - 1;
-            let pass = match self.pass(problem, &mesh, &mut x, lambda, opts, stats) {
+            let pass = match pending.take() {
+                Some(fine) => Ok(fine),
+                None => {
+                    passes += 1;
+                    self.pass(problem, &mesh, &mut x, lambda, opts, stats)
+                }
+            };
+            let pass = match pass {
                 Ok(p) => p,
                 Err(e) => {
                     if let Some(accepted) = fallback.take() {
@@ -189,12 +200,15 @@ impl Solver {
             if !verify && pass.bc_ok && pass.max_local <= 1.0 {
                 return Ok(finish(pass.solution, stats, start));
             }
+            let mut failed = None;
             if verify && pass.bc_ok && amplification * pass.max_local <= 1.0 {
                 match self.verify(problem, &pass.solution, lambda, &controlled, opts, stats) {
                     Ok((fine, global)) => {
                         amplification = (global / pass.max_local.max(f64::MIN_POSITIVE))
                             .clamp(MIN_AMPLIFICATION, MAX_AMPLIFICATION);
-                        if global <= 1.0 {
+                        if global > 1.0 && global.is_finite() {
+                            failed = Some(fine);
+                        } else if global <= 1.0 {
                             let target = opts.safety / amplification;
                             let need = required_intervals(
                                 &pass.solution.interval_errors,
@@ -279,6 +293,28 @@ impl Solver {
                     return Ok(finish(accepted, stats, start));
                 }
                 fallback = Some(accepted);
+            }
+            // A failed verification's fine solution is solved already, so
+            // verifying it instead costs one solve on twice its intervals,
+            // against a pass on `next` intervals and the verification of
+            // that. It is taken when that saves a tenth or more and its own
+            // indicators, with the amplification just measured, pass the
+            // test that every verification is held to.
+            if let Some(fine) = failed {
+                let local = fine.interval_errors.iter().fold(0.0f64, |m, e| m.max(*e));
+                if fallback.is_none()
+                    && 20 * fine.n_intervals() <= 27 * next
+                    && amplification * local <= 1.0
+                {
+                    mesh = fine.function.mesh.clone();
+                    best = Some(pass.solution);
+                    pending = Some(Pass {
+                        solution: fine,
+                        max_local: local,
+                        bc_ok: true,
+                    });
+                    continue;
+                }
             }
             mesh = if pre_asymptotic {
                 equidistribute_with_arc_length(

@@ -261,6 +261,53 @@ fn periodic_non_separated_conditions() {
     }
 }
 
+/// A failed verification leaves a solution on twice the intervals, solved
+/// already. When verifying that one costs a tenth less than a pass on the
+/// newly placed mesh and its verification (and its indicators pass the
+/// test every verification is held to), it is verified next, on its mesh
+/// doubled. The periodic case's order-4 solves at 1e-8 do so; every answer
+/// meets the tolerance against the exact solution.
+#[test]
+fn a_failed_verification_hands_on_its_fine_solution_when_that_saves_work() {
+    let mut handed_on = 0;
+    for (intervals, rtol) in [(20, 1e-8), (20, 1e-6), (16, 1e-8)] {
+        for scheme in SCHEMES {
+            let opts = SolverOptions::with_tolerance(scheme, rtol);
+            let sol = match solve_from_constant(
+                &AutoDiff::new(Periodic),
+                0.0,
+                &[0.0, 0.0],
+                vec![],
+                intervals,
+                &opts,
+            ) {
+                Ok(s) => s,
+                Err(e) => panic!("{scheme:?} rtol {rtol}: {e}"),
+            };
+            let records = &sol.stats.mesh_history;
+            let sizes: Vec<usize> = records.iter().map(|m| m.intervals).collect();
+            for (k, m) in records.iter().enumerate() {
+                let failed = m.max_error.is_some_and(|e| e > 1.0);
+                if let Some(next) = records.get(k + 1) {
+                    if failed && next.intervals == 2 * m.intervals {
+                        assert!(next.max_error.is_some(), "{sizes:?}: not a verification");
+                        handed_on += 1;
+                    }
+                }
+            }
+            let err = max_error(&sol, f64::sin, 1000);
+            assert!(
+                err < 10.0 * rtol,
+                "{scheme:?} rtol {rtol}: max error {err:.2e}, meshes {sizes:?}"
+            );
+        }
+    }
+    assert!(
+        handed_on > 0,
+        "no failed verification handed on its fine solution"
+    );
+}
+
 /// The reported (mesh-halving) error estimate tracks the true nodal error
 /// of accepted solutions and the true error meets the tolerance.
 #[test]
