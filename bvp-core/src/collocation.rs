@@ -101,10 +101,17 @@ pub(crate) fn check_chunks(
     s: impl Fn(usize) -> f64,
     min_len: usize,
 ) -> Result<(), SolveError> {
-    let first = values
-        .par_chunks(len.max(1))
-        .with_min_len(min_len)
-        .position_first(|chunk| !all_finite(&chunk[..checked]));
+    let bad = |chunk: &[f64]| !all_finite(&chunk[..checked]);
+    // On the calling thread without rayon's adaptors, whose cost per chunk
+    // is not small beside a few values.
+    let first = if min_len == usize::MAX {
+        values.chunks(len.max(1)).position(bad)
+    } else {
+        values
+            .par_chunks(len.max(1))
+            .with_min_len(min_len)
+            .position_first(bad)
+    };
     match first {
         Some(k) => Err(SolveError::NonFinite {
             evaluation,

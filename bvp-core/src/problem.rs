@@ -238,22 +238,34 @@ impl<'a> Points<'a> {
         }
         let len = out_all.len() / self.len();
         let n = self.n;
-        let failed = out_all
-            .par_chunks_mut(len.max(1))
-            .with_min_len(self.min_len)
-            .enumerate()
-            .filter_map(|(i, out)| {
-                eval(i, self.s[i], &self.y[i * n..(i + 1) * n], out)
-                    .err()
-                    .map(|e| (i, e))
-            })
-            .reduce_with(|a, b| {
-                if (self.s[b.0], b.0) < (self.s[a.0], a.0) {
-                    b
-                } else {
-                    a
-                }
-            });
+        let at = |(i, out): (usize, &mut [f64])| {
+            eval(i, self.s[i], &self.y[i * n..(i + 1) * n], out)
+                .err()
+                .map(|e| (i, e))
+        };
+        let first = |a: (usize, ProblemError), b: (usize, ProblemError)| {
+            if (self.s[b.0], b.0) < (self.s[a.0], a.0) {
+                b
+            } else {
+                a
+            }
+        };
+        // On the calling thread without rayon's adaptors, whose cost per
+        // point is not small beside a cheap F.
+        let failed = if self.min_len == usize::MAX {
+            out_all
+                .chunks_mut(len.max(1))
+                .enumerate()
+                .filter_map(at)
+                .reduce(first)
+        } else {
+            out_all
+                .par_chunks_mut(len.max(1))
+                .with_min_len(self.min_len)
+                .enumerate()
+                .filter_map(at)
+                .reduce_with(first)
+        };
         match failed {
             Some((i, source)) => Err(PointError {
                 point: Some(i),

@@ -6,12 +6,13 @@
 //! scipy JSON written by `benches/scipy/run.sh` and prints the table.
 //!
 //! ```text
-//! cargo run --release -p contbvp-benches --bin compare [-- [--reps K] SCIPY_JSON [OUT_JSON]]
+//! cargo run --release -p contbvp-benches --bin compare [-- [--reps K] [--only NAME,...] SCIPY_JSON [OUT_JSON]]
 //! ```
 //!
 //! Without a scipy file only our side is printed. `--reps K` times exactly
 //! K calls of every case instead of as many as half a second allows, so
-//! that instruction counts (callgrind) of two builds compare the same work.
+//! that instruction counts (callgrind) of two builds compare the same work;
+//! `--only` runs the named cases (`bratu`, `layer-1e-4`, …) alone.
 
 use std::error::Error;
 use std::path::PathBuf;
@@ -35,6 +36,23 @@ fn main() -> Result<(), Box<dyn Error>> {
         None => None,
     };
     let (min_reps, max_reps) = fixed_reps.map_or((3, 50), |k| (k, k));
+    let only: Option<Vec<String>> = match args.iter().position(|a| a == "--only") {
+        Some(i) => {
+            let names = args
+                .get(i + 1)
+                .ok_or_else(|| Message("--only needs case names".into()))?;
+            let names: Vec<String> = names.split(',').map(str::to_string).collect();
+            if let Some(bad) = names
+                .iter()
+                .find(|n| !Case::ALL.iter().any(|c| c.name() == n.as_str()))
+            {
+                return Err(Message(format!("--only: no case named {bad}")).into());
+            }
+            args.drain(i..i + 2);
+            Some(names)
+        }
+        None => None,
+    };
     let mut args = args.into_iter();
     let scipy_path = args
         .next()
@@ -46,7 +64,11 @@ fn main() -> Result<(), Box<dyn Error>> {
         .unwrap_or_else(|| manifest.join("results/rust_standard_set.json"));
 
     let mut rows = Vec::new();
-    for case in Case::ALL {
+    let selected = Case::ALL.into_iter().filter(|c| {
+        only.as_ref()
+            .is_none_or(|o| o.iter().any(|n| n == c.name()))
+    });
+    for case in selected {
         for tol in TOLERANCES {
             for scheme in [Scheme::Order4, Scheme::Order6] {
                 let (time, reps, sol) =
