@@ -20,7 +20,7 @@ use crate::scheme::{Scheme, Tableau};
 use crate::threading::{Gates, Pass};
 
 /// The unknowns of the discrete problem.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub(crate) struct Iterate {
     /// Nodal values, node-major (N+1)·n.
     pub y: Vec<f64>,
@@ -39,6 +39,14 @@ impl Iterate {
         }
     }
 
+    /// Gives every part the length of `other`'s; the values are left to be
+    /// overwritten.
+    pub fn fit(&mut self, other: &Iterate) {
+        self.y.resize(other.y.len(), 0.0);
+        self.stages.resize(other.stages.len(), 0.0);
+        self.params.resize(other.params.len(), 0.0);
+    }
+
     /// self ← base + factor · delta.
     pub fn set_combination(&mut self, base: &Iterate, factor: f64, delta: &Iterate) {
         let combine = |out: &mut [f64], a: &[f64], d: &[f64]| {
@@ -53,7 +61,7 @@ impl Iterate {
 }
 
 /// The discrete residual, laid out like [`Iterate`].
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub(crate) struct Residual {
     /// G, n + n_p.
     pub bc: Vec<f64>,
@@ -70,6 +78,14 @@ impl Residual {
             interior: vec![0.0; intervals * scheme.interior_stages() * dims.n],
             node: vec![0.0; intervals * dims.n],
         }
+    }
+
+    /// Gives every part the length of `other`'s; the values are left to be
+    /// overwritten.
+    pub fn fit(&mut self, other: &Residual) {
+        self.bc.resize(other.bc.len(), 0.0);
+        self.interior.resize(other.interior.len(), 0.0);
+        self.node.resize(other.node.len(), 0.0);
     }
 
     pub fn bc_norm(&self) -> f64 {
@@ -146,6 +162,32 @@ pub(crate) fn point_error(evaluation: Evaluation, s: &[f64], e: PointError) -> S
     }
 }
 
+/// Newton's corrections and trial point, kept with the workspace so that a
+/// solve on a mesh of a size seen before allocates none of them.
+#[derive(Default)]
+pub(crate) struct NewtonBuffers {
+    pub dx: Iterate,
+    pub dx_bar: Iterate,
+    pub trial: Iterate,
+    pub work: Iterate,
+    pub trial_res: Residual,
+}
+
+impl NewtonBuffers {
+    /// Sizes every buffer like `x` and `res`.
+    pub fn fit(&mut self, x: &Iterate, res: &Residual) {
+        for it in [
+            &mut self.dx,
+            &mut self.dx_bar,
+            &mut self.trial,
+            &mut self.work,
+        ] {
+            it.fit(x);
+        }
+        self.trial_res.fit(res);
+    }
+}
+
 /// Mesh, scheme and all per-point and per-interval buffers.
 pub(crate) struct Collocation {
     pub scheme: Scheme,
@@ -183,6 +225,8 @@ pub(crate) struct Collocation {
     dlambda: Vec<f64>,
     rhs: Vec<f64>,
     pub system: LinearSystem,
+    /// Newton's own buffers ([`crate::newton`] takes them for a solve).
+    pub newton_buffers: NewtonBuffers,
     /// Largest number of intervals the buffers have been sized for.
     capacity: usize,
     /// Which passes run on the thread pool.
@@ -221,6 +265,7 @@ impl Collocation {
             dlambda: vec![0.0; dims.n_bc()],
             rhs: Vec::new(),
             system,
+            newton_buffers: NewtonBuffers::default(),
             mesh: Vec::new(),
             capacity: 0,
             gates,

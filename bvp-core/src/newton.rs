@@ -15,7 +15,7 @@
 //! nearly 1/atol, held the periodic Duffing case from y = 0 to damped step
 //! after damped step.
 
-use crate::collocation::{Collocation, Iterate, Residual};
+use crate::collocation::{Collocation, Iterate, NewtonBuffers, Residual};
 use crate::error::{NewtonFailure, NewtonRecord, SolveError};
 use crate::options::SolverOptions;
 use crate::problem::{BvpProblem, Linearity};
@@ -138,14 +138,36 @@ pub(crate) fn newton(
     res: &mut Residual,
     stats: &mut SolveStats,
 ) -> Result<NewtonReport, SolveError> {
+    let mut buffers = std::mem::take(&mut colloc.newton_buffers);
+    buffers.fit(x, res);
+    let report = iterate(problem, colloc, x, lambda, opts, res, stats, &mut buffers);
+    colloc.newton_buffers = buffers;
+    report
+}
+
+/// [`newton`] with its corrections and trial point in `buffers`, each
+/// written before it is read.
+#[allow(clippy::too_many_arguments)]
+fn iterate(
+    problem: &dyn BvpProblem,
+    colloc: &mut Collocation,
+    x: &mut Iterate,
+    lambda: f64,
+    opts: &SolverOptions,
+    res: &mut Residual,
+    stats: &mut SolveStats,
+    buffers: &mut NewtonBuffers,
+) -> Result<NewtonReport, SolveError> {
     let nopts = &opts.newton;
     let tol = nopts.tolerance;
     let mut history = Vec::new();
-    let mut dx = x.zeros_like();
-    let mut dx_bar = x.zeros_like();
-    let mut trial = x.clone();
-    let mut trial_res = res.clone();
-    let mut work = x.zeros_like();
+    let NewtonBuffers {
+        dx,
+        dx_bar,
+        trial,
+        work,
+        trial_res,
+    } = buffers;
     let mut jacobians = 0usize;
 
     colloc.residual(problem, x, lambda, res)?;
@@ -154,19 +176,19 @@ pub(crate) fn newton(
     jacobians += 1;
     stats.jacobian_evaluations += 1;
     stats.factorizations += 1;
-    colloc.solve(res, &mut dx)?;
+    colloc.solve(res, dx)?;
 
     if problem.linearity() == Linearity::Linear {
         let mut scale = Scale::new(x, colloc.dims.n);
-        scale.update(x, &dx, opts);
-        let correction = scale.norm(&dx);
+        scale.update(x, dx, opts);
+        let correction = scale.norm(dx);
         history.push(NewtonRecord {
             residual: res.max_norm(),
             correction,
             damping: 1.0,
         });
-        trial.set_combination(x, 1.0, &dx);
-        std::mem::swap(x, &mut trial);
+        trial.set_combination(x, 1.0, dx);
+        std::mem::swap(x, trial);
         colloc.node_residual(problem, x, lambda, res)?;
         stats.residual_evaluations += 1;
         stats.newton_iterations += 1;
@@ -182,8 +204,8 @@ pub(crate) fn newton(
     let mut stagnant = 0usize;
     let mut damped = 0usize;
     for iteration in 0..nopts.max_iterations {
-        scale.update(x, &dx, opts);
-        let norm_dx = scale.norm(&dx);
+        scale.update(x, dx, opts);
+        let norm_dx = scale.norm(dx);
         history.push(NewtonRecord {
             residual: res.max_norm(),
             correction: norm_dx,
@@ -198,8 +220,8 @@ pub(crate) fn newton(
             });
         }
         if norm_dx <= tol {
-            trial.set_combination(x, 1.0, &dx);
-            std::mem::swap(x, &mut trial);
+            trial.set_combination(x, 1.0, dx);
+            std::mem::swap(x, trial);
             colloc.node_residual(problem, x, lambda, res)?;
             stats.residual_evaluations += 1;
             if res.bc_norm() <= opts.bc_tol {
@@ -222,19 +244,19 @@ pub(crate) fn newton(
             jacobians += 1;
             stats.jacobian_evaluations += 1;
             stats.factorizations += 1;
-            colloc.solve(res, &mut dx)?;
+            colloc.solve(res, dx)?;
             continue;
         }
         // Damping loop: natural monotonicity test.
-        let rms_dx = scale.rms(&dx, None);
+        let rms_dx = scale.rms(dx, None);
         let theta = loop {
-            trial.set_combination(x, damping, &dx);
-            let evaluated = colloc.residual(problem, &trial, lambda, &mut trial_res);
+            trial.set_combination(x, damping, dx);
+            let evaluated = colloc.residual(problem, trial, lambda, trial_res);
             stats.residual_evaluations += 1;
             let theta = match evaluated {
                 Ok(()) => {
-                    colloc.solve(&trial_res, &mut dx_bar)?;
-                    scale.rms(&dx_bar, None) / rms_dx
+                    colloc.solve(trial_res, dx_bar)?;
+                    scale.rms(dx_bar, None) / rms_dx
                 }
                 Err(SolveError::NonFinite { .. }) if damping > nopts.min_damping => f64::INFINITY,
                 Err(e) => return Err(e),
@@ -244,8 +266,8 @@ pub(crate) fn newton(
             }
             let predicted = if theta.is_finite() {
                 // Deuflhard's a-posteriori estimate of the Kantorovich quantity.
-                work.set_combination(&dx_bar, -(1.0 - damping), &dx);
-                let curvature = 2.0 * scale.rms(&work, None) / (damping * damping * rms_dx);
+                work.set_combination(dx_bar, -(1.0 - damping), dx);
+                let curvature = 2.0 * scale.rms(work, None) / (damping * damping * rms_dx);
                 (1.0 / curvature).min(0.5 * damping)
             } else {
                 0.25 * damping
@@ -259,8 +281,8 @@ pub(crate) fn newton(
                 });
             }
         };
-        std::mem::swap(x, &mut trial);
-        std::mem::swap(res, &mut trial_res);
+        std::mem::swap(x, trial);
+        std::mem::swap(res, trial_res);
         damped = if damping < 1.0 { damped + 1 } else { 0 };
         if damped >= nopts.max_damped_steps {
             return Ok(NewtonReport {
@@ -269,10 +291,10 @@ pub(crate) fn newton(
                 failure: Some(NewtonFailure::Damped),
             });
         }
-        let norm_bar = scale.norm(&dx_bar);
+        let norm_bar = scale.norm(dx_bar);
         if damping >= 1.0 && norm_bar <= tol {
-            trial.set_combination(x, 1.0, &dx_bar);
-            std::mem::swap(x, &mut trial);
+            trial.set_combination(x, 1.0, dx_bar);
+            std::mem::swap(x, trial);
             colloc.node_residual(problem, x, lambda, res)?;
             stats.residual_evaluations += 1;
             if res.bc_norm() <= opts.bc_tol {
@@ -304,7 +326,7 @@ pub(crate) fn newton(
             && theta <= nopts.reuse_contraction
             && norm_bar > tol
         {
-            std::mem::swap(&mut dx, &mut dx_bar);
+            std::mem::swap(dx, dx_bar);
             continue;
         }
         if jacobians >= nopts.max_jacobians {
@@ -318,10 +340,10 @@ pub(crate) fn newton(
         jacobians += 1;
         stats.jacobian_evaluations += 1;
         stats.factorizations += 1;
-        colloc.solve(res, &mut dx)?;
+        colloc.solve(res, dx)?;
         // Deuflhard's a-priori damping prediction from the last two steps.
-        let next_norm = scale.rms(&dx, None);
-        let change = scale.rms(&dx_bar, Some(&dx));
+        let next_norm = scale.rms(dx, None);
+        let change = scale.rms(dx_bar, Some(dx));
         let mu = if change > 0.0 && next_norm > 0.0 {
             rms_dx * theta * rms_dx / (change * next_norm) * damping
         } else {
