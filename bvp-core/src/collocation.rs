@@ -385,24 +385,7 @@ impl Collocation {
         let (n, big_n) = (self.dims.n, self.intervals());
         let s = self.tab.stages();
         let m = s - 2;
-        self.gather(it, false);
-        self.point_f.fill(f64::NAN);
-        let (point_s, point_y, point_f) = (&self.point_s, &self.point_y, &mut self.point_f);
-        let failed = self.gates.run(Pass::Residual, |min_len| {
-            let points = Points::with_min_len(point_s, point_y, n, min_len);
-            problem.ode_batch(points, &it.params, lambda, point_f).err()
-        });
-        if let Some(e) = failed {
-            return Err(point_error(Evaluation::Ode, &self.point_s, e));
-        }
-        check_chunks(
-            &self.point_f,
-            n,
-            n,
-            Evaluation::Ode,
-            |k| self.point_s[k],
-            usize::MAX,
-        )?;
+        self.point_values(problem, it, lambda, false)?;
         for k in 0..big_n {
             let h = self.mesh[k + 1] - self.mesh[k];
             let yk = &it.y[k * n..(k + 1) * n];
@@ -442,22 +425,34 @@ impl Collocation {
         lambda: f64,
         res: &mut Residual,
     ) -> Result<(), SolveError> {
+        self.point_values(problem, it, lambda, true)?;
+        res.node.fill(f64::NAN);
+        res.interior.fill(f64::NAN);
+        self.boundary_residual(problem, it, lambda, res)
+    }
+
+    /// F at the collocation points (the nodes only when `nodes_only`) into
+    /// `point_f`, in one batch, every value checked to be finite.
+    fn point_values(
+        &mut self,
+        problem: &dyn BvpProblem,
+        it: &Iterate,
+        lambda: f64,
+        nodes_only: bool,
+    ) -> Result<(), SolveError> {
         let n = self.dims.n;
-        let nodes = self.gather(it, true);
-        let (point_s, point_y) = (&self.point_s[..nodes], &self.point_y[..nodes * n]);
-        let node_f = &mut self.point_f[..nodes * n];
-        node_f.fill(f64::NAN);
+        let count = self.gather(it, nodes_only);
+        let (point_s, point_y) = (&self.point_s[..count], &self.point_y[..count * n]);
+        let point_f = &mut self.point_f[..count * n];
+        point_f.fill(f64::NAN);
         let failed = self.gates.run(Pass::Residual, |min_len| {
             let points = Points::with_min_len(point_s, point_y, n, min_len);
-            problem.ode_batch(points, &it.params, lambda, node_f).err()
+            problem.ode_batch(points, &it.params, lambda, point_f).err()
         });
         if let Some(e) = failed {
             return Err(point_error(Evaluation::Ode, point_s, e));
         }
-        check_chunks(node_f, n, n, Evaluation::Ode, |k| point_s[k], usize::MAX)?;
-        res.node.fill(f64::NAN);
-        res.interior.fill(f64::NAN);
-        self.boundary_residual(problem, it, lambda, res)
+        check_chunks(point_f, n, n, Evaluation::Ode, |k| point_s[k], usize::MAX)
     }
 
     /// G(y(a), y(b), p, λ) into `res.bc`.
