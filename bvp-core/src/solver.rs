@@ -299,10 +299,12 @@ impl Solver {
             // against a pass on `next` intervals and the verification of
             // that. It is taken when that saves a tenth or more and its own
             // indicators, with the amplification just measured, pass the
-            // test that every verification is held to.
+            // test that every verification is held to; like any mesh that
+            // is verified, it must be within `max_intervals`.
             if let Some(fine) = failed {
                 let local = fine.interval_errors.iter().fold(0.0f64, |m, e| m.max(*e));
                 if fallback.is_none()
+                    && fine.n_intervals() <= opts.max_intervals
                     && 20 * fine.n_intervals() <= 27 * next
                     && amplification * local <= 1.0
                 {

@@ -308,6 +308,36 @@ fn a_failed_verification_hands_on_its_fine_solution_when_that_saves_work() {
     );
 }
 
+/// A fine solution above `max_intervals` is not handed on: verifying it
+/// would solve on more than twice the cap, which no verification does. The
+/// periodic case at order 4 and 1e-8 hands on 204 intervals when free to.
+#[test]
+fn a_fine_solution_above_the_mesh_cap_is_not_handed_on() {
+    let max_intervals = 160;
+    let opts = SolverOptions {
+        max_intervals,
+        ..SolverOptions::with_tolerance(Scheme::Order4, 1e-8)
+    };
+    let result = solve_from_constant(
+        &AutoDiff::new(Periodic),
+        0.0,
+        &[0.0, 0.0],
+        vec![],
+        20,
+        &opts,
+    );
+    let stats = match &result {
+        Ok(sol) => &sol.stats,
+        Err(bvp_core::SolveError::MeshLimit { best, .. }) => &best.stats,
+        Err(e) => panic!("{e}"),
+    };
+    let sizes: Vec<usize> = stats.mesh_history.iter().map(|m| m.intervals).collect();
+    assert!(
+        sizes.iter().all(|&n| n <= 2 * max_intervals),
+        "meshes {sizes:?} against the cap {max_intervals}"
+    );
+}
+
 /// The reported (mesh-halving) error estimate tracks the true nodal error
 /// of accepted solutions and the true error meets the tolerance.
 #[test]
