@@ -23,34 +23,28 @@ use contbvp_benches::{best_of, scheme_name, Case, Message, RustRow, ScipyReport,
 fn main() -> Result<(), Box<dyn Error>> {
     let manifest = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let mut args: Vec<String> = std::env::args().skip(1).collect();
-    let fixed_reps = match args.iter().position(|a| a == "--reps") {
-        Some(i) => {
-            let k = args
-                .get(i + 1)
-                .and_then(|k| k.parse::<usize>().ok())
+    let fixed_reps = match take_flag(&mut args, "--reps")? {
+        Some(k) => Some(
+            k.parse::<usize>()
+                .ok()
                 .filter(|&k| k > 0)
-                .ok_or_else(|| Message("--reps needs a positive count".into()))?;
-            args.drain(i..i + 2);
-            Some(k)
-        }
+                .ok_or_else(|| Message("--reps needs a positive count".into()))?,
+        ),
         None => None,
     };
     let (min_reps, max_reps) = fixed_reps.map_or((3, 50), |k| (k, k));
-    let only: Option<Vec<String>> = match args.iter().position(|a| a == "--only") {
-        Some(i) => {
-            let names = args
-                .get(i + 1)
-                .ok_or_else(|| Message("--only needs case names".into()))?;
-            let names: Vec<String> = names.split(',').map(str::to_string).collect();
-            if let Some(bad) = names
-                .iter()
-                .find(|n| !Case::ALL.iter().any(|c| c.name() == n.as_str()))
-            {
-                return Err(Message(format!("--only: no case named {bad}")).into());
-            }
-            args.drain(i..i + 2);
-            Some(names)
-        }
+    let only: Option<Vec<Case>> = match take_flag(&mut args, "--only")? {
+        Some(names) => Some(
+            names
+                .split(',')
+                .map(|name| {
+                    Case::ALL
+                        .into_iter()
+                        .find(|c| c.name() == name)
+                        .ok_or_else(|| Message(format!("--only: no case named {name}")))
+                })
+                .collect::<Result<_, _>>()?,
+        ),
         None => None,
     };
     let mut args = args.into_iter();
@@ -64,10 +58,9 @@ fn main() -> Result<(), Box<dyn Error>> {
         .unwrap_or_else(|| manifest.join("results/rust_standard_set.json"));
 
     let mut rows = Vec::new();
-    let selected = Case::ALL.into_iter().filter(|c| {
-        only.as_ref()
-            .is_none_or(|o| o.iter().any(|n| n == c.name()))
-    });
+    let selected = Case::ALL
+        .into_iter()
+        .filter(|c| only.as_ref().is_none_or(|o| o.contains(c)));
     for case in selected {
         for tol in TOLERANCES {
             for scheme in [Scheme::Order4, Scheme::Order6] {
@@ -202,4 +195,17 @@ fn flag(error: f64, tol: f64) -> &'static str {
     } else {
         "!"
     }
+}
+
+/// Removes `flag` and the value after it from `args`, returning the value.
+fn take_flag(args: &mut Vec<String>, flag: &str) -> Result<Option<String>, Message> {
+    let Some(i) = args.iter().position(|a| a == flag) else {
+        return Ok(None);
+    };
+    if i + 1 >= args.len() {
+        return Err(Message(format!("{flag} needs a value")));
+    }
+    let value = args.remove(i + 1);
+    args.remove(i);
+    Ok(Some(value))
 }
