@@ -370,12 +370,35 @@ impl LinearSystem {
         self.c[i] + self.d[i] * (self.omega[i] * s).sin()
     }
 
+    /// Dimension up to which F works on a stack array of this length,
+    /// which it fills on every call: the standard set's systems need no
+    /// more, and the largest array would cost more to fill than F.
+    const SMALL_N: usize = 16;
+
     fn exact_dual<D: Scalar>(&self, i: usize, s: D) -> (D, D) {
-        let arg = s * self.omega[i];
+        let (sin, cos) = (s * self.omega[i]).sin_cos();
         (
-            arg.sin() * self.d[i] + self.c[i],
-            arg.cos() * (self.d[i] * self.omega[i]),
+            sin * self.d[i] + self.c[i],
+            cos * (self.d[i] * self.omega[i]),
         )
+    }
+
+    /// F with the offsets y − y*(s) in a stack array of length `M` ≥ n.
+    fn ode_on_stack<D: Scalar, const M: usize>(&self, s: D, y: &[D], f: &mut [D]) {
+        let n = self.n;
+        // The exact solution once per component, as a vectorized F would:
+        // y − y*(s), and y*'(s) in f.
+        let mut offset = [D::from(0.0); M];
+        for (j, (o, fj)) in offset.iter_mut().zip(f.iter_mut()).take(n).enumerate() {
+            let (exact, slope) = self.exact_dual(j, s);
+            *o = y[j] - exact;
+            *fj = slope;
+        }
+        for (i, fi) in f.iter_mut().enumerate().take(n) {
+            for (j, o) in offset.iter().enumerate().take(n) {
+                *fi += *o * self.a[i * n + j];
+            }
+        }
     }
 }
 
@@ -398,18 +421,10 @@ impl AdFunctions for LinearSystem {
             )
             .into());
         }
-        // The exact solution once per component, as a vectorized F would:
-        // y − y*(s), and y*'(s) in f.
-        let mut offset = [D::from(0.0); LinearSystem::MAX_N];
-        for (j, (o, fj)) in offset.iter_mut().zip(f.iter_mut()).take(n).enumerate() {
-            let (exact, slope) = self.exact_dual(j, s);
-            *o = y[j] - exact;
-            *fj = slope;
-        }
-        for (i, fi) in f.iter_mut().enumerate().take(n) {
-            for (j, o) in offset.iter().enumerate().take(n) {
-                *fi += *o * self.a[i * n + j];
-            }
+        if n <= LinearSystem::SMALL_N {
+            self.ode_on_stack::<D, { LinearSystem::SMALL_N }>(s, y, f);
+        } else {
+            self.ode_on_stack::<D, { LinearSystem::MAX_N }>(s, y, f);
         }
         Ok(())
     }
@@ -580,6 +595,43 @@ mod tests {
         // A (1, −1) = (1 − 2, 3 − 4).
         assert!((f[0] - (slope(0) - 1.0)).abs() < 1e-14, "{f:?}");
         assert!((f[1] - (slope(1) - 1.0)).abs() < 1e-14, "{f:?}");
+    }
+
+    /// Both stack arrays (n up to 16, and beyond): with A = diag(1, …, n)
+    /// and y = y* + 1, F_i = y*_i' + i + 1.
+    #[test]
+    fn linear_system_f_is_the_same_formula_on_either_stack_array() {
+        for n in [LinearSystem::SMALL_N, LinearSystem::SMALL_N + 4] {
+            let sys = LinearSystem {
+                n,
+                a: (0..n * n)
+                    .map(|k| {
+                        if k / n == k % n {
+                            (k / n + 1) as f64
+                        } else {
+                            0.0
+                        }
+                    })
+                    .collect(),
+                ba: vec![0.0; n * n],
+                bb: vec![0.0; n * n],
+                c: (0..n).map(|i| 0.1 * i as f64).collect(),
+                d: vec![1.0; n],
+                omega: (0..n).map(|i| 1.0 + 0.2 * i as f64).collect(),
+            };
+            let s = 0.7;
+            let y: Vec<f64> = (0..n).map(|i| sys.exact(i, s) + 1.0).collect();
+            let mut f = vec![0.0; n];
+            sys.ode(s, &y, &[], 0.0, &mut f).unwrap();
+            for (i, fi) in f.iter().enumerate() {
+                let slope = sys.omega[i] * (sys.omega[i] * s).cos();
+                let expected = slope + (i + 1) as f64;
+                assert!(
+                    (fi - expected).abs() < 1e-13,
+                    "n = {n}, i = {i}: {fi} {expected}"
+                );
+            }
+        }
     }
 
     #[test]
