@@ -30,6 +30,9 @@ use crate::threading::Gates;
 /// to set the mesh target; beyond them the estimates are not trusted to
 /// extrapolate.
 const MAX_AMPLIFICATION: f64 = 1e3;
+
+/// Coarse intervals whose verification points are sampled at once.
+const VERIFY_BLOCK: usize = 64;
 pub(crate) const MIN_AMPLIFICATION: f64 = 1e-3;
 
 /// A reusable solver: keeps its workspace (buffers, sparsity pattern and
@@ -398,21 +401,37 @@ impl Solver {
         // by its largest magnitude over the interval's points, so that a
         // zero crossing inside the interval does not demand an error below
         // atol there.
-        let points = [0.0, 0.25, 0.5, 0.75, 1.0];
-        let mut from_coarse = vec![0.0; points.len() * n];
-        let mut from_fine = vec![0.0; points.len() * n];
-        for w in coarse.function.mesh.windows(2) {
-            for (j, theta) in points.iter().enumerate() {
-                let s = w[0] + theta * (w[1] - w[0]);
-                coarse.eval_into(s, &mut from_coarse[j * n..(j + 1) * n]);
-                fine.solution
-                    .eval_into(s, &mut from_fine[j * n..(j + 1) * n]);
+        // The points are sampled a block of coarse intervals at a time, in
+        // increasing order, so that both functions find their intervals by
+        // walking their meshes.
+        let thetas = [0.0, 0.25, 0.5, 0.75, 1.0];
+        let q = thetas.len();
+        let block = VERIFY_BLOCK.min(coarse.n_intervals());
+        let mut points = Vec::with_capacity(q * block);
+        let mut from_coarse = vec![0.0; q * block * n];
+        let mut from_fine = vec![0.0; q * block * n];
+        let mesh = &coarse.function.mesh;
+        for start in (0..coarse.n_intervals()).step_by(block.max(1)) {
+            points.clear();
+            for w in mesh[start..mesh.len().min(start + block + 1)].windows(2) {
+                points.extend(thetas.iter().map(|theta| w[0] + theta * (w[1] - w[0])));
             }
-            for &i in controlled {
-                let size = (0..points.len()).fold(0.0f64, |m, j| m.max(from_fine[j * n + i].abs()));
-                for j in 0..points.len() {
-                    global =
-                        global.max(scaled(from_coarse[j * n + i] - from_fine[j * n + i], size));
+            let len = points.len() * n;
+            coarse
+                .function
+                .sample_into(&points, &mut from_coarse[..len]);
+            fine.solution
+                .function
+                .sample_into(&points, &mut from_fine[..len]);
+            for (c, f) in from_coarse[..len]
+                .chunks_exact(q * n)
+                .zip(from_fine[..len].chunks_exact(q * n))
+            {
+                for &i in controlled {
+                    let size = (0..q).fold(0.0f64, |m, j| m.max(f[j * n + i].abs()));
+                    for j in 0..q {
+                        global = global.max(scaled(c[j * n + i] - f[j * n + i], size));
+                    }
                 }
             }
         }
@@ -593,19 +612,15 @@ fn lambda_derivative(
 /// The iterate of `sol` on `mesh`: its values at the nodes and at the
 /// interior stages of `scheme`.
 pub(crate) fn resample(sol: &Solution, mesh: &[f64], scheme: crate::scheme::Scheme) -> Iterate {
-    let n = sol.function.dims.n;
     let tab = scheme.tableau();
-    let m = tab.stages() - 2;
-    let big_n = mesh.len() - 1;
     let y = sol.sample(mesh);
-    let mut stages = vec![0.0; big_n * m * n];
-    for k in 0..big_n {
-        for j in 0..m {
-            let s = mesh[k] + tab.c[j + 1] * (mesh[k + 1] - mesh[k]);
-            let o = (k * m + j) * n;
-            sol.eval_into(s, &mut stages[o..o + n]);
-        }
-    }
+    // The interior stages, in increasing order within each interval.
+    let c = &tab.c[1..tab.stages() - 1];
+    let points: Vec<f64> = mesh
+        .windows(2)
+        .flat_map(|w| c.iter().map(move |cj| w[0] + cj * (w[1] - w[0])))
+        .collect();
+    let stages = sol.sample(&points);
     Iterate {
         y,
         stages,
