@@ -30,10 +30,10 @@ use crate::threading::Gates;
 /// to set the mesh target; beyond them the estimates are not trusted to
 /// extrapolate.
 const MAX_AMPLIFICATION: f64 = 1e3;
+pub(crate) const MIN_AMPLIFICATION: f64 = 1e-3;
 
 /// Coarse intervals whose verification points are sampled at once.
 const VERIFY_BLOCK: usize = 64;
-pub(crate) const MIN_AMPLIFICATION: f64 = 1e-3;
 
 /// A reusable solver: keeps its workspace (buffers, sparsity pattern and
 /// symbolic factorization) between calls on meshes of the same size, as in
