@@ -204,6 +204,34 @@ impl<P: AdFunctions> AutoDiff<P> {
     }
 }
 
+impl<P: AdFunctions> AutoDiff<P> {
+    /// The Jacobian of F at (s, y, p, λ) along (y, p, λ), handing each
+    /// entry ∂F_i/∂z_c to `entry(i, c, value)`.
+    fn ode_jacobian_entries(
+        &self,
+        s: f64,
+        y: &[f64],
+        p: &[f64],
+        lambda: f64,
+        entry: impl FnMut(usize, usize, f64),
+    ) -> Evaluated {
+        let dims = self.problem.dims();
+        let f = OdeAt {
+            problem: &self.problem,
+            s,
+            dims,
+        };
+        SCRATCH.with(|cell| {
+            let mut scratch = cell.borrow_mut();
+            scratch.load(&[y, p, &[lambda]], dims.n);
+            let Scratch {
+                z, dirs, values, ..
+            } = &mut *scratch;
+            ad::jacobian_entries(&f, z, dirs, values, entry)
+        })
+    }
+}
+
 impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
     fn ode_jacobian(
         &self,
@@ -215,26 +243,30 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
     ) -> Evaluated {
         let dims = self.problem.dims();
         let (n, np) = (dims.n, dims.n_params);
-        let f = OdeAt {
-            problem: &self.problem,
-            s,
-            dims,
-        };
-        SCRATCH.with(|cell| {
-            let mut scratch = cell.borrow_mut();
-            scratch.load(&[y, p, &[lambda]], n);
-            let Scratch {
-                z, dirs, values, ..
-            } = &mut *scratch;
-            ad::jacobian_entries(&f, z, dirs, values, |i, v, d| {
-                if v < n {
-                    jac.dy[(i, v)] = d;
-                } else if v < n + np {
-                    jac.dp[(i, v - n)] = d;
-                } else {
-                    jac.dlambda[i] = d;
-                }
-            })
+        self.ode_jacobian_entries(s, y, p, lambda, |i, v, d| {
+            if v < n {
+                jac.dy[(i, v)] = d;
+            } else if v < n + np {
+                jac.dp[(i, v - n)] = d;
+            } else {
+                jac.dlambda[i] = d;
+            }
+        })
+    }
+
+    /// A batch lays out each point's F_y, F_p and F_λ as one column-major
+    /// n × (n + n_p + 1) matrix whose column c is direction c, so each
+    /// entry is stored where it goes, without choosing a block.
+    fn ode_jacobian_batch(
+        &self,
+        points: Points<'_>,
+        p: &[f64],
+        lambda: f64,
+        jac: &mut [f64],
+    ) -> Result<(), PointError> {
+        let n = self.problem.dims().n;
+        points.for_each(jac, |s, y, chunk| {
+            self.ode_jacobian_entries(s, y, p, lambda, |i, c, d| chunk[c * n + i] = d)
         })
     }
 
@@ -338,6 +370,52 @@ mod tests {
             g[1] = yb[0] - 1.0;
             g[2] = ya[1] - p[0];
             Ok(())
+        }
+    }
+
+    /// The batch's Jacobians at three points: the hand derivatives of
+    /// `Mixed`, and bit for bit the per-point `ode_jacobian`'s.
+    #[test]
+    fn batched_jacobians_are_the_hand_derivatives_and_the_per_point_ones() {
+        let problem = AutoDiff::new(Mixed);
+        let s = [0.1, 0.5, 0.9];
+        let y = [0.3, -0.2, 1.1, 0.4, -0.7, 0.8];
+        let (p, lambda) = ([0.6], 1.3);
+        // Per point: F_y (2×2, column-major), F_p, F_λ.
+        let mut batch = [0.0; 3 * 8];
+        assert!(problem
+            .ode_jacobian_batch(Points::new(&s, &y, 2), &p, lambda, &mut batch)
+            .is_ok());
+        for (i, got) in batch.chunks_exact(8).enumerate() {
+            let (y0, y1) = (y[2 * i], y[2 * i + 1]);
+            let want = [
+                y1 * y0.cos(),
+                lambda * y0.exp(),
+                y0.sin(),
+                -2.0 * p[0] * y1,
+                s[i],
+                -y1 * y1,
+                0.0,
+                y0.exp(),
+            ];
+            for (g, w) in got.iter().zip(want) {
+                assert!(
+                    (g - w).abs() <= 1e-15 * w.abs().max(1.0),
+                    "{got:?} {want:?}"
+                );
+            }
+            let mut one = [0.0; 8];
+            let (fy, rest) = one.split_at_mut(4);
+            let (fp, fl) = rest.split_at_mut(2);
+            let jac = OdeJacobian {
+                dy: Block::new(fy, 2, 2),
+                dp: Block::new(fp, 2, 1),
+                dlambda: fl,
+            };
+            assert!(problem
+                .ode_jacobian(s[i], &y[2 * i..2 * i + 2], &p, lambda, jac)
+                .is_ok());
+            assert_eq!(got, one);
         }
     }
 
