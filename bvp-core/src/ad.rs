@@ -293,18 +293,52 @@ pub fn jacobian_entries<F: VectorFunction>(
     z: &[f64],
     dirs: &[usize],
     out: &mut [f64],
+    entry: impl FnMut(usize, usize, f64),
+) -> Result<(), F::Error> {
+    let load = |zd: &mut [First]| {
+        for (zi, &v) in zd.iter_mut().zip(z) {
+            *zi = First::constant(v);
+        }
+    };
+    chunked_jacobian(f, z.len(), dirs.len(), load, |c| dirs[c], out, entry)
+}
+
+/// [`jacobian_entries`] along every coordinate of z, the concatenation of
+/// `parts` (as (y, p, λ)), without gathering z or listing its coordinates.
+pub fn jacobian_entries_of_parts<F: VectorFunction>(
+    f: &F,
+    parts: &[&[f64]],
+    out: &mut [f64],
+    entry: impl FnMut(usize, usize, f64),
+) -> Result<(), F::Error> {
+    let nz = parts.iter().map(|part| part.len()).sum();
+    let load = |zd: &mut [First]| {
+        for (zi, &v) in zd.iter_mut().zip(parts.iter().flat_map(|part| part.iter())) {
+            *zi = First::constant(v);
+        }
+    };
+    chunked_jacobian(f, nz, nz, load, |c| c, out, entry)
+}
+
+/// The chunked passes of [`jacobian_entries`] over the `k` directions,
+/// direction c the coordinate `coordinate(c)`, with z's `nz` constants
+/// written by `load` before each chunk is seeded.
+fn chunked_jacobian<F: VectorFunction>(
+    f: &F,
+    nz: usize,
+    k: usize,
+    load: impl Fn(&mut [First]),
+    coordinate: impl Fn(usize) -> usize,
+    out: &mut [f64],
     mut entry: impl FnMut(usize, usize, f64),
 ) -> Result<(), F::Error> {
-    let nz = z.len();
-    let k = dirs.len();
     with_buffer(&FIRST, nz + f.n_out(), First::constant(0.0), |buf| {
         let (zd, od) = buf.split_at_mut(nz);
         for chunk in 0..k.div_ceil(CHUNK).max(1) {
             let range = seed_range(chunk, CHUNK, k);
-            for (zi, &v) in zd.iter_mut().zip(z) {
-                *zi = First::constant(v);
-            }
-            for (j, &d) in dirs[range.clone()].iter().enumerate() {
+            load(zd);
+            for (j, c) in range.clone().enumerate() {
+                let d = coordinate(c);
                 zd[d] = zd[d].seeded1(j);
             }
             f.eval(zd, od)?;
@@ -317,4 +351,63 @@ pub fn jacobian_entries<F: VectorFunction>(
         }
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::convert::Infallible;
+
+    /// f(z) = (z₀ z₁₀ + z₅², sin(z₃) z₈, Σ zⱼ) on eleven coordinates: more
+    /// directions than one chunk holds.
+    struct Eleven;
+
+    impl VectorFunction for Eleven {
+        type Error = Infallible;
+        fn n_out(&self) -> usize {
+            3
+        }
+        fn eval<D: Scalar>(&self, z: &[D], out: &mut [D]) -> Result<(), Infallible> {
+            out[0] = z[0] * z[10] + z[5] * z[5];
+            out[1] = z[3].sin() * z[8];
+            out[2] = z.iter().fold(D::from(0.0), |a, v| a + *v);
+            Ok(())
+        }
+    }
+
+    /// Along every coordinate of z given in parts, the hand derivatives,
+    /// and bit for bit what `jacobian_entries` gives on the gathered z.
+    #[test]
+    fn a_jacobian_of_parts_is_the_gathered_one() {
+        let z: Vec<f64> = (0..11).map(|i| 0.3 + 0.1 * i as f64).collect();
+        let (y, rest) = z.split_at(8);
+        let (p, lambda) = rest.split_at(2);
+        let mut of_parts = [[f64::NAN; 11]; 3];
+        let mut values = [f64::NAN; 3];
+        let ok = jacobian_entries_of_parts(&Eleven, &[y, p, lambda], &mut values, |i, c, d| {
+            of_parts[i][c] = d
+        });
+        assert!(ok.is_ok());
+        let dirs: Vec<usize> = (0..11).collect();
+        let mut gathered = [[f64::NAN; 11]; 3];
+        let mut gathered_values = [f64::NAN; 3];
+        let ok = jacobian_entries(&Eleven, &z, &dirs, &mut gathered_values, |i, c, d| {
+            gathered[i][c] = d
+        });
+        assert!(ok.is_ok());
+        assert_eq!(of_parts, gathered);
+        assert_eq!(values, gathered_values);
+        let mut want = [[0.0; 11]; 3];
+        want[0][0] = z[10];
+        want[0][10] = z[0];
+        want[0][5] = 2.0 * z[5];
+        want[1][3] = z[3].cos() * z[8];
+        want[1][8] = z[3].sin();
+        want[2] = [1.0; 11];
+        for (got, want) in of_parts.iter().zip(&want) {
+            for (g, w) in got.iter().zip(want) {
+                assert!((g - w).abs() <= 1e-15, "{of_parts:?}");
+            }
+        }
+    }
 }

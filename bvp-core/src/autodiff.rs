@@ -109,29 +109,13 @@ impl<P: AdFunctions> VectorFunction for BcOf<'_, P> {
     }
 }
 
-/// Scratch of the Jacobian passes: the point z, the directions 0..len(z),
-/// the values, and the scalar duals of dF/ds.
+/// Scratch of the Jacobian passes: the values, and the scalar duals of
+/// dF/ds.
 #[derive(Default)]
 struct Scratch {
-    z: Vec<f64>,
-    dirs: Vec<usize>,
     values: Vec<f64>,
     scalar_inputs: Vec<Dual64>,
     scalar_outputs: Vec<Dual64>,
-}
-
-impl Scratch {
-    /// Sets z to the concatenation of `parts` and the directions to all of
-    /// its coordinates, with room for `n_out` values.
-    fn load(&mut self, parts: &[&[f64]], n_out: usize) {
-        self.z.clear();
-        for part in parts {
-            self.z.extend_from_slice(part);
-        }
-        self.dirs.clear();
-        self.dirs.extend(0..self.z.len());
-        self.values.resize(n_out, 0.0);
-    }
 }
 
 thread_local! {
@@ -222,12 +206,9 @@ impl<P: AdFunctions> AutoDiff<P> {
             dims,
         };
         SCRATCH.with(|cell| {
-            let mut scratch = cell.borrow_mut();
-            scratch.load(&[y, p, &[lambda]], dims.n);
-            let Scratch {
-                z, dirs, values, ..
-            } = &mut *scratch;
-            ad::jacobian_entries(&f, z, dirs, values, entry)
+            let values = &mut cell.borrow_mut().values;
+            values.resize(dims.n, 0.0);
+            ad::jacobian_entries_of_parts(&f, &[y, p, &[lambda]], values, entry)
         })
     }
 }
@@ -285,12 +266,9 @@ impl<P: AdFunctions> BvpProblem for AutoDiff<P> {
             dims,
         };
         SCRATCH.with(|cell| {
-            let mut scratch = cell.borrow_mut();
-            scratch.load(&[ya, yb, p, &[lambda]], dims.n_bc());
-            let Scratch {
-                z, dirs, values, ..
-            } = &mut *scratch;
-            ad::jacobian_entries(&g, z, dirs, values, |i, v, d| {
+            let values = &mut cell.borrow_mut().values;
+            values.resize(dims.n_bc(), 0.0);
+            ad::jacobian_entries_of_parts(&g, &[ya, yb, p, &[lambda]], values, |i, v, d| {
                 if v < n {
                     jac.dya[(i, v)] = d;
                 } else if v < 2 * n {
