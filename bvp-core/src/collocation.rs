@@ -15,7 +15,6 @@ use crate::determinant::Determinant;
 use crate::error::{Evaluation, SolveError};
 use crate::linear_solve::{resize_zeroed, LinearSolveError, LinearSystem};
 use crate::problem::{BcJacobian, Block, BvpProblem, Dims, PointError, Points};
-use crate::quadrature::GAUSS6_NODES;
 use crate::scheme::{Scheme, Tableau};
 use crate::threading::{Gates, Pass};
 
@@ -205,7 +204,8 @@ pub(crate) struct Collocation {
     /// [F_y | F_p | F_λ] at the collocation points, column-major
     /// n × (n + n_p + 1) per point.
     point_jac: Vec<f64>,
-    /// The error indicators' quadrature points (six per interval), the
+    /// The error indicators' quadrature points (the scheme's
+    /// [`Scheme::solution_defect_quadrature`] on every interval), the
     /// interpolant's values and slopes there, and F there.
     pub quad_s: Vec<f64>,
     pub quad_y: Vec<f64>,
@@ -284,7 +284,7 @@ impl Collocation {
         let mn = m * n;
         let width = 2 * n + np;
         let points = big_n + 1 + big_n * m;
-        let quad = big_n * GAUSS6_NODES.len();
+        let quad = big_n * self.scheme.solution_defect_quadrature().0.len();
         self.system
             .resize(big_n)
             .map_err(|e| linear_error(e, big_n))?;

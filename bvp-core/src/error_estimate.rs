@@ -2,8 +2,12 @@
 //!
 //! The interpolant S solves the perturbed problem S' = F(s, S) + δ(s). The
 //! indicator of interval k is h_k times the root-mean-square defect over the
-//! interval (six-point Gauss quadrature), scaled by the tolerance: the
-//! residual control of bvp4c and solve_bvp. It is O(h^p) for a scheme of
+//! interval, scaled by the tolerance: the residual control of bvp4c and
+//! solve_bvp. The mean is the scheme's defect quadrature
+//! ([`crate::Scheme`]: five-point Lobatto for order 4, as solve_bvp's, six-point
+//! Gauss for order 6), evaluated where the defect does not vanish by
+//! construction: order 4's three interior points, since at the nodes S
+//! takes y_k and the slope F(s_k, y_k). It is O(h^p) for a scheme of
 //! order p, pessimistic by O(1/h) against the true local error, and unlike
 //! the integral of δ it cannot vanish by cancellation (for linear problems
 //! the collocation quadrature integrates δ to zero exactly). The global
@@ -14,7 +18,6 @@ use crate::error::{Evaluation, SolveError};
 use crate::interpolant::{slope_weights, value_weights, IntervalData};
 use crate::options::SolverOptions;
 use crate::problem::{BvpProblem, Points};
-use crate::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
 use crate::threading::Pass;
 
 use rayon::prelude::*;
@@ -41,7 +44,8 @@ pub(crate) fn estimate(
 ) -> Result<ErrorEstimate, SolveError> {
     let n = colloc.dims.n;
     let big_n = colloc.intervals();
-    let q = GAUSS6_NODES.len();
+    let (nodes, weights) = colloc.scheme.solution_defect_quadrature();
+    let q = nodes.len();
     let mut local = vec![0.0; big_n];
     let second = !ypp.is_empty();
     let controlled = controlled_components(problem, n);
@@ -78,7 +82,7 @@ pub(crate) fn estimate(
             .for_each(|(k, ((s, value), slope))| {
                 let h = mesh[k + 1] - mesh[k];
                 let interval = data(k);
-                for (j, theta) in GAUSS6_NODES.iter().enumerate() {
+                for (j, theta) in nodes.iter().enumerate() {
                     s[j] = mesh[k] + theta * h;
                     let at = j * n..(j + 1) * n;
                     interval
@@ -106,7 +110,7 @@ pub(crate) fn estimate(
                 );
                 *out = controlled.iter().fold(0.0f64, |m, &i| {
                     let mut mean_square = 0.0;
-                    for (j, wq) in GAUSS6_WEIGHTS.iter().enumerate() {
+                    for (j, wq) in weights.iter().enumerate() {
                         let d = slope[j * n + i] - f[j * n + i];
                         mean_square += wq * d * d;
                     }

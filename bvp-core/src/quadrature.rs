@@ -38,6 +38,26 @@ pub const GAUSS4_WEIGHTS: [f64; 4] = [
     0.5 * 0.347_854_845_137_453_9,
 ];
 
+/// Five-point Gauss–Lobatto nodes on [0, 1], the ends included; exact for
+/// degree 7.
+pub const LOBATTO5_NODES: [f64; 5] = [
+    0.0,
+    0.5 - 0.5 * 0.654_653_670_707_977_1,
+    0.5,
+    0.5 + 0.5 * 0.654_653_670_707_977_1,
+    1.0,
+];
+
+/// Weights matching [`LOBATTO5_NODES`] (1/20, 49/180, 16/45, 49/180, 1/20);
+/// they sum to 1.
+pub const LOBATTO5_WEIGHTS: [f64; 5] = [
+    1.0 / 20.0,
+    49.0 / 180.0,
+    16.0 / 45.0,
+    49.0 / 180.0,
+    1.0 / 20.0,
+];
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -85,6 +105,28 @@ mod tests {
         assert!(
             (q12 - 1.0 / 13.0).abs() > 1e-9,
             "degree 12 must not be exact"
+        );
+    }
+
+    #[test]
+    fn lobatto5_is_exact_to_degree_7() {
+        let moment = |k: i32| -> f64 {
+            LOBATTO5_NODES
+                .iter()
+                .zip(LOBATTO5_WEIGHTS)
+                .map(|(x, w)| w * x.powi(k))
+                .sum()
+        };
+        for k in 0..=7 {
+            let q = moment(k);
+            assert!(
+                (q - 1.0 / (k as f64 + 1.0)).abs() < 1e-15,
+                "degree {k}: {q}"
+            );
+        }
+        assert!(
+            (moment(8) - 1.0 / 9.0).abs() > 1e-6,
+            "degree 8 must not be exact"
         );
     }
 }

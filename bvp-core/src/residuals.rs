@@ -6,7 +6,6 @@ use crate::error::{Evaluation, SolveError};
 use crate::error_estimate::controlled_components;
 use crate::options::{ErrorControl, SolverOptions};
 use crate::problem::BvpProblem;
-use crate::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS};
 use crate::solution::Solution;
 use crate::solver::MIN_AMPLIFICATION;
 
@@ -71,11 +70,14 @@ pub fn residuals(
     let mut f = vec![0.0; n];
     let mut mean_square = vec![0.0; n];
     let mut max_defect = 0.0f64;
+    // The whole rule: a function that is not a collocation solution has a
+    // defect at the nodes too.
+    let (nodes, weights) = solution.scheme.defect_quadrature();
     for k in 0..solution.n_intervals() {
         let (s0, s1) = (solution.function.mesh[k], solution.function.mesh[k + 1]);
         let h = s1 - s0;
         mean_square.fill(0.0);
-        for (theta, wq) in GAUSS6_NODES.iter().zip(GAUSS6_WEIGHTS) {
+        for (theta, wq) in nodes.iter().zip(weights) {
             let s = s0 + theta * h;
             solution.eval_into(s, &mut value);
             solution.eval_derivative_into(s, &mut slope);

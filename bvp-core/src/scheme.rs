@@ -7,6 +7,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::quadrature::{GAUSS6_NODES, GAUSS6_WEIGHTS, LOBATTO5_NODES, LOBATTO5_WEIGHTS};
+
 /// The collocation scheme, named by its order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Scheme {
@@ -67,6 +69,30 @@ impl Scheme {
         matches!(self, Scheme::Order6)
     }
 
+    /// The rule on [0, 1] by which the defect indicators integrate
+    /// |S' − F(s, S)|² over an interval. Order 4: five-point Gauss–Lobatto,
+    /// exact to degree 7; the leading defect is a cubic vanishing at the
+    /// three collocation points, its square of degree 6. Order 6: six-point
+    /// Gauss, exact to degree 11; the leading defect of the quintic
+    /// interpolant has degree 5, its square 10.
+    pub(crate) fn defect_quadrature(self) -> (&'static [f64], &'static [f64]) {
+        match self {
+            Scheme::Order4 => (&LOBATTO5_NODES, &LOBATTO5_WEIGHTS),
+            Scheme::Order6 => (&GAUSS6_NODES, &GAUSS6_WEIGHTS),
+        }
+    }
+
+    /// The points of [`Self::defect_quadrature`] where a collocation
+    /// solution's defect has to be evaluated, with their weights: all but
+    /// the nodes, where the interpolant takes the nodal value and the slope
+    /// F there, so that the defect vanishes.
+    pub(crate) fn solution_defect_quadrature(self) -> (&'static [f64], &'static [f64]) {
+        let (nodes, weights) = self.defect_quadrature();
+        let first = usize::from(nodes.first() == Some(&0.0));
+        let last = nodes.len() - usize::from(nodes.last() == Some(&1.0));
+        (&nodes[first..last], &weights[first..last])
+    }
+
     pub(crate) fn tableau(self) -> Tableau {
         match self {
             Scheme::Order4 => Tableau {
@@ -114,6 +140,17 @@ impl Scheme {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A collocation solution's defect is evaluated at the rule's interior
+    /// points only: Lobatto's ends are the nodes, Gauss has none.
+    #[test]
+    fn solution_defects_leave_out_only_the_nodes() {
+        let (nodes, weights) = Scheme::Order4.solution_defect_quadrature();
+        assert_eq!(nodes, &LOBATTO5_NODES[1..4]);
+        assert_eq!(weights, &LOBATTO5_WEIGHTS[1..4]);
+        let (nodes, weights) = Scheme::Order6.solution_defect_quadrature();
+        assert_eq!((nodes, weights), (&GAUSS6_NODES[..], &GAUSS6_WEIGHTS[..]));
+    }
 
     /// The stage order condition C(s): Σ_l a_jl c_l^(k−1) = c_j^k / k for
     /// k = 1..s. It pins every coefficient of a collocation tableau.
