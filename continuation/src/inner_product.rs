@@ -53,8 +53,10 @@ impl<'a> PointView<'a> {
     }
 }
 
-/// Union intervals whose quadrature points [`gram`] samples at once.
-const QUADRATURE_BLOCK: usize = 64;
+/// Union intervals whose quadrature points [`gram`] samples at once: enough
+/// to amortize a function's search for its first interval, few enough that
+/// the value buffers, allocated and zeroed at every call, stay small.
+const QUADRATURE_BLOCK: usize = 16;
 
 /// The Gram matrix G_ij = ⟨c_i, c_j⟩ of (C.3) with parameters of the
 /// combinations c_i = Σ_k a_ik u_k, exact for the interpolants: one pass of
