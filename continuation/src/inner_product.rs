@@ -157,10 +157,22 @@ pub(crate) fn gram<const K: usize>(
                     *o += c * x;
                 }
             }
+            // The K(K + 1)/2 dot products side by side, component by
+            // component, so that their sums are independent chains rather
+            // than one after the other; each is summed in component order
+            // from −0.0, as `Iterator::sum` does.
+            let mut dots = [[-0.0f64; K]; K];
+            for c in 0..n {
+                for i in 0..K {
+                    let u = combined[i * n + c];
+                    for j in i..K {
+                        dots[i][j] += u * combined[j * n + c];
+                    }
+                }
+            }
             for i in 0..K {
                 for j in i..K {
-                    let (u, w) = (&combined[i * n..(i + 1) * n], &combined[j * n..(j + 1) * n]);
-                    g[i][j] += weight * u.iter().zip(w).map(|(p, q)| p * q).sum::<f64>();
+                    g[i][j] += weight * dots[i][j];
                 }
             }
         }
