@@ -62,71 +62,37 @@ pub const LOBATTO5_WEIGHTS: [f64; 5] = [
 mod tests {
     use super::*;
 
-    #[test]
-    fn gauss4_is_exact_to_degree_7() {
-        let moment = |k: i32| -> f64 {
-            GAUSS4_NODES
-                .iter()
-                .zip(GAUSS4_WEIGHTS)
-                .map(|(x, w)| w * x.powi(k))
-                .sum()
-        };
-        for k in 0..=7 {
+    /// Asserts that the rule integrates s^k over [0, 1] to rounding for
+    /// k ≤ `degree` and misses s^(degree+1) by more than `miss`.
+    fn assert_exact_to(nodes: &[f64], weights: &[f64], degree: i32, miss: f64) {
+        let moment =
+            |k: i32| -> f64 { nodes.iter().zip(weights).map(|(x, w)| w * x.powi(k)).sum() };
+        for k in 0..=degree {
             let q = moment(k);
             assert!(
                 (q - 1.0 / (k as f64 + 1.0)).abs() < 1e-15,
                 "degree {k}: {q}"
             );
         }
+        let next = degree + 1;
         assert!(
-            (moment(8) - 1.0 / 9.0).abs() > 1e-7,
-            "degree 8 must not be exact"
+            (moment(next) - 1.0 / (next as f64 + 1.0)).abs() > miss,
+            "degree {next} must not be exact"
         );
+    }
+
+    #[test]
+    fn gauss4_is_exact_to_degree_7() {
+        assert_exact_to(&GAUSS4_NODES, &GAUSS4_WEIGHTS, 7, 1e-7);
     }
 
     #[test]
     fn gauss6_is_exact_to_degree_11() {
-        for k in 0..=11 {
-            let q: f64 = GAUSS6_NODES
-                .iter()
-                .zip(GAUSS6_WEIGHTS)
-                .map(|(x, w)| w * x.powi(k))
-                .sum();
-            assert!(
-                (q - 1.0 / (k as f64 + 1.0)).abs() < 1e-15,
-                "degree {k}: {q}"
-            );
-        }
-        let q12: f64 = GAUSS6_NODES
-            .iter()
-            .zip(GAUSS6_WEIGHTS)
-            .map(|(x, w)| w * x.powi(12))
-            .sum();
-        assert!(
-            (q12 - 1.0 / 13.0).abs() > 1e-9,
-            "degree 12 must not be exact"
-        );
+        assert_exact_to(&GAUSS6_NODES, &GAUSS6_WEIGHTS, 11, 1e-9);
     }
 
     #[test]
     fn lobatto5_is_exact_to_degree_7() {
-        let moment = |k: i32| -> f64 {
-            LOBATTO5_NODES
-                .iter()
-                .zip(LOBATTO5_WEIGHTS)
-                .map(|(x, w)| w * x.powi(k))
-                .sum()
-        };
-        for k in 0..=7 {
-            let q = moment(k);
-            assert!(
-                (q - 1.0 / (k as f64 + 1.0)).abs() < 1e-15,
-                "degree {k}: {q}"
-            );
-        }
-        assert!(
-            (moment(8) - 1.0 / 9.0).abs() > 1e-6,
-            "degree 8 must not be exact"
-        );
+        assert_exact_to(&LOBATTO5_NODES, &LOBATTO5_WEIGHTS, 7, 1e-6);
     }
 }
