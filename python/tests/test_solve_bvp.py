@@ -184,7 +184,11 @@ def test_one_callback_per_pass():
     # The check of the guess, the residual passes, the error indicators of
     # each converged mesh, scipy's residuals of the result.
     assert len(sizes) == 1 + stats["residual_evaluations"] + estimates + 1
-    assert max(sizes) > 100
+    # Each pass hands over all its points at once: on the largest mesh of N
+    # intervals, the 2N + 1 collocation points of order 4, or the indicators'
+    # three points per interval (five-point Lobatto without the nodes).
+    largest = max(m["intervals"] for m in stats["mesh_history"])
+    assert max(sizes) == max(2 * largest + 1, 3 * largest)
 
 
 def test_threads_give_the_same_solution():
