@@ -116,9 +116,8 @@ fn zeros<T: Clone + Default>(len: Option<usize>, what: &str) -> Result<Vec<T>, L
 
 /// Resizes `v` to `len` entries (`None`: the size overflowed), zero-filling
 /// any new ones and reserving exactly, or errs if the growth cannot be
-/// allocated. Inlined, so that growing an empty vector can become one
-/// zeroed allocation (calloc, whose fresh pages need no writing) rather
-/// than an allocation and a fill.
+/// allocated. The reservation and the fill stay two steps (no calloc):
+/// glibc would clear recycled heap chunks anyway (docs/performance.md).
 #[inline]
 pub(crate) fn resize_zeroed<T: Clone + Default>(
     v: &mut Vec<T>,
